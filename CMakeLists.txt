@@ -1,0 +1,72 @@
+cmake_minimum_required(VERSION 3.18)
+project(vdb_photon VERSION 0.1.0 LANGUAGES CXX)
+
+# ---------------------------------------------------------------------------
+# Build settings: C++17, Release by default, warnings on.
+# ---------------------------------------------------------------------------
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+option(VDB_PHOTON_BUILD_TESTS "Build the gtest suite" ON)
+option(VDB_PHOTON_BUILD_TOOLS "Build tools/ (sample generator, benchmarks)" ON)
+
+add_compile_options(-Wall -Wextra -Wno-deprecated-declarations)
+
+# ---------------------------------------------------------------------------
+# Dependencies, all from Debian 12 packages (see scripts/install-deps.sh).
+# ---------------------------------------------------------------------------
+list(APPEND CMAKE_MODULE_PATH /usr/lib/x86_64-linux-gnu/cmake/OpenVDB)
+find_package(OpenVDB REQUIRED)
+find_package(embree 3 REQUIRED)
+find_package(OpenEXR 3 REQUIRED)
+find_package(TBB REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)
+find_package(CLI11 QUIET)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(OCIO REQUIRED IMPORTED_TARGET OpenColorIO)
+find_package(PNG REQUIRED)
+# FLANN: header-only kd-tree; its pkg-config file drags in unresolvable HDF5/MPI flags, so use the
+# headers and link lz4 only.
+find_path(FLANN_INCLUDE_DIR flann/flann.hpp REQUIRED)
+find_library(LZ4_LIBRARY lz4 REQUIRED)
+
+# ---------------------------------------------------------------------------
+# Core library: everything but the command-line front end.
+# ---------------------------------------------------------------------------
+file(GLOB_RECURSE VDB_PHOTON_CORE_SOURCES CONFIGURE_DEPENDS
+     ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
+list(FILTER VDB_PHOTON_CORE_SOURCES EXCLUDE REGEX ".*/src/cli/.*")
+add_library(vdbphoton_core STATIC ${VDB_PHOTON_CORE_SOURCES})
+target_include_directories(vdbphoton_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src
+                           ${CMAKE_CURRENT_BINARY_DIR}/generated)
+target_include_directories(vdbphoton_core SYSTEM PUBLIC ${FLANN_INCLUDE_DIR})
+target_link_libraries(vdbphoton_core PUBLIC
+  OpenVDB::openvdb embree OpenEXR::OpenEXR TBB::tbb nlohmann_json::nlohmann_json
+  PkgConfig::OCIO PNG::PNG ${LZ4_LIBRARY})
+configure_file(src/core/version.h.in ${CMAKE_CURRENT_BINARY_DIR}/generated/core/version_config.h @ONLY)
+
+file(GLOB VDB_PHOTON_CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/cli/*.cpp)
+add_executable(vdb_photon ${VDB_PHOTON_CLI_SOURCES})
+target_link_libraries(vdb_photon PRIVATE vdbphoton_core)
+if(TARGET CLI11::CLI11)
+  target_link_libraries(vdb_photon PRIVATE CLI11::CLI11)
+endif()
+
+# ---------------------------------------------------------------------------
+# Tools and tests
+# ---------------------------------------------------------------------------
+if(VDB_PHOTON_BUILD_TOOLS)
+  add_subdirectory(tools)
+endif()
+if(VDB_PHOTON_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+
+install(TARGETS vdb_photon RUNTIME DESTINATION bin)
+install(FILES README.md DESTINATION share/doc/vdb_photon)
+install(DIRECTORY docs/ DESTINATION share/doc/vdb_photon OPTIONAL)

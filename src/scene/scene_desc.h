@@ -1,0 +1,88 @@
+// vdb_photon — the parsed scene file, before anything is loaded.
+//
+// These are plain descriptions filled by scene/scene_loader.cpp from the JSON scene file (or built
+// by the quick-look path for a bare .vdb). Every field's key, default and units are documented in
+// docs/scene-format.md; keep the two in step.
+#pragma once
+
+#include "core/math.h"
+
+#include <array>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace vdbp {
+
+struct CameraDesc {
+    Vec3 position{0, 0, 5};
+    Vec3 lookAt{0, 0, 0};
+    Vec3 up{0, 1, 0};
+    double fovDeg = 40.0;   ///< vertical field of view, degrees
+    int width = 512, height = 512;
+};
+
+struct EmissionDesc {
+    enum class Mode { None, Color, Blackbody };
+    Mode mode = Mode::None;
+    std::string grid;            ///< grid name in the volume's file
+    RGB color{1.0};              ///< Mode::Color
+    double scale = 1.0;
+    double temperatureScale = 1000.0;  ///< Mode::Blackbody: T = offset + scale * grid (kelvin)
+    double temperatureOffset = 0.0;
+};
+
+struct VolumeDesc {
+    std::string file;            ///< resolved path with the frame substituted
+    std::string fileKey;         ///< as written in the scene (for messages)
+    std::string densityGrid = "density";
+    double densityScale = 1.0;
+    RGB sigmaA{0.1};             ///< absorption per unit density per world unit
+    RGB sigmaS{1.0};             ///< scattering per unit density per world unit
+    double phaseG = 0.0;
+    EmissionDesc emission;
+    std::optional<std::array<double, 16>> transform;  ///< row-major, column vectors
+    std::string keyPath;         ///< "volumes[0]" for messages
+};
+
+struct LightDesc {
+    enum class Type { Directional, Point, Spot, Quad, Environment };
+    Type type = Type::Directional;
+    Vec3 direction{0, -1, 0};    ///< directional/spot: the direction light travels
+    Vec3 position{0, 0, 0};      ///< point/spot
+    RGB irradiance{1.0};         ///< directional, W/m^2 on a surface facing the light
+    RGB intensity{1.0};          ///< point/spot, W/sr
+    double coneAngleDeg = 30.0;  ///< spot: half-angle where the light reaches zero
+    double falloffAngleDeg = 5.0;///< spot: width of the smooth falloff inside the cone
+    Vec3 corner{0, 0, 0}, edgeU{1, 0, 0}, edgeV{0, 0, 1};  ///< quad
+    RGB radiance{1.0};           ///< quad/environment, W/(m^2 sr)
+    bool visible = true;         ///< environment/quad: seen by camera rays
+    std::string keyPath;         ///< "lights[1]"
+};
+
+struct RenderSettings {
+    enum class Integrator { Photon, Path };
+    Integrator integrator = Integrator::Photon;
+    long long photons = 500000;  ///< photons emitted in pass 1
+    int gatherK = 64;            ///< k nearest photons in the radiance estimate
+    double maxGatherRadius = 0;  ///< world units; 0 = unlimited
+    int spp = 16;                ///< camera samples per pixel
+    uint64_t seed = 0;
+    double step = 0.5;           ///< ray-march step, in voxels of the finest volume
+    double adaptiveThreshold = 0.05; ///< relative radiance change that halves a step
+    int maxSubdivisions = 3;     ///< halvings per step at most
+    double minTransmittance = 1e-4; ///< stop marching below this
+    int maxBounces = 256;        ///< path/photon scattering events at most
+    int threads = 0;             ///< 0 = all the process may use
+    std::vector<std::string> aovs;
+};
+
+struct SceneDesc {
+    std::string path;            ///< the scene file ("" for a quick look)
+    CameraDesc camera;
+    std::vector<VolumeDesc> volumes;
+    std::vector<LightDesc> lights;
+    RenderSettings render;
+};
+
+}  // namespace vdbp
