@@ -1,0 +1,77 @@
+// vdb_photon — reading OpenVDB files: one scalar grid for rendering, or a summary of all grids.
+//
+// This is the loader boundary of the house rules: every OpenVDB exception is caught here and
+// rethrown as one vdbp::Error line naming the file (and grid / scene key). Nothing here runs in a
+// per-sample path.
+#pragma once
+
+#include <openvdb/openvdb.h>
+
+#include <cstdint>
+#include <iosfwd>
+#include <string>
+#include <vector>
+
+namespace vdbp {
+
+/// @brief What `vdb_photon info` shows about one grid of a file.
+struct GridInfo {
+    std::string name;             ///< grid name ("" for an unnamed grid)
+    std::string type;             ///< value type: "float", "double", "vec3s", "bool", ...
+    std::string gridClass;        ///< "fog volume", "level set", "staggered", "unknown"
+    openvdb::Vec3d voxelSize;     ///< world units
+    /// Active voxels (tiles included), in index space; inverted (min > max) when empty.
+    openvdb::CoordBBox activeIndexBBox;
+    /// World-space box enclosing the active voxels' cells (each voxel covers index ±0.5);
+    /// equal to (0,0,0) for an empty grid.
+    openvdb::Vec3d worldMin, worldMax;
+    /// Range of active values, as text; vector grids give the range of the magnitude;
+    /// "-" for an empty grid or a type without an order.
+    std::string valueMin, valueMax;
+    std::string background;       ///< the background (inactive) value, as text
+    uint64_t activeVoxels = 0;    ///< active voxels, counting every voxel an active tile covers
+    uint64_t memoryBytes = 0;     ///< in-memory size of the grid once loaded
+    bool savedAsHalf = false;     ///< stored as 16-bit floats in the file
+
+    bool empty() const { return activeVoxels == 0; }
+};
+
+/// @brief Reads every grid of @p file (fully, voxels included) and summarises it.
+/// @throw vdbp::Error(kExitBadInput) naming the file when it is missing, unreadable, not a VDB
+///        file, corrupt or truncated.
+std::vector<GridInfo> readGridInfo(const std::string &file);
+
+/// @brief A float scalar grid ready for a medium, and where it came from.
+struct ScalarGrid {
+    openvdb::FloatGrid::Ptr grid;
+    std::string file, name;
+    /// Values replaced by 0 because they were NaN, ±Inf or negative: active voxels (an active
+    /// tile counts for every voxel it covers) plus 1 if the background was invalid. Invalid
+    /// inactive values are replaced too but not counted.
+    uint64_t invalidValues = 0;
+};
+
+/// @brief Reads only the grid named @p gridName from @p file (io::File::readGrid, not the whole
+/// file) as a FloatGrid; a DoubleGrid is converted.
+///
+/// `""` names an unnamed grid (OpenVDB also calls it `[0]`). NaN, ±Inf and negative values are
+/// replaced by 0 and counted. Thread-safe: calls for different files may run concurrently.
+/// @param keyPath the scene key that named the grid (e.g. `volumes[0].density_grid`), quoted in
+///        errors about the grid; may be empty.
+/// @throw vdbp::Error(kExitBadInput), one line, when the file is missing, unreadable, not a VDB
+///        file, corrupt or truncated (with OpenVDB's reason); when no grid has that name (the
+///        message lists the grids); when the grid is not a float/double scalar grid (names its
+///        type) or is a level set rather than a fog volume.
+ScalarGrid readScalarGrid(const std::string &file, const std::string &gridName,
+                          const std::string &keyPath);
+
+/// @brief Prints the `vdb_photon info FILE.vdb` table: one row per grid with name, type, class,
+/// voxel size, active voxels, memory, value range, active bounding box in index and world space.
+/// Empty grids show "empty" instead of a box.
+/// @throw vdbp::Error(kExitBadInput) as readGridInfo().
+void printVdbInfo(const std::string &file, std::ostream &out);
+
+/// Calls openvdb::initialize() exactly once, whatever the number of threads asking.
+void initializeOpenVdb();
+
+}  // namespace vdbp

@@ -1,0 +1,24 @@
+# vdb_photon tests: every tests/**/*.cpp goes into one gtest executable, discovered by CTest.
+#
+# Compile definitions a test can use:
+#   VDBP_SOURCE_DIR  the source tree (samples in vdb_samples/, scenes, reference images)
+#   VDBP_SHARED_DIR  read-only real caches (../shared); tests must GTEST_SKIP when it is absent
+#   VDBP_BINARY      the vdb_photon command-line binary, for end-to-end tests
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+file(GLOB_RECURSE VDB_PHOTON_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
+
+add_executable(vdb_photon_tests ${VDB_PHOTON_TEST_SOURCES})
+target_link_libraries(vdb_photon_tests PRIVATE vdbphoton_core GTest::gtest_main)
+target_include_directories(vdb_photon_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_compile_definitions(vdb_photon_tests PRIVATE
+  VDBP_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+  VDBP_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared"
+  VDBP_BINARY="$<TARGET_FILE:vdb_photon>")
+# End-to-end tests run the CLI, so build it whenever the tests are built.
+add_dependencies(vdb_photon_tests vdb_photon)
+
+gtest_discover_tests(vdb_photon_tests
+  WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}
+  DISCOVERY_TIMEOUT 60)
