@@ -40,7 +40,8 @@ namespace {
 
 /// @brief Walks the file header and grid descriptors to check that every grid lies inside the
 /// file. OpenVDB itself reads a truncated last grid without complaint and returns garbage, so
-/// this is our only defence. Returns "" when the layout is sound (or too old to check).
+/// this is our only defence. Returns "" when the layout is sound (or too old to check), else
+/// the complete reason for the error message.
 std::string checkFileLayout(const std::string &path, uint64_t fileSize) {
     std::ifstream in(path, std::ios::binary);
     if (!in) return "";  // the open below reports it
@@ -56,13 +57,17 @@ std::string checkFileLayout(const std::string &path, uint64_t fileSize) {
         s.resize(size);
         return size == 0 || bool(in.read(&s[0], size));
     };
-    const std::string truncatedHeader = "truncated: the file ends inside its header";
+    const std::string corrupt = "truncated or corrupt VDB file: ";
+    const std::string truncatedHeader = corrupt + "the file ends inside its header";
 
     // 1) Header: magic, format version, library version, offsets flag, UUID (format >= 222).
     int64_t magic = 0;
     uint32_t version = 0, libMajor = 0, libMinor = 0;
-    if (!read(magic)) return "truncated: too short to be a VDB file";
-    if (magic != openvdb::OPENVDB_MAGIC) return "";  // OpenVDB says "not a VDB file"
+    if (fileSize == 0) return "empty file, not an OpenVDB file";
+    if (fileSize < sizeof(magic))
+        return "truncated or not an OpenVDB file: only " + std::to_string(fileSize) + " bytes";
+    if (!read(magic) || magic != openvdb::OPENVDB_MAGIC)
+        return "not an OpenVDB file (no VDB magic number at the start)";
     if (!read(version)) return truncatedHeader;
     if (version < 222) return "";  // older layouts: trust OpenVDB
     char hasOffsets = 0;
@@ -90,15 +95,15 @@ std::string checkFileLayout(const std::string &path, uint64_t fileSize) {
         int64_t gridPos = 0, blockPos = 0, endPos = 0;
         if (!readString(name) || !readString(type) || !readString(parent) || !read(gridPos) ||
             !read(blockPos) || !read(endPos))
-            return "truncated: the file ends inside the description of grid " +
+            return corrupt + "the file ends inside the description of grid " +
                    std::to_string(g + 1) + " of " + std::to_string(grids);
         const std::string shown = openvdb::io::GridDescriptor::nameAsString(name);
         if (endPos < 0 || uint64_t(endPos) > fileSize)
-            return "truncated: grid '" + shown + "' should end at byte " +
+            return corrupt + "grid '" + shown + "' should end at byte " +
                    std::to_string(endPos) + " but the file has only " + std::to_string(fileSize) +
                    " bytes";
         if (gridPos < int64_t(in.tellg()) || blockPos < gridPos || endPos < blockPos)
-            return "corrupt: grid '" + shown + "' has inconsistent offsets";
+            return corrupt + "grid '" + shown + "' has inconsistent offsets";
         in.seekg(endPos);
     }
     return "";
@@ -119,7 +124,7 @@ std::unique_ptr<openvdb::io::File> openVdbFile(const std::string &path) {
 
     // Step 2: our own layout check (catches truncation OpenVDB would read as garbage).
     const std::string layout = checkFileLayout(path, uint64_t(st.st_size));
-    if (!layout.empty()) throw inputError(path, "corrupt or truncated VDB file (" + layout + ")");
+    if (!layout.empty()) throw inputError(path, layout);
 
     // Step 3: OpenVDB's header and descriptor parsing; no delayed loading, so errors surface
     // here and in readGrid rather than later during rendering.
@@ -271,13 +276,12 @@ struct ValueSummary {
                 hi = std::max(hi, m);
             }
             if (lo <= hi) {
-                const std::string prefix = kVector ? "|v| " : "";
                 if constexpr (std::is_same_v<V, bool>) {
                     info.valueMin = lo > 0 ? "true" : "false";
                     info.valueMax = hi > 0 ? "true" : "false";
                 } else {
-                    info.valueMin = prefix + formatNumber(lo);
-                    info.valueMax = prefix + formatNumber(hi);
+                    info.valueMin = formatNumber(lo);
+                    info.valueMax = formatNumber(hi);
                 }
             }
         }
@@ -391,6 +395,7 @@ void printVdbInfo(const std::string &file, std::ostream &out) {
     for (const GridInfo &g : infos) {
         const auto &b = g.activeIndexBBox;
         const bool empty = g.empty();
+        const bool isVector = g.type.compare(0, 3, "vec") == 0;
         rows.push_back({
             g.name.empty() ? "''" : g.name,
             g.type + (g.savedAsHalf ? " (half)" : ""),
@@ -398,7 +403,7 @@ void printVdbInfo(const std::string &file, std::ostream &out) {
             formatVec(g.voxelSize),
             std::to_string(g.activeVoxels),
             formatBytes(g.memoryBytes),
-            empty ? "-" : g.valueMin + " .. " + g.valueMax,
+            empty ? "-" : (isVector ? "|v| " : "") + g.valueMin + " .. " + g.valueMax,
             empty ? "empty"
                   : "[" + std::to_string(b.min().x()) + "," + std::to_string(b.min().y()) + "," +
                         std::to_string(b.min().z()) + "] .. [" + std::to_string(b.max().x()) +

@@ -1,0 +1,16 @@
+// vdb_photon info: the grids of a .vdb file.
+#include "cli/commands.h"
+
+#include "core/error.h"
+#include "io/vdb_reader.h"
+
+#include <iostream>
+
+namespace vdbp {
+
+int runInfo(const std::string &file) {
+    printVdbInfo(file, std::cout);
+    return kExitOk;
+}
+
+}  // namespace vdbp

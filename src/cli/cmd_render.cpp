@@ -1,0 +1,170 @@
+// vdb_photon render: parse → load → prepare (photon pass) → render → write.
+#include "cli/commands.h"
+
+#include "core/error.h"
+#include "core/log.h"
+#include "core/memory.h"
+#include "core/progress.h"
+#include "core/version_config.h"
+#include "integrators/renderer.h"
+#include "io/exr_writer.h"
+#include "io/png_writer.h"
+#include "photons/photon_tracer.h"
+#include "scene/quicklook.h"
+#include "scene/scene.h"
+#include "scene/scene_loader.h"
+
+#include <tbb/global_control.h>
+#include <tbb/info.h>
+
+#include <chrono>
+#include <cstdio>
+#include <sstream>
+#include <unistd.h>
+
+namespace vdbp {
+
+namespace {
+
+bool endsWith(const std::string &s, const std::string &suffix) {
+    return s.size() >= suffix.size() && s.compare(s.size() - suffix.size(), suffix.size(), suffix) == 0;
+}
+
+/// Fails early (before any long work) when the output's directory cannot take the file.
+void checkWritable(const std::string &path, const char *what) {
+    const size_t slash = path.find_last_of('/');
+    const std::string dir = slash == std::string::npos ? "." : (slash == 0 ? "/" : path.substr(0, slash));
+    if (access(dir.c_str(), W_OK) != 0)
+        throw Error(kExitOutputFailure, path + ": cannot write the " + what + " (directory '" + dir +
+                                            "' does not exist or is not writable)");
+}
+
+/// The scene description from the input and the command-line overrides.
+SceneDesc describeScene(const RenderOptions &o) {
+    SceneDesc d;
+    if (endsWith(o.input, ".vdb")) {
+        const int w = o.resolution ? (*o.resolution)[0] : 480, h = o.resolution ? (*o.resolution)[1] : 360;
+        d = quickLookScene(o.input, o.up[0], w, h);
+        if (!o.sets.empty()) throw Error(kExitUsage, "render: --set needs a scene file, not a bare .vdb");
+    } else {
+        d = loadSceneFile(o.input, o.frame, o.sets);
+        if (o.resolution) { d.camera.width = (*o.resolution)[0]; d.camera.height = (*o.resolution)[1]; }
+    }
+    RenderSettings &r = d.render;
+    if (o.photons) r.photons = *o.photons;
+    if (o.spp) r.spp = *o.spp;
+    if (o.threads) r.threads = *o.threads;
+    if (o.seed) r.seed = *o.seed;
+    if (o.integrator)
+        r.integrator = *o.integrator == "path" ? RenderSettings::Integrator::Path : RenderSettings::Integrator::Photon;
+    for (const std::string &a : o.aovs) r.aovs.push_back(a);
+    return d;
+}
+
+double secondsSince(std::chrono::steady_clock::time_point t) {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count();
+}
+
+ImageMetadata metadataFor(const SceneDesc &d, const RenderOptions &o, uint64_t emitted, uint64_t stored) {
+    const RenderSettings &r = d.render;
+    ImageMetadata m;
+    m["software"] = std::string("vdb_photon ") + VDB_PHOTON_VERSION;
+    m["vdb_photon/command"] = o.commandLine();
+    m["vdb_photon/scene"] = o.input;
+    m["vdb_photon/frame"] = std::to_string(o.frame);
+    m["vdb_photon/integrator"] = r.integrator == RenderSettings::Integrator::Path ? "path" : "photon";
+    m["vdb_photon/spp"] = std::to_string(r.spp);
+    m["vdb_photon/seed"] = std::to_string(r.seed);
+    m["vdb_photon/photons_emitted"] = std::to_string(emitted);
+    m["vdb_photon/photons_stored"] = std::to_string(stored);
+    m["vdb_photon/gather_k"] = std::to_string(r.gatherK);
+    m["vdb_photon/step_voxels"] = std::to_string(r.step);
+    return m;
+}
+
+}  // namespace
+
+int runRender(const RenderOptions &o) {
+    if (const std::string err = o.validate(); !err.empty()) throw Error(kExitUsage, err);
+    const auto tStart = std::chrono::steady_clock::now();
+    verbose("command: ", o.commandLine());
+    checkWritable(o.output, "image");
+    if (!o.preview.empty()) checkWritable(o.preview, "preview");
+
+    // Parse.
+    const SceneDesc desc = describeScene(o);
+    const RenderSettings &st = desc.render;
+    const int threads = st.threads > 0 ? st.threads : tbb::info::default_concurrency();
+    tbb::global_control threadLimit(tbb::global_control::max_allowed_parallelism, size_t(std::max(1, threads)));
+    verbose("threads: ", threads);
+
+    // Load.
+    const auto tLoad = std::chrono::steady_clock::now();
+    std::unique_ptr<Scene> scene = Scene::load(desc);
+    const double loadSeconds = secondsSince(tLoad);
+    if (scene->media().empty()) warn(o.input, ": the scene has no density to render");
+
+    // Pass 1: photons, unless the integrator or the scene does not need them.
+    PhotonPassStats pstats;
+    double indexSeconds = 0;
+    PhotonMap photonMap;
+    const bool photonPass = st.integrator == RenderSettings::Integrator::Photon && scene->needsPhotons() &&
+                            st.photons > 0;
+    if (photonPass) {
+        std::vector<const Light *> lights;
+        for (const auto &l : scene->lights()) lights.push_back(l.get());
+        PhotonTracer tracer(scene->media(), lights, scene->emitter(), st.maxBounces);
+        Progress bar("photons", uint64_t(st.photons), !o.quiet);
+        std::vector<Photon> photons = tracer.trace(uint64_t(st.photons), st.seed, pstats,
+                                                   [&](uint64_t d, uint64_t n) { (void)n; bar.update(d); });
+        bar.finish();
+        const auto tIndex = std::chrono::steady_clock::now();
+        photonMap = PhotonMap(std::move(photons));
+        indexSeconds = secondsSince(tIndex);
+        verbose("photon map: ", photonMap.size(), " photons, ", formatBytes(photonMap.memoryBytes()),
+                ", kd-tree built in ", indexSeconds, " s");
+    } else if (st.integrator == RenderSettings::Integrator::Photon) {
+        verbose("photon pass skipped: ", scene->needsPhotons() ? "--photons 0" : "nothing scatters light into the media");
+    }
+
+    // Pass 2: camera rays.
+    const SceneView view{scene->media(), scene->lights(), photonPass ? &photonMap : nullptr, st};
+    std::unique_ptr<Integrator> integrator = createIntegrator(view);
+    RenderLoopStats rstats;
+    Image img;
+    {
+        Progress bar("render", uint64_t(desc.camera.width) * desc.camera.height, !o.quiet);
+        img = renderImage(scene->camera(), *integrator, st, !st.aovs.empty(), rstats,
+                          [&](uint64_t d, uint64_t) { bar.update(d); });
+    }
+    // Only the AOVs asked for are written.
+    if (!st.aovs.empty()) {
+        std::map<std::string, std::vector<float>> keep;
+        for (auto &kv : img.aovs) {
+            const std::string layer = kv.first.substr(0, kv.first.find('.'));
+            for (const std::string &a : st.aovs)
+                if (a == layer) keep[kv.first] = std::move(kv.second);
+        }
+        img.aovs = std::move(keep);
+    }
+
+    // Write.
+    writeExr(o.output, img, metadataFor(desc, o, pstats.emitted, pstats.stored));
+    if (!o.preview.empty()) writePngPreview(o.preview, img);
+
+    // Summary.
+    std::ostringstream sum;
+    sum << "vdb_photon: wrote " << o.output << " (" << desc.camera.width << "x" << desc.camera.height
+        << ", " << st.spp << " spp, "
+        << (st.integrator == RenderSettings::Integrator::Path ? "path" : "photon") << ")\n";
+    sum << "  load        " << loadSeconds << " s\n";
+    if (photonPass)
+        sum << "  pass 1      " << pstats.seconds << " s: " << pstats.emitted << " photons emitted, "
+            << pstats.stored << " stored; kd-tree " << indexSeconds << " s\n";
+    sum << "  pass 2      " << rstats.seconds << " s: " << rstats.cameraSamples << " camera samples\n";
+    sum << "  total       " << secondsSince(tStart) << " s, peak memory " << formatBytes(peakMemoryBytes());
+    if (!o.quiet) info(sum.str());
+    return kExitOk;
+}
+
+}  // namespace vdbp

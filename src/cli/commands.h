@@ -1,0 +1,15 @@
+// vdb_photon — the sub-commands; each returns an exit code or throws vdbp::Error.
+#pragma once
+
+#include "cli/options.h"
+
+#include <string>
+
+namespace vdbp {
+
+int runRender(const RenderOptions &opts);
+int runInfo(const std::string &file);
+/// `vdb_photon --version`: this program and every library it links.
+std::string versionText();
+
+}  // namespace vdbp

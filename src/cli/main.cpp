@@ -1,0 +1,90 @@
+// vdb_photon — command-line front end. The one place that catches errors and sets the exit code.
+#include "cli/commands.h"
+
+#include "core/error.h"
+#include "core/log.h"
+#include "core/progress.h"
+#include "scene/scene_desc.h"
+
+#include <CLI/CLI.hpp>
+
+#include <iostream>
+#include <new>
+
+namespace {
+
+const char *kExitCodes =
+    "Exit codes: 0 success, 2 usage error, 3 bad input (file, grid, scene key), 4 render failure,\n"
+    "5 output could not be written, 6 out of memory, 130/143 interrupted.";
+
+void addRenderOptions(CLI::App &cmd, vdbp::RenderOptions &o) {
+    const vdbp::RenderSettings defaults;
+    cmd.add_option("input", o.input, "Scene file (.json) or a bare .vdb for a quick look")->required();
+    cmd.add_option("-o,--output", o.output, "Output OpenEXR image")->required();
+    cmd.add_option("--preview", o.preview, "Also write an 8-bit sRGB PNG preview");
+    cmd.add_option("--frame", o.frame, "Frame number substituted for #### in file names")->capture_default_str();
+    cmd.add_option("--photons", o.photons, "Photons emitted in pass 1 [scene, else " +
+                                               std::to_string(defaults.photons) + "]");
+    cmd.add_option("--spp", o.spp, "Camera samples per pixel [scene, else " + std::to_string(defaults.spp) + "]");
+    cmd.add_option("--threads", o.threads, "Worker threads, 0 = all available [0]");
+    cmd.add_option("--seed", o.seed, "Random seed [scene, else 0]");
+    cmd.add_option("--integrator", o.integrator, "photon (Jensen-Christensen) or path (unbiased reference) [photon]");
+    cmd.add_option("--set", o.sets, "Override a scene value: key.path=JSON, e.g. volumes.0.phase_g=0.5 (repeatable)");
+    cmd.add_option("--aov", o.aovs, "Extra EXR layers: direct,indirect,emission,background,depth")->delimiter(',');
+    cmd.add_option("--resolution", o.resolution, "Image size W H (overrides the scene)")->expected(2);
+    cmd.add_option("--up", o.up, "Quick look: up axis of the .vdb (y, or z for Blender caches)")->capture_default_str();
+    cmd.add_flag("-v,--verbose", o.verbose, "Say what is read and done");
+    cmd.add_flag("-q,--quiet", o.quiet, "No progress or summary, errors only");
+}
+
+}  // namespace
+
+int main(int argc, char **argv) {
+    CLI::App app{"vdb_photon: volume photon mapping (Jensen & Christensen 1998) for OpenVDB smoke and fire"};
+    app.footer(kExitCodes);
+    app.require_subcommand(0, 1);
+    bool showVersion = false;
+    app.add_flag("--version", showVersion, "Print the versions of vdb_photon and its libraries");
+
+    vdbp::RenderOptions renderOpts;
+    CLI::App *render = app.add_subcommand("render", "Render a scene file or a .vdb to OpenEXR");
+    addRenderOptions(*render, renderOpts);
+    render->footer(kExitCodes);
+
+    std::string infoFile;
+    CLI::App *info = app.add_subcommand("info", "List the grids of a .vdb file");
+    info->add_option("file", infoFile, "OpenVDB file")->required();
+
+    try {
+        app.parse(argc, argv);
+    } catch (const CLI::CallForHelp &e) {
+        return app.exit(e);
+    } catch (const CLI::CallForAllHelp &e) {
+        return app.exit(e);
+    } catch (const CLI::ParseError &e) {
+        std::cerr << "vdb_photon: " << e.what() << " (see --help)\n";
+        return vdbp::kExitUsage;
+    }
+
+    try {
+        if (showVersion) { std::cout << vdbp::versionText(); return vdbp::kExitOk; }
+        if (*render) {
+            vdbp::logLevel() = renderOpts.quiet ? vdbp::LogLevel::Quiet
+                               : renderOpts.verbose ? vdbp::LogLevel::Verbose : vdbp::LogLevel::Normal;
+            vdbp::progressEnabled() = !renderOpts.quiet;
+            return vdbp::runRender(renderOpts);
+        }
+        if (*info) return vdbp::runInfo(infoFile);
+        std::cout << app.help();
+        return vdbp::kExitUsage;
+    } catch (const vdbp::Error &e) {
+        std::cerr << "vdb_photon: error: " << e.what() << "\n";
+        return e.code();
+    } catch (const std::bad_alloc &) {
+        std::cerr << "vdb_photon: error: out of memory\n";
+        return vdbp::kExitOutOfMemory;
+    } catch (const std::exception &e) {
+        std::cerr << "vdb_photon: error: " << e.what() << "\n";
+        return vdbp::kExitRenderFailure;
+    }
+}

@@ -1,0 +1,54 @@
+#include "cli/options.h"
+
+#include <sstream>
+
+namespace vdbp {
+
+namespace {
+bool endsWith(const std::string &s, const std::string &suffix) {
+    return s.size() >= suffix.size() && s.compare(s.size() - suffix.size(), suffix.size(), suffix) == 0;
+}
+}  // namespace
+
+std::string RenderOptions::validate() const {
+    if (input.empty()) return "render: missing the scene file or .vdb file";
+    if (output.empty()) return "render: missing -o OUT.exr";
+    if (!endsWith(output, ".exr")) return "render: -o " + output + ": the output must be an .exr file";
+    if (!preview.empty() && !endsWith(preview, ".png"))
+        return "render: --preview " + preview + ": the preview must be a .png file";
+    if (photons && *photons < 0) return "render: --photons must be >= 0";
+    if (photons && *photons > 4000000000LL) return "render: --photons must be <= 4e9";
+    if (spp && *spp < 1) return "render: --spp must be >= 1";
+    if (spp && *spp > 1000000) return "render: --spp must be <= 1000000";
+    if (threads && *threads < 0) return "render: --threads must be >= 0 (0 = all)";
+    if (integrator && *integrator != "photon" && *integrator != "path")
+        return "render: --integrator must be 'photon' or 'path', not '" + *integrator + "'";
+    if (up != "y" && up != "z") return "render: --up must be 'y' or 'z'";
+    if (resolution && (resolution->size() != 2 || (*resolution)[0] < 1 || (*resolution)[1] < 1 ||
+                       (*resolution)[0] > 65536 || (*resolution)[1] > 65536))
+        return "render: --resolution takes two integers W H in 1..65536";
+    for (const std::string &a : aovs)
+        if (a != "direct" && a != "indirect" && a != "emission" && a != "background" && a != "depth")
+            return "render: --aov: unknown AOV '" + a + "' (direct, indirect, emission, background, depth)";
+    for (const std::string &s : sets)
+        if (s.find('=') == std::string::npos) return "render: --set " + s + ": expected key.path=value";
+    return "";
+}
+
+std::string RenderOptions::commandLine() const {
+    std::ostringstream os;
+    os << "vdb_photon render " << input << " -o " << output << " --frame " << frame;
+    if (!preview.empty()) os << " --preview " << preview;
+    if (photons) os << " --photons " << *photons;
+    if (spp) os << " --spp " << *spp;
+    if (threads) os << " --threads " << *threads;
+    if (seed) os << " --seed " << *seed;
+    if (integrator) os << " --integrator " << *integrator;
+    for (const std::string &s : sets) os << " --set '" << s << "'";
+    for (const std::string &a : aovs) os << " --aov " << a;
+    if (resolution) os << " --resolution " << (*resolution)[0] << ' ' << (*resolution)[1];
+    if (up != "y") os << " --up " << up;
+    return os.str();
+}
+
+}  // namespace vdbp

@@ -1,0 +1,58 @@
+// vdb_photon — the integrator interface shared by the photon ray marcher and the path tracer.
+#pragma once
+
+#include "lights/light.h"
+#include "media/media.h"
+#include "photons/photon_map.h"
+
+#include <memory>
+#include <vector>
+
+namespace vdbp {
+
+/// @brief What an integrator reads: the prepared scene (all const, shared by threads).
+struct SceneView {
+    const Media &media;
+    const std::vector<std::unique_ptr<Light>> &lights;
+    const PhotonMap *photons;      ///< null for the path tracer or when pass 1 was skipped
+    const RenderSettings &settings;
+};
+
+/// @brief One camera sample, split into the parts the AOVs report.
+/// L = direct + indirect + emission + background.
+struct RadianceSample {
+    RGB L, direct, indirect, emission, background;
+    double alpha = 0;      ///< 1 − transmittance of the camera ray
+    double depth = kInfinity; ///< distance to the first significant density
+};
+
+/// @brief Per-thread state: lookup accessors and query scratch (made once per tile).
+struct ThreadState {
+    Media::Accessor acc;
+    PhotonMap::Scratch scratch;
+};
+
+class Integrator {
+public:
+    explicit Integrator(const SceneView &scene) : scene_(scene) {}
+    virtual ~Integrator() = default;
+    virtual RadianceSample Li(const Ray &ray, Rng &rng, ThreadState &ts) const = 0;
+    ThreadState makeThreadState() const {
+        return {scene_.media.accessor(), PhotonMap::Scratch(scene_.settings.gatherK)};
+    }
+
+protected:
+    /// Single-sample direct light at p from every light, with ratio-tracking transmittance:
+    /// Σ_l p(−wi → dOut) Li Tr / pdf.
+    RGB directLight(const Vec3 &p, const Vec3 &dOut, const PhaseMix &phase, Rng &rng,
+                    Media::Accessor &acc) const;
+    /// Where a camera ray ends: the nearest visible light surface before tMax (its radiance in
+    /// L, its distance returned), or kInfinity with L = environment radiance.
+    double backgroundHit(const Ray &ray, RGB &L) const;
+
+    const SceneView &scene_;
+};
+
+std::unique_ptr<Integrator> createIntegrator(const SceneView &scene);
+
+}  // namespace vdbp

@@ -1,0 +1,89 @@
+#include "integrators/renderer.h"
+
+#include <tbb/blocked_range2d.h>
+#include <tbb/parallel_for.h>
+
+#include <atomic>
+#include <chrono>
+
+namespace vdbp {
+
+namespace {
+constexpr int kTile = 16;
+
+/// Replace anything non-finite by 0: output never carries NaN or Inf.
+float finite(double v) {
+    const float f = float(v);
+    return std::isfinite(f) ? f : 0.0f;
+}
+
+void addLayer(Image &img, const std::string &name, size_t pixel, const RGB &c) {
+    img.aovs[name + ".R"][pixel] = finite(c.r);
+    img.aovs[name + ".G"][pixel] = finite(c.g);
+    img.aovs[name + ".B"][pixel] = finite(c.b);
+}
+}  // namespace
+
+Image renderImage(const Camera &camera, const Integrator &integrator, const RenderSettings &st,
+                  bool aovs, RenderLoopStats &stats,
+                  const std::function<void(uint64_t, uint64_t)> &progress) {
+    const auto start = std::chrono::steady_clock::now();
+    const int W = camera.width(), H = camera.height();
+    Image img(W, H);
+    if (aovs) {
+        for (const char *layer : {"direct", "indirect", "emission", "background"})
+            for (const char *ch : {".R", ".G", ".B"})
+                img.aovs[std::string(layer) + ch].assign(size_t(W) * H, 0.0f);
+        img.aovs["depth.Z"].assign(size_t(W) * H, 0.0f);
+    }
+    const uint64_t totalPixels = uint64_t(W) * H;
+    std::atomic<uint64_t> done{0};
+    const int spp = std::max(1, st.spp);
+
+    tbb::parallel_for(
+        tbb::blocked_range2d<int>(0, H, kTile, 0, W, kTile),
+        [&](const tbb::blocked_range2d<int> &r) {
+            ThreadState ts = integrator.makeThreadState();
+            for (int y = r.rows().begin(); y != r.rows().end(); ++y) {
+                for (int x = r.cols().begin(); x != r.cols().end(); ++x) {
+                    const size_t pixel = size_t(y) * W + x;
+                    RadianceSample sum;
+                    double alpha = 0, depth = kInfinity;
+                    sum.L = sum.direct = sum.indirect = sum.emission = sum.background = RGB(0.0);
+                    for (int s = 0; s < spp; ++s) {
+                        Rng rng(st.seed, pixel, uint64_t(s));
+                        const double jx = rng.uniform(), jy = rng.uniform();
+                        const RadianceSample rs = integrator.Li(camera.generateRay(x + jx, y + jy), rng, ts);
+                        sum.L += rs.L;
+                        sum.direct += rs.direct;
+                        sum.indirect += rs.indirect;
+                        sum.emission += rs.emission;
+                        sum.background += rs.background;
+                        alpha += rs.alpha;
+                        depth = std::min(depth, rs.depth);
+                    }
+                    const double inv = 1.0 / spp;
+                    float *px = img.pixel(x, y);
+                    px[0] = finite(sum.L.r * inv);
+                    px[1] = finite(sum.L.g * inv);
+                    px[2] = finite(sum.L.b * inv);
+                    px[3] = finite(std::clamp(alpha * inv, 0.0, 1.0));
+                    if (aovs) {
+                        addLayer(img, "direct", pixel, sum.direct * inv);
+                        addLayer(img, "indirect", pixel, sum.indirect * inv);
+                        addLayer(img, "emission", pixel, sum.emission * inv);
+                        addLayer(img, "background", pixel, sum.background * inv);
+                        img.aovs["depth.Z"][pixel] = std::isfinite(depth) ? float(depth) : 0.0f;
+                    }
+                }
+            }
+            const uint64_t d = done.fetch_add(uint64_t(r.rows().size()) * r.cols().size()) +
+                               uint64_t(r.rows().size()) * r.cols().size();
+            if (progress) progress(d, totalPixels);
+        });
+    stats.cameraSamples = totalPixels * uint64_t(spp);
+    stats.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    return img;
+}
+
+}  // namespace vdbp

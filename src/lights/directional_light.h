@@ -1,0 +1,32 @@
+// vdb_photon — a directional (distant) light.
+//
+// | key        | type | default   | units / meaning                                  |
+// |------------|------|-----------|--------------------------------------------------|
+// | direction  | vec3 | (0,-1,0)  | direction the light travels (normalised)         |
+// | irradiance | RGB  | 1         | W/m² on a surface facing the light               |
+//
+// Photons start on a disk covering the scene's bounding sphere.
+#pragma once
+
+#include "lights/light.h"
+
+namespace vdbp {
+
+class DirectionalLight : public Light {
+public:
+    explicit DirectionalLight(const LightDesc &d) : dir_(d.direction), E_(d.irradiance) {}
+    void prepare(const Box3 &b) override;
+    bool sampleLi(const Vec3 &p, const Vec3 &dOut, const PhaseMix &phase, Rng &rng,
+                  LiSample &s) const override;
+    RGB power() const override { return E_ * (kPi * radius_ * radius_); }
+    PhotonEmission emitPhoton(Rng &rng) const override;
+    const char *typeName() const override { return "directional"; }
+
+private:
+    Vec3 dir_;
+    RGB E_;
+    Vec3 center_{0, 0, 0};
+    double radius_ = 0;
+};
+
+}  // namespace vdbp

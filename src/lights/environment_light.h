@@ -1,0 +1,35 @@
+// vdb_photon — a constant environment surrounding the scene.
+//
+// | key      | type | default | units / meaning                               |
+// |----------|------|---------|-----------------------------------------------|
+// | radiance | RGB  | 1       | W/(m²·sr) arriving from every direction        |
+// | visible  | bool | true    | camera rays that leave the scene see it        |
+//
+// Shadow rays sample the phase function (exact importance sampling for a constant
+// environment); photons start on a disk covering the scene's bounding sphere, in a uniformly
+// chosen direction.
+#pragma once
+
+#include "lights/light.h"
+
+namespace vdbp {
+
+class EnvironmentLight : public Light {
+public:
+    explicit EnvironmentLight(const LightDesc &d) : L_(d.radiance), visible_(d.visible) {}
+    void prepare(const Box3 &b) override;
+    bool sampleLi(const Vec3 &p, const Vec3 &dOut, const PhaseMix &phase, Rng &rng,
+                  LiSample &s) const override;
+    RGB power() const override { return L_ * (kPi * radius_ * radius_ * 4.0 * kPi); }
+    PhotonEmission emitPhoton(Rng &rng) const override;
+    RGB escapedRadiance(const Vec3 &) const override { return visible_ ? L_ : RGB(0.0); }
+    const char *typeName() const override { return "environment"; }
+
+private:
+    RGB L_;
+    bool visible_;
+    Vec3 center_{0, 0, 0};
+    double radius_ = 0;
+};
+
+}  // namespace vdbp

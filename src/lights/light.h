@@ -1,0 +1,65 @@
+// vdb_photon — the light interface: sampled by shadow rays in pass 2 and by the path tracer,
+// emitting photons in pass 1.
+//
+// Directions: `wi` points from the shading point towards the light; photon rays carry the
+// direction the light travels.
+#pragma once
+
+#include "core/rng.h"
+#include "media/phase_hg.h"
+#include "scene/scene_desc.h"
+
+#include <memory>
+#include <vector>
+
+namespace vdbp {
+
+/// @brief Incident light at a point from one light sample.
+struct LiSample {
+    Vec3 wi;             ///< towards the light, unit
+    double dist = 0;     ///< to the light sample (kInfinity for directional / environment)
+    RGB Li;              ///< incident radiance (delta lights: irradiance or I/r²)
+    double pdf = 1;      ///< solid-angle pdf of wi (1 for delta lights)
+    bool phaseSampled = false; ///< wi was drawn from the phase function: Li is the whole weight
+};
+
+/// @brief One photon leaving a light: its ray and the power it carries (an unbiased estimate
+/// of the light's total power; the tracer divides by the photon count).
+struct PhotonEmission {
+    Ray ray;
+    RGB power;
+};
+
+class Light {
+public:
+    virtual ~Light() = default;
+    /// Prepare with the bounds of everything the light must cover (directional/environment).
+    virtual void prepare(const Box3 &sceneBounds) { (void)sceneBounds; }
+    /// Sample incident light at p. dOut is the direction the scattered light leaves p in
+    /// (towards the viewer) and `phase` the phase function there, for phase-sampled lights.
+    /// Returns false when the sample carries no light.
+    virtual bool sampleLi(const Vec3 &p, const Vec3 &dOut, const PhaseMix &phase, Rng &rng,
+                          LiSample &s) const = 0;
+    /// Total emitted power towards the scene bounds, W (RGB).
+    virtual RGB power() const = 0;
+    virtual PhotonEmission emitPhoton(Rng &rng) const = 0;
+    /// Camera rays: radiance seen along `ray` if it hits the light before tMax (quad lights).
+    virtual bool intersect(const Ray &ray, double tMax, double &t, RGB &L) const {
+        (void)ray; (void)tMax; (void)t; (void)L;
+        return false;
+    }
+    /// Radiance of rays escaping the scene towards `dir` (environment lights).
+    virtual RGB escapedRadiance(const Vec3 &dir) const { (void)dir; return RGB(0.0); }
+    virtual const char *typeName() const = 0;
+};
+
+/// Builds the light described by `d`.
+std::unique_ptr<Light> createLight(const LightDesc &d);
+
+/// A disk of radius `radius` perpendicular to `dir`, centred on `center` and moved back by
+/// `radius` along -dir: where directional and environment photons start.
+Ray diskPhotonRay(const Vec3 &center, double radius, const Vec3 &dir, Rng &rng);
+/// Uniform direction on the sphere.
+Vec3 uniformSphere(double u1, double u2);
+
+}  // namespace vdbp

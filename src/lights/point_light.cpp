@@ -1,0 +1,21 @@
+#include "lights/point_light.h"
+
+namespace vdbp {
+
+bool PointLight::sampleLi(const Vec3 &p, const Vec3 &, const PhaseMix &, Rng &, LiSample &s) const {
+    const Vec3 d = pos_ - p;
+    const double d2 = d.lengthSqr();
+    if (!(d2 > 0)) return false;
+    s.dist = std::sqrt(d2);
+    s.wi = d / s.dist;
+    s.Li = I_ / d2;
+    s.pdf = 1;
+    return !I_.isBlack();
+}
+
+PhotonEmission PointLight::emitPhoton(Rng &rng) const {
+    const double u1 = rng.uniform(), u2 = rng.uniform();
+    return {{pos_, uniformSphere(u1, u2)}, power()};
+}
+
+}  // namespace vdbp

@@ -1,0 +1,76 @@
+// vdb_photon — the one free-flight routine every integrator shares.
+//
+// sampleFreeFlight() walks the majorant grid along a ray and proposes tentative collisions with
+// density σ̄ (the cell's majorant), exactly as pbrt-v4's SampleT_maj: the caller's callback sees
+// each one with the medium there and decides what happens (null collision, scattering,
+// absorption) by returning whether to keep walking. Delta tracking, spectral tracking, ratio
+// tracking and the photon tracer are all written as callbacks on top of it.
+#pragma once
+
+#include "core/rng.h"
+#include "media/media.h"
+
+namespace vdbp {
+
+/// Proposes tentative collisions along `ray` (unit direction) in [tMin, tMax].
+/// `cb(double t, const MediumPoint &mp, double sigmaMaj) -> bool` returns false to stop.
+/// Returns true when the ray reached tMax (or left the media) without being stopped.
+template <class Callback>
+bool sampleFreeFlight(const Media &media, Media::Accessor &acc, const Ray &ray, double tMin,
+                      double tMax, Rng &rng, bool withEmission, Callback &&cb) {
+    MajorantGrid::Iterator it(media.majorants(), ray, tMin, tMax);
+    double t0, t1, maj;
+    while (it.next(t0, t1, maj)) {
+        if (!(maj > 0)) continue;  // empty cell: skip it whole
+        double t = t0;
+        for (;;) {
+            t -= std::log1p(-rng.uniform()) / maj;
+            if (t >= t1) break;  // memoryless: restart in the next cell from its entry
+            const MediumPoint mp = media.sample(ray.at(t), acc, withEmission);
+            if (!cb(t, mp, maj)) return false;
+        }
+    }
+    return true;
+}
+
+/// Ratio-tracking transmittance along `ray` over [tMin, tMax] (unbiased), with Russian roulette
+/// once the estimate falls below 0.1.
+inline RGB transmittance(const Media &media, Media::Accessor &acc, const Ray &ray, double tMin,
+                         double tMax, Rng &rng) {
+    RGB T(1.0);
+    sampleFreeFlight(media, acc, ray, tMin, tMax, rng, false,
+                     [&](double, const MediumPoint &mp, double maj) {
+                         const RGB st = mp.sigmaT();
+                         T *= RGB(1.0 - st.r / maj, 1.0 - st.g / maj, 1.0 - st.b / maj);
+                         const double m = T.maxComponent();
+                         if (m < 0.1) {
+                             if (!(m > 0) || rng.uniform() >= m) { T = RGB(0.0); return false; }
+                             T /= m;
+                         }
+                         return true;
+                     });
+    return max(T, RGB(0.0));
+}
+
+/// @brief The event chosen at a tentative collision by spectral tracking (Kutz et al. 2017).
+enum class Collision { Null, Absorb, Scatter };
+
+/// Chooses absorption / scattering / null collision with probabilities proportional to the
+/// throughput-weighted coefficients and updates `beta` so that the estimator stays unbiased
+/// for chromatic media (it reduces to classic delta tracking for grey ones).
+inline Collision chooseCollision(const MediumPoint &mp, double maj, RGB &beta, double u) {
+    const RGB sn(std::max(0.0, maj - mp.sigmaT().r), std::max(0.0, maj - mp.sigmaT().g),
+                 std::max(0.0, maj - mp.sigmaT().b));
+    const double pa = (mp.sigmaA * beta).average();
+    const double ps = (mp.sigmaS * beta).average();
+    const double pn = (sn * beta).average();
+    const double c = pa + ps + pn;
+    if (!(c > 0)) { beta = RGB(0.0); return Collision::Absorb; }
+    const double x = u * c;
+    if (x < pa) { beta = RGB(0.0); return Collision::Absorb; }
+    if (x < pa + ps) { beta *= mp.sigmaS * (c / (maj * ps)); return Collision::Scatter; }
+    beta *= sn * (c / (maj * pn));
+    return Collision::Null;
+}
+
+}  // namespace vdbp

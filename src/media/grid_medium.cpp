@@ -1,0 +1,126 @@
+#include "media/grid_medium.h"
+
+#include "color/blackbody.h"
+#include "core/error.h"
+
+#include <openvdb/tools/Interpolation.h>
+
+namespace vdbp {
+
+Affine GridMedium::gridIndexToWorld(const openvdb::GridBase &grid, const std::string &where) {
+    const openvdb::math::Transform &xf = grid.transform();
+    if (!xf.isLinear())
+        throw inputError(where, "grid '" + grid.getName() +
+                                    "' has a non-linear (frustum) transform, which is not supported");
+    // Probe the linear map: p = L·i + t.
+    const Vec3 o = xf.indexToWorld(Vec3(0, 0, 0));
+    Affine a;
+    for (int c = 0; c < 3; ++c) {
+        Vec3 e(0, 0, 0);
+        e[c] = 1;
+        const Vec3 col = xf.indexToWorld(e) - o;
+        for (int r = 0; r < 3; ++r) a.m[r][c] = col[r];
+    }
+    for (int r = 0; r < 3; ++r) a.m[r][3] = o[r];
+    return a;
+}
+
+GridMedium::GridMedium(const VolumeDesc &desc, openvdb::FloatGrid::ConstPtr density,
+                       openvdb::FloatGrid::ConstPtr emission)
+    : name_(desc.fileKey + ":" + desc.densityGrid), density_(std::move(density)),
+      emission_(std::move(emission)), densityScale_(desc.densityScale), g_(desc.phaseG),
+      emissionDesc_(desc.emission) {
+    // Compose the scene transform after the grid's own index-to-world map.
+    Affine scene;
+    if (desc.transform) scene = Affine::fromRowMajor4x4(*desc.transform);
+    if (std::abs(scene.determinant()) < 1e-300)
+        throw inputError(desc.keyPath + ".transform", "matrix is not invertible");
+    indexToWorld_ = scene.compose(gridIndexToWorld(*density_, desc.fileKey));
+    if (std::abs(indexToWorld_.determinant()) < 1e-300)
+        throw inputError(desc.fileKey, "grid '" + desc.densityGrid + "' has a singular transform");
+    worldToIndex_ = indexToWorld_.inverse();
+    if (emission_) {
+        emissionIndexToWorld_ = scene.compose(gridIndexToWorld(*emission_, desc.fileKey));
+        emissionWorldToIndex_ = emissionIndexToWorld_.inverse();
+    }
+    sigmaA_ = desc.sigmaA * densityScale_;
+    sigmaS_ = desc.sigmaS * densityScale_;
+
+    // Smallest world-space voxel edge and the voxel volume.
+    voxelSize_ = kInfinity;
+    for (int c = 0; c < 3; ++c) {
+        const Vec3 col(indexToWorld_.m[0][c], indexToWorld_.m[1][c], indexToWorld_.m[2][c]);
+        voxelSize_ = std::min(voxelSize_, col.length());
+    }
+    voxelVolume_ = std::abs(indexToWorld_.determinant());
+
+    // World bounds: the active index box, grown by one voxel for the trilinear footprint.
+    const openvdb::CoordBBox ib = density_->evalActiveVoxelBoundingBox();
+    if (!ib.empty()) bounds_ = worldBoxOfIndexBox(ib, 1.0);
+}
+
+Box3 GridMedium::worldBoxOfIndexBox(const openvdb::CoordBBox &b, double grow) const {
+    Box3 w;
+    const Vec3 lo(b.min().x() - grow, b.min().y() - grow, b.min().z() - grow);
+    const Vec3 hi(b.max().x() + grow, b.max().y() + grow, b.max().z() + grow);
+    for (int i = 0; i < 8; ++i)
+        w.extend(indexToWorld_.apply(Vec3(i & 1 ? hi.x() : lo.x(), i & 2 ? hi.y() : lo.y(),
+                                          i & 4 ? hi.z() : lo.z())));
+    return w;
+}
+
+GridMedium::Accessor GridMedium::accessor() const {
+    Accessor a{density_->getConstAccessor(), std::nullopt};
+    if (emission_) a.emission.emplace(emission_->getConstAccessor());
+    return a;
+}
+
+double GridMedium::density(const Vec3 &pWorld, Accessor &acc) const {
+    const Vec3 idx = worldToIndex_.apply(pWorld);
+    return double(openvdb::tools::BoxSampler::sample(acc.density, idx)) * densityScale_;
+}
+
+RGB GridMedium::emittedRadiance(const Vec3 &pWorld, Accessor &acc) const {
+    if (!emission_) return RGB(0.0);
+    const Vec3 idx = emissionWorldToIndex_.apply(pWorld);
+    const double v = double(openvdb::tools::BoxSampler::sample(*acc.emission, idx));
+    if (!(v > 0)) return RGB(0.0);
+    if (emissionDesc_.mode == EmissionDesc::Mode::Color)
+        return emissionDesc_.color * (emissionDesc_.scale * v);
+    const double kelvin = emissionDesc_.temperatureOffset + emissionDesc_.temperatureScale * v;
+    return blackbody()(kelvin) * emissionDesc_.scale;
+}
+
+void GridMedium::forEachDensityBlock(const std::function<void(const Box3 &, double)> &f) const {
+    const auto &tree = density_->tree();
+    for (auto leaf = tree.cbeginLeaf(); leaf; ++leaf) {
+        float mx = 0.0f;
+        for (auto v = leaf->cbeginValueAll(); v; ++v) mx = std::max(mx, *v);
+        if (mx > 0.0f) f(worldBoxOfIndexBox(leaf->getNodeBoundingBox(), 1.0), double(mx) * densityScale_);
+    }
+    for (auto it = tree.cbeginValueOn(); it; ++it) {
+        if (it.isVoxelValue()) continue;  // voxels were covered leaf by leaf
+        if (*it > 0.0f) f(worldBoxOfIndexBox(it.getBoundingBox(), 1.0), double(*it) * densityScale_);
+    }
+}
+
+void GridMedium::forEachEmissionVoxel(const std::function<void(const Vec3 &, double)> &f) const {
+    if (!emission_) return;
+    const Affine &emissionToWorld = emissionIndexToWorld_;
+    for (auto it = emission_->tree().cbeginValueOn(); it; ++it) {
+        if (!(*it > 0.0f)) continue;
+        if (it.isVoxelValue()) {
+            f(emissionToWorld.apply(Vec3(it.getCoord().x(), it.getCoord().y(), it.getCoord().z())),
+              std::abs(emissionToWorld.determinant()));
+        } else {  // active tile: visit each voxel it stands for
+            const openvdb::CoordBBox b = it.getBoundingBox();
+            for (auto c = b.begin(); c; ++c) {
+                const openvdb::Coord ijk = *c;
+                f(emissionToWorld.apply(Vec3(ijk.x(), ijk.y(), ijk.z())),
+                  std::abs(emissionToWorld.determinant()));
+            }
+        }
+    }
+}
+
+}  // namespace vdbp

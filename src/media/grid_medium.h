@@ -1,0 +1,81 @@
+// vdb_photon — one heterogeneous medium read from an OpenVDB fog volume.
+//
+// | parameter (scene key)  | type      | default   | units / meaning                              |
+// |------------------------|-----------|-----------|----------------------------------------------|
+// | density_grid           | string    | "density" | float fog volume; trilinear lookups          |
+// | density_scale          | double    | 1         | multiplies every density value               |
+// | sigma_a                | RGB or s  | 0.1       | absorption per unit density per world unit   |
+// | sigma_s                | RGB or s  | 1         | scattering per unit density per world unit   |
+// | phase_g                | double    | 0         | Henyey–Greenstein mean cosine                |
+// | emission.mode          | string    | none      | "color": Le = color·scale·grid;              |
+// |                        |           |           | "blackbody": Le = B(offset + t_scale·grid)·scale |
+// | transform              | 16 double | identity  | applied after the grid's index-to-world map  |
+//
+// σ_a(x) = density(x)·density_scale·sigma_a, likewise σ_s; the emission source term is σ_a·Le.
+// Lifecycle: construct (grids already loaded and sanitised) → const lookups from many threads,
+// each with its own Accessor.
+#pragma once
+
+#include "media/affine.h"
+#include "scene/scene_desc.h"
+
+#include <openvdb/openvdb.h>
+
+#include <functional>
+
+namespace vdbp {
+
+class GridMedium {
+public:
+    /// Per-thread lookup state (OpenVDB accessors cache tree paths and are not thread-safe).
+    struct Accessor {
+        openvdb::FloatGrid::ConstAccessor density;
+        std::optional<openvdb::FloatGrid::ConstAccessor> emission;
+    };
+
+    /// @throw vdbp::Error naming desc.keyPath when a transform is not affine or not invertible.
+    GridMedium(const VolumeDesc &desc, openvdb::FloatGrid::ConstPtr density,
+               openvdb::FloatGrid::ConstPtr emission);
+
+    Accessor accessor() const;
+
+    /// Density (after density_scale) at a world position.
+    double density(const Vec3 &pWorld, Accessor &acc) const;
+    /// Emitted radiance Le (not yet multiplied by σ_a) at a world position.
+    RGB emittedRadiance(const Vec3 &pWorld, Accessor &acc) const;
+
+    const RGB &sigmaA() const { return sigmaA_; }  ///< per unit (scaled) density
+    const RGB &sigmaS() const { return sigmaS_; }
+    double phaseG() const { return g_; }
+    bool hasEmission() const { return bool(emission_); }
+    const Box3 &bounds() const { return bounds_; }           ///< world, conservative
+    double voxelSize() const { return voxelSize_; }           ///< smallest world voxel edge
+    const std::string &name() const { return name_; }
+    const openvdb::FloatGrid &densityGrid() const { return *density_; }
+    const Affine &indexToWorld() const { return indexToWorld_; }
+
+    /// Calls f(world box, max density in it) for every leaf and active tile of the density
+    /// tree, the box grown by one voxel so trilinear lookups are covered.
+    void forEachDensityBlock(const std::function<void(const Box3 &, double)> &f) const;
+    /// Calls f(world position of a voxel centre, world voxel volume) for every active, positive
+    /// emission voxel (active tiles voxel by voxel); used to build the emission photon source.
+    void forEachEmissionVoxel(const std::function<void(const Vec3 &, double)> &f) const;
+    double voxelVolume() const { return voxelVolume_; }
+    /// Index-to-world map of the emission grid (identity when there is none).
+    const Affine &emissionIndexToWorld() const { return emissionIndexToWorld_; }
+
+private:
+    static Affine gridIndexToWorld(const openvdb::GridBase &grid, const std::string &where);
+    Box3 worldBoxOfIndexBox(const openvdb::CoordBBox &b, double grow) const;
+
+    std::string name_;
+    openvdb::FloatGrid::ConstPtr density_, emission_;
+    Affine indexToWorld_, worldToIndex_, emissionWorldToIndex_, emissionIndexToWorld_;
+    RGB sigmaA_, sigmaS_;
+    double densityScale_ = 1, g_ = 0;
+    EmissionDesc emissionDesc_;
+    Box3 bounds_;
+    double voxelSize_ = 1, voxelVolume_ = 1;
+};
+
+}  // namespace vdbp

@@ -1,0 +1,53 @@
+#include "media/media.h"
+
+namespace vdbp {
+
+Media::Media(std::vector<std::unique_ptr<GridMedium>> volumes, double majorantCellVoxels)
+    : volumes_(std::move(volumes)) {
+    finestVoxel_ = kInfinity;
+    for (const auto &v : volumes_) {
+        bounds_.extend(v->bounds());
+        finestVoxel_ = std::min(finestVoxel_, v->voxelSize());
+        hasEmission_ = hasEmission_ || v->hasEmission();
+        hasScattering_ = hasScattering_ || v->sigmaS().maxComponent() > 0;
+    }
+    if (!std::isfinite(finestVoxel_)) finestVoxel_ = 1.0;
+    if (bounds_.empty()) return;
+
+    // One majorant grid for all volumes: per volume the max over each cell, then summed.
+    majorants_ = MajorantGrid(bounds_, majorantCellVoxels * finestVoxel_);
+    for (const auto &v : volumes_) {
+        MajorantGrid mine(bounds_, majorantCellVoxels * finestVoxel_);
+        const double sigmaTMax = (v->sigmaA() + v->sigmaS()).maxComponent();
+        v->forEachDensityBlock([&](const Box3 &box, double maxDensity) {
+            // A small relative margin keeps the bound safe under float rounding.
+            mine.splatMax(box, maxDensity * sigmaTMax * (1.0 + 1e-6));
+        });
+        majorants_.add(mine);
+    }
+}
+
+Media::Accessor Media::accessor() const {
+    Accessor a;
+    a.perVolume.reserve(volumes_.size());
+    for (const auto &v : volumes_) a.perVolume.push_back(v->accessor());
+    return a;
+}
+
+MediumPoint Media::sample(const Vec3 &p, Accessor &acc, bool withEmission) const {
+    MediumPoint mp;
+    for (size_t i = 0; i < volumes_.size(); ++i) {
+        const GridMedium &v = *volumes_[i];
+        if (!v.bounds().contains(p)) continue;
+        const double d = v.density(p, acc.perVolume[i]);
+        if (!(d > 0)) continue;
+        const RGB sa = v.sigmaA() * d, ss = v.sigmaS() * d;
+        mp.sigmaA += sa;
+        mp.sigmaS += ss;
+        mp.phase.add(v.phaseG(), ss.average());
+        if (withEmission && v.hasEmission()) mp.emission += sa * v.emittedRadiance(p, acc.perVolume[i]);
+    }
+    return mp;
+}
+
+}  // namespace vdbp

@@ -1,0 +1,55 @@
+// vdb_photon — the volume photon map: photons indexed by FLANN's exact kd-tree, and the
+// k-nearest-photon radiance estimate of Jensen & Christensen (1998).
+//
+// | parameter         | type   | default | meaning                                           |
+// |-------------------|--------|---------|---------------------------------------------------|
+// | gather_k          | int    | 64      | photons in the estimate                           |
+// | max_gather_radius | double | 0       | world units; 0 = no limit                         |
+//
+// estimate(x, ω) = Σ_{i<k} p(ω_i → ω) ΔΦ_i / (4/3 π r_k³) approximates σ_s ∫ p L dω' (the
+// photons were stored with density σ_s·fluence, so σ_s cancels). r_k is the distance to the
+// k-th photon, which itself is left out of the sum: (k−1)/V_k is the unbiased density estimate
+// for a Poisson process.
+#pragma once
+
+#include "media/phase_hg.h"
+#include "photons/photon.h"
+
+#include <memory>
+#include <vector>
+
+namespace vdbp {
+
+class PhotonMap {
+public:
+    /// Per-thread scratch for queries (no allocation per query).
+    struct Scratch {
+        explicit Scratch(int k = 1);
+        struct Impl;
+        std::shared_ptr<Impl> impl;
+    };
+
+    PhotonMap();
+    ~PhotonMap();
+    /// Takes the photons and builds the kd-tree.
+    explicit PhotonMap(std::vector<Photon> photons);
+    PhotonMap(PhotonMap &&) noexcept;
+    PhotonMap &operator=(PhotonMap &&) noexcept;
+
+    size_t size() const { return photons_.size(); }
+    const std::vector<Photon> &photons() const { return photons_; }
+    size_t memoryBytes() const;
+
+    /// In-scattered radiance from the stored photons at x towards dOut (direction of travel
+    /// of the scattered light). Writes the gather radius used to `radius`.
+    RGB estimate(const Vec3 &x, const Vec3 &dOut, const PhaseMix &phase, int k,
+                 double maxRadius, Scratch &scratch, double *radius = nullptr) const;
+
+private:
+    struct Index;
+    std::vector<Photon> photons_;
+    std::vector<float> points_;
+    std::unique_ptr<Index> index_;
+};
+
+}  // namespace vdbp

@@ -1,0 +1,118 @@
+#include "photons/photon_tracer.h"
+
+#include "media/free_flight.h"
+
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+
+namespace vdbp {
+
+PhotonTracer::PhotonTracer(const Media &media, const std::vector<const Light *> &lights,
+                           const VolumeEmitter *emitter, int maxBounces)
+    : media_(media), lights_(lights), emitter_(emitter && !emitter->empty() ? emitter : nullptr),
+      maxBounces_(maxBounces) {
+    for (const Light *l : lights_) {
+        totalWeight_ += std::max(0.0, l->power().average());
+        sourceCdf_.push_back(totalWeight_);
+    }
+    if (emitter_) {
+        totalWeight_ += emitter_->power().average();
+        sourceCdf_.push_back(totalWeight_);
+    }
+}
+
+RGB PhotonTracer::totalPower() const {
+    RGB p(0.0);
+    for (const Light *l : lights_) p += l->power();
+    if (emitter_) p += emitter_->power();
+    return p;
+}
+
+void PhotonTracer::traceOne(uint64_t index, uint64_t count, uint64_t seed, Media::Accessor &acc,
+                            std::vector<Photon> &out) const {
+    Rng rng(seed, 0x9407'0000'0000ULL + index);
+    // Choose a source in proportion to its power.
+    const double x = rng.uniform() * totalWeight_;
+    size_t src = size_t(std::upper_bound(sourceCdf_.begin(), sourceCdf_.end(), x) - sourceCdf_.begin());
+    src = std::min(src, sourceCdf_.size() - 1);
+    const double pSrc = (sourceCdf_[src] - (src ? sourceCdf_[src - 1] : 0.0)) / totalWeight_;
+    if (!(pSrc > 0)) return;
+    const bool fromVolume = src >= lights_.size();
+    const PhotonEmission em = fromVolume ? emitter_->emitPhoton(rng, acc) : lights_[src]->emitPhoton(rng);
+    RGB beta = em.power / (pSrc * double(count));
+    if (!beta.isFinite() || beta.isBlack()) return;
+
+    Ray ray = em.ray;
+    for (int bounce = 0; bounce < maxBounces_; ++bounce) {
+        // Free flight to the next real collision (spectral tracking).
+        bool scattered = false;
+        Vec3 pos;
+        PhaseMix phase;
+        sampleFreeFlight(media_, acc, ray, 0.0, kInfinity, rng, false,
+                         [&](double t, const MediumPoint &mp, double maj) {
+                             const Collision c = chooseCollision(mp, maj, beta, rng.uniform());
+                             if (c == Collision::Null) return true;
+                             if (c == Collision::Scatter) {
+                                 scattered = true;
+                                 pos = ray.at(t);
+                                 phase = mp.phase;
+                             }
+                             return false;
+                         });
+        if (!scattered || !beta.isFinite() || beta.isBlack()) return;
+        // Store all but the first scattering of a light's photon (pass 2 does direct light).
+        if (bounce > 0 || fromVolume) {
+            Photon p;
+            for (int c = 0; c < 3; ++c) {
+                p.pos[c] = float(pos[c]);
+                p.dir[c] = float(ray.dir[c]);
+                p.power[c] = float(beta[c]);
+            }
+            out.push_back(p);
+        }
+        const double u1 = rng.uniform(), u2 = rng.uniform();
+        ray = {pos, phase.sample(ray.dir, u1, u2)};
+    }
+}
+
+std::vector<Photon> PhotonTracer::trace(uint64_t count, uint64_t seed, PhotonPassStats &stats,
+                                        const std::function<void(uint64_t, uint64_t)> &progress) const {
+    const auto start = std::chrono::steady_clock::now();
+    stats = PhotonPassStats{};
+    std::vector<Photon> all;
+    if (count == 0 || sourceCdf_.empty() || !(totalWeight_ > 0) || media_.empty()) return all;
+
+    // Step 1: per-block buffers, no locks.
+    constexpr uint64_t kBlock = 4096;
+    const uint64_t blocks = (count + kBlock - 1) / kBlock;
+    std::vector<std::vector<Photon>> perBlock(blocks);
+    std::atomic<uint64_t> done{0};
+    tbb::parallel_for(tbb::blocked_range<uint64_t>(0, blocks, 1), [&](const tbb::blocked_range<uint64_t> &r) {
+        Media::Accessor acc = media_.accessor();
+        for (uint64_t b = r.begin(); b != r.end(); ++b) {
+            const uint64_t i0 = b * kBlock, i1 = std::min(count, i0 + kBlock);
+            for (uint64_t i = i0; i < i1; ++i) traceOne(i, count, seed, acc, perBlock[b]);
+            const uint64_t d = done.fetch_add(i1 - i0) + (i1 - i0);
+            if (progress) progress(d, count);
+        }
+    });
+
+    // Step 2: concatenate in block order, so the map does not depend on the thread count.
+    size_t total = 0;
+    for (const auto &v : perBlock) total += v.size();
+    all.reserve(total);
+    for (auto &v : perBlock) {
+        all.insert(all.end(), v.begin(), v.end());
+        std::vector<Photon>().swap(v);
+    }
+    stats.emitted = count;
+    stats.stored = all.size();
+    stats.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    return all;
+}
+
+}  // namespace vdbp

@@ -1,0 +1,51 @@
+#include "photons/volume_emitter.h"
+
+#include <algorithm>
+
+namespace vdbp {
+
+namespace {
+RGB emissionOf(const GridMedium &v, const Vec3 &p, GridMedium::Accessor &a) {
+    const double d = v.density(p, a);
+    if (!(d > 0)) return RGB(0.0);
+    return v.sigmaA() * d * v.emittedRadiance(p, a);
+}
+}  // namespace
+
+VolumeEmitter::VolumeEmitter(const Media &media) : media_(&media) {
+    Media::Accessor acc = media.accessor();
+    for (size_t vi = 0; vi < media.volumes().size(); ++vi) {
+        const GridMedium &v = *media.volumes()[vi];
+        if (!v.hasEmission()) continue;
+        GridMedium::Accessor &a = acc.perVolume[vi];
+        v.forEachEmissionVoxel([&](const Vec3 &center, double volume) {
+            const RGB e = emissionOf(v, center, a);
+            const double w = e.average() * volume;
+            if (!(w > 0)) return;
+            total_ += w;
+            voxels_.push_back({center, uint32_t(vi)});
+            cdf_.push_back(total_);
+            power_ += e * (4.0 * kPi * volume);
+        });
+    }
+}
+
+PhotonEmission VolumeEmitter::emitPhoton(Rng &rng, Media::Accessor &acc) const {
+    // Pick a voxel by its weight, then a uniform point in it.
+    const double x = rng.uniform() * total_;
+    size_t i = size_t(std::upper_bound(cdf_.begin(), cdf_.end(), x) - cdf_.begin());
+    i = std::min(i, cdf_.size() - 1);
+    const double wi = cdf_[i] - (i ? cdf_[i - 1] : 0.0);
+    const Voxel &vx = voxels_[i];
+    const GridMedium &v = *media_->volumes()[vx.volume];
+    const Affine &A = v.emissionIndexToWorld();
+    const Vec3 jitter(rng.uniform() - 0.5, rng.uniform() - 0.5, rng.uniform() - 0.5);
+    const Vec3 p = vx.center + A.applyVector(jitter);
+    // Weight = 4π σ_a Le(p) / pdf(p), pdf(p) = wi / (total · voxelVolume).
+    const double volume = std::abs(A.determinant());
+    const RGB e = emissionOf(v, p, acc.perVolume[vx.volume]);
+    const double u1 = rng.uniform(), u2 = rng.uniform();
+    return {{p, uniformSphere(u1, u2)}, e * (4.0 * kPi * total_ * volume / wi)};
+}
+
+}  // namespace vdbp

@@ -1,0 +1,37 @@
+// vdb_photon — emissive volumes as photon sources.
+//
+// Fire lights its own smoke: photons start inside emissive voxels with power ∝ σ_a·Le, in
+// uniformly distributed directions. Voxels are chosen in proportion to σ_a·Le at their centre,
+// the position is uniform in the voxel, and the photon's power is re-weighted by the true
+// σ_a·Le at that point, so the estimate is unbiased wherever a voxel centre carries emission.
+#pragma once
+
+#include "lights/light.h"
+#include "media/media.h"
+
+#include <vector>
+
+namespace vdbp {
+
+class VolumeEmitter {
+public:
+    explicit VolumeEmitter(const Media &media);
+    bool empty() const { return cdf_.empty() || !(total_ > 0); }
+    /// Estimated emitted power, W (RGB), 4π ∫ σ_a Le dV.
+    RGB power() const { return power_; }
+    /// `acc` must come from the same Media.
+    PhotonEmission emitPhoton(Rng &rng, Media::Accessor &acc) const;
+
+private:
+    struct Voxel {
+        Vec3 center;
+        uint32_t volume;
+    };
+    const Media *media_;
+    std::vector<Voxel> voxels_;
+    std::vector<double> cdf_;  ///< running sums of the proposal weights
+    double total_ = 0;
+    RGB power_;
+};
+
+}  // namespace vdbp

@@ -1,0 +1,55 @@
+#include "scene/scene.h"
+
+#include "core/log.h"
+#include "io/vdb_reader.h"
+
+namespace vdbp {
+
+std::unique_ptr<Scene> Scene::load(const SceneDesc &desc) {
+    std::unique_ptr<Scene> scene(new Scene(desc));
+
+    // Volumes: read only the grids the scene names.
+    std::vector<std::unique_ptr<GridMedium>> volumes;
+    for (const VolumeDesc &v : desc.volumes) {
+        ScalarGrid density = readScalarGrid(v.file, v.densityGrid, v.keyPath + ".density_grid");
+        if (density.invalidValues)
+            warn(v.file, ": grid '", v.densityGrid, "': ", density.invalidValues,
+                 " NaN, infinite or negative values read as 0");
+        verbose("read ", v.file, ": grid '", v.densityGrid, "' (", density.grid->activeVoxelCount(),
+                " active voxels)");
+        openvdb::FloatGrid::Ptr emission;
+        if (v.emission.mode != EmissionDesc::Mode::None) {
+            ScalarGrid e = readScalarGrid(v.file, v.emission.grid, v.keyPath + ".emission.grid");
+            if (e.invalidValues)
+                warn(v.file, ": grid '", v.emission.grid, "': ", e.invalidValues,
+                     " NaN, infinite or negative values read as 0");
+            verbose("read ", v.file, ": grid '", v.emission.grid, "' (", e.grid->activeVoxelCount(),
+                    " active voxels)");
+            emission = e.grid;
+        }
+        if (density.grid->activeVoxelCount() == 0)
+            warn(v.file, ": grid '", v.densityGrid, "' is empty");
+        volumes.push_back(std::make_unique<GridMedium>(v, density.grid, emission));
+    }
+    scene->media_ = Media(std::move(volumes));
+
+    // Lights, prepared with the bounds they must cover.
+    for (const LightDesc &l : desc.lights) {
+        scene->lights_.push_back(createLight(l));
+        scene->lights_.back()->prepare(scene->media_.bounds());
+    }
+    if (scene->media_.hasEmission()) {
+        scene->emitter_ = std::make_unique<VolumeEmitter>(scene->media_);
+        if (scene->emitter_->empty()) scene->emitter_.reset();
+    }
+    return scene;
+}
+
+bool Scene::needsPhotons() const {
+    if (media_.empty() || !media_.hasScattering()) return false;
+    for (const auto &l : lights_)
+        if (!l->power().isBlack()) return true;
+    return emitter_ != nullptr;
+}
+
+}  // namespace vdbp

@@ -1,0 +1,40 @@
+// vdb_photon — the loaded scene: lifecycle step "load" + "prepare".
+//
+// Scene::load reads every grid the description names (only those), builds the media with their
+// majorant grid, the lights (prepared with the media bounds) and the volume emitter.
+#pragma once
+
+#include "film/camera.h"
+#include "lights/light.h"
+#include "media/media.h"
+#include "photons/volume_emitter.h"
+#include "scene/scene_desc.h"
+
+#include <memory>
+#include <vector>
+
+namespace vdbp {
+
+class Scene {
+public:
+    /// @throw vdbp::Error naming the file, grid or key on bad input.
+    static std::unique_ptr<Scene> load(const SceneDesc &desc);
+
+    const SceneDesc &desc() const { return desc_; }
+    const Camera &camera() const { return camera_; }
+    const Media &media() const { return media_; }
+    const std::vector<std::unique_ptr<Light>> &lights() const { return lights_; }
+    const VolumeEmitter *emitter() const { return emitter_.get(); }
+    /// Whether pass 1 can contribute: something scatters and something emits light into it.
+    bool needsPhotons() const;
+
+private:
+    explicit Scene(const SceneDesc &desc) : desc_(desc), camera_(desc.camera) {}
+    SceneDesc desc_;
+    Camera camera_;
+    Media media_;
+    std::vector<std::unique_ptr<Light>> lights_;
+    std::unique_ptr<VolumeEmitter> emitter_;
+};
+
+}  // namespace vdbp
