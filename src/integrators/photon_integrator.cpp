@@ -2,19 +2,66 @@
 
 namespace vdbp {
 
+namespace {
+/// Below this camera transmittance, shadow rays and gathers are Russian-rouletted (unbiased).
+constexpr double kRouletteT = 0.05;
+}  // namespace
+
 /// State of one camera ray's march.
 struct PhotonIntegrator::March {
     const Ray &ray;
     Rng &rng;
     ThreadState &ts;
+    double stepLen;
     RGB T{1.0};                 ///< camera transmittance so far
     RGB direct{0.0}, indirect{0.0}, emission{0.0};
     double prevSigma = -1, prevE = 0; ///< previous step's σ_t (−1: none yet) and T·σ_a·Le
-    double gatherT = -kInfinity, gatherReuse = 0;  ///< last gather position / re-use length
-    RGB gathered{0.0};
+    // The current stratum of the photon-gather sampling: [indA, indA + indH), sample at indS.
+    bool indStarted = false;
+    double indA = 0, indH = 0, indS = 0;
+    double lastRadius = 0;      ///< gather radius of the last estimate
     double depth = kInfinity;
     bool done = false;
 };
+
+double PhotonIntegrator::gatherSpacing(const March &m) const {
+    const double h = m.lastRadius > 0 ? 0.5 * m.lastRadius : 4.0 * m.stepLen;
+    return std::clamp(h, m.stepLen, 16.0 * m.stepLen);
+}
+
+void PhotonIntegrator::gatherInStep(March &m, double a, double len, const RGB &tStart,
+                                    const RGB &sigmaT) const {
+    const RenderSettings &st = scene_.settings;
+    for (;;) {
+        if (!m.indStarted || m.indA + m.indH <= a) {  // (re)start the strata at this step
+            m.indStarted = true;
+            m.indA = a;
+            m.indH = gatherSpacing(m);
+            m.indS = m.indA + m.rng.uniform() * m.indH;
+        }
+        if (m.indS >= a + len) return;  // this stratum's sample lies in a later step
+        if (m.indS >= a) {
+            RGB T = tStart;
+            for (int c = 0; c < 3; ++c) T[c] *= std::exp(-sigmaT[c] * (m.indS - a));
+            const double p = std::min(1.0, T.maxComponent() / kRouletteT);
+            if (p > 0 && m.rng.uniform() < p) {
+                const Vec3 x = m.ray.at(m.indS);
+                const MediumPoint mp = scene_.media.sample(x, m.ts.acc, false);
+                if (!mp.sigmaS.isBlack()) {
+                    double r = 0;
+                    const RGB E = scene_.photons->estimate(x, -m.ray.dir, mp.phase, st.gatherK,
+                                                           st.maxGatherRadius, m.ts.scratch, &r);
+                    if (r > 0) m.lastRadius = r;
+                    m.indirect += T * E * (m.indH / p);
+                }
+            }
+        }
+        // Next stratum.
+        m.indA += m.indH;
+        m.indH = gatherSpacing(m);
+        m.indS = m.indA + m.rng.uniform() * m.indH;
+    }
+}
 
 void PhotonIntegrator::marchStep(March &m, double a, double len, int depth) const {
     const RenderSettings &st = scene_.settings;
@@ -40,30 +87,24 @@ void PhotonIntegrator::marchStep(March &m, double a, double len, int depth) cons
     }
     m.prevSigma = sigma;
     m.prevE = e;
+
+    // Photon gathers sample the ray on their own, coarser strata (the estimate is smooth at the
+    // scale of its radius).
+    if (scene_.photons && scene_.photons->size()) gatherInStep(m, a, len, m.T, sigmaT);
     if (sigmaT.isBlack() && mp.emission.isBlack()) return;
 
-    // The source term at x.
-    const Vec3 dOut = -m.ray.dir;
-    RGB direct(0.0), indirect(0.0);
+    // Direct light: one shadow ray per light, Russian-rouletted where little can be seen.
+    RGB direct(0.0);
     if (!mp.sigmaS.isBlack()) {
-        direct = mp.sigmaS * directLight(x, dOut, mp.phase, m.rng, m.ts.acc);
-        if (scene_.photons && scene_.photons->size()) {
-            if (std::abs(t - m.gatherT) > m.gatherReuse) {
-                double r = 0;
-                m.gathered = scene_.photons->estimate(x, dOut, mp.phase, st.gatherK,
-                                                      st.maxGatherRadius, m.ts.scratch, &r);
-                m.gatherT = t;
-                m.gatherReuse = 0.25 * r;
-            }
-            indirect = m.gathered;
-        }
+        const double p = std::min(1.0, m.T.maxComponent() / kRouletteT);
+        if (p > 0 && m.rng.uniform() < p)
+            direct = mp.sigmaS * directLight(x, -m.ray.dir, mp.phase, m.rng, m.ts.acc) / p;
     }
 
     // Exact integral of a constant source over the step, then attenuate.
     RGB w;
     for (int c = 0; c < 3; ++c) w[c] = m.T[c] * len * oneMinusExpOverX(sigmaT[c] * len);
     m.direct += w * direct;
-    m.indirect += w * indirect;
     m.emission += w * mp.emission;
     if (m.depth == kInfinity && sigma * len > 1e-3) m.depth = t;
     m.T *= exp(sigmaT * -len);
@@ -74,8 +115,8 @@ RadianceSample PhotonIntegrator::Li(const Ray &ray, Rng &rng, ThreadState &ts) c
     RadianceSample out;
     RGB bgL;
     const double tBackground = backgroundHit(ray, bgL);
-    March m{ray, rng, ts};
     const double stepLen = std::max(scene_.settings.step * scene_.media.finestVoxel(), 1e-12);
+    March m{ray, rng, ts, stepLen};
 
     // Walk the majorant cells; march the non-empty ones in steps of about stepLen.
     MajorantGrid::Iterator it(scene_.media.majorants(), ray, 0.0, tBackground);

@@ -14,10 +14,13 @@
 //     S(x) = σ_s(x)·L_direct(x) + L_photons(x) + σ_a(x)·Le(x)
 // (direct: one shadow ray per light with ratio-tracking transmittance; photons: the k-nearest
 // estimate, which already contains σ_s), and adds T·S·(1 − e^{−σ_t Δ})/σ_t, the exact integral
-// of a constant source over the step. A step whose source differs from the previous one by more
+// of a constant source over the step. The photon term is smooth at the scale of its gather
+// radius r, so it is sampled on its own strata along the ray, about r/2 long (between 1 and 16
+// steps), with one jittered gather each: stratified Monte Carlo, unbiased for the estimate.
+// Where the camera transmittance is below 0.05, shadow rays and gathers are taken with
+// probability T/0.05 and weighted up (Russian roulette: unbiased, and cheap deep inside). A step whose source differs from the previous one by more
 // than the threshold (optical depth over the step, or the relative change of the emission it adds)
-// is halved recursively. The photon estimate is re-used while the sample
-// stays within a quarter of the last gather radius along the ray.
+// is halved recursively.
 #pragma once
 
 #include "integrators/integrator.h"
@@ -32,6 +35,9 @@ public:
 private:
     struct March;
     void marchStep(March &m, double a, double len, int depth) const;
+    /// Photon estimates at the gather strata that fall inside the step [a, a+len).
+    void gatherInStep(March &m, double a, double len, const RGB &tStart, const RGB &sigmaT) const;
+    double gatherSpacing(const March &m) const;
 };
 
 }  // namespace vdbp

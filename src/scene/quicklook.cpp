@@ -20,7 +20,7 @@ SceneDesc quickLookScene(const std::string &vdbFile, char up, int width, int hei
             if ((g.type == "float" || g.type == "double") && g.gridClass != "level set") { density = &g; break; }
     if (!density) {
         std::string names;
-        for (const GridInfo &g : grids) names += (names.empty() ? "" : ", ") + g.name + " (" + g.type + ", " + g.gridClass + ")";
+        for (const GridInfo &g : grids) names += (names.empty() ? "'" : ", '") + g.name + "' (" + g.type + ", " + g.gridClass + ")";
         throw inputError(vdbFile, "no float fog-volume grid to render (grids: " + names + ")");
     }
 
