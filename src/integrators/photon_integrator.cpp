@@ -29,6 +29,20 @@ double PhotonIntegrator::gatherSpacing(const March &m) const {
     return std::clamp(h, m.stepLen, 16.0 * m.stepLen);
 }
 
+double PhotonIntegrator::densityRatio(const Vec3 &x, double r, const RGB &sigmaS,
+                                      Media::Accessor &acc) const {
+    // σ_s averaged over the gather ball at 8 fixed points (±r/2 on each axis) and the centre.
+    double sum = sigmaS.average();
+    const double h = 0.5 * r;
+    for (int i = 0; i < 8; ++i) {
+        const Vec3 q = x + Vec3(i & 1 ? h : -h, i & 2 ? h : -h, i & 4 ? h : -h);
+        sum += scene_.media.sample(q, acc, false).sigmaS.average();
+    }
+    const double mean = sum / 9.0;
+    if (!(mean > 0)) return 1.0;
+    return std::min(sigmaS.average() / mean, 8.0);
+}
+
 void PhotonIntegrator::gatherInStep(March &m, double a, double len, const RGB &tStart,
                                     const RGB &sigmaT) const {
     const RenderSettings &st = scene_.settings;
@@ -49,9 +63,12 @@ void PhotonIntegrator::gatherInStep(March &m, double a, double len, const RGB &t
                 const MediumPoint mp = scene_.media.sample(x, m.ts.acc, false);
                 if (!mp.sigmaS.isBlack()) {
                     double r = 0;
-                    const RGB E = scene_.photons->estimate(x, -m.ray.dir, mp.phase, st.gatherK,
-                                                           st.maxGatherRadius, m.ts.scratch, &r);
-                    if (r > 0) m.lastRadius = r;
+                    RGB E = scene_.photons->estimate(x, -m.ray.dir, mp.phase, st.gatherK,
+                                                     st.maxGatherRadius, m.ts.scratch, &r);
+                    if (r > 0) {
+                        m.lastRadius = r;
+                        if (st.densityNormalizedGather) E *= densityRatio(x, r, mp.sigmaS, m.ts.acc);
+                    }
                     m.indirect += T * E * (m.indH / p);
                 }
             }

@@ -2,12 +2,13 @@
 //
 // | parameter          | type   | default | meaning                                          |
 // |--------------------|--------|---------|--------------------------------------------------|
-// | step               | double | 0.5     | march step, in voxels of the finest volume       |
+// | step               | double | 1.0     | march step, in voxels of the finest volume       |
 // | adaptive_threshold | double | 0.05    | change of a step's optical depth (or relative change of its emission) that halves it |
 // | max_subdivisions   | int    | 3       | halvings of one step at most                     |
 // | min_transmittance  | double | 1e-4    | stop marching below this camera transmittance    |
-// | gather_k           | int    | 64      | photons per radiance estimate                    |
+// | gather_k           | int    | 32      | photons per radiance estimate                    |
 // | max_gather_radius  | double | 0       | world units, 0 = no limit                        |
+// | density_normalized_gather | bool | true | estimate × σ_s(x) / mean σ_s over the gather ball |
 //
 // Along each camera ray, inside the media bounds and skipping empty majorant cells, a step of
 // length Δ takes one jittered sample x of the source term
@@ -18,7 +19,11 @@
 // radius r, so it is sampled on its own strata along the ray, about r/2 long (between 1 and 16
 // steps), with one jittered gather each: stratified Monte Carlo, unbiased for the estimate.
 // Where the camera transmittance is below 0.05, shadow rays and gathers are taken with
-// probability T/0.05 and weighted up (Russian roulette: unbiased, and cheap deep inside). A step whose source differs from the previous one by more
+// probability T/0.05 and weighted up (Russian roulette: unbiased, and cheap deep inside).
+// Density-normalised gather (default on): the kernel estimate blurs σ_s·L over the gather ball,
+// which brightens thin smoke next to dense smoke; multiplying by σ_s(x)/σ̄_s (σ̄_s: mean over 9
+// fixed points of the ball) turns it into σ_s(x)·(σ_s-weighted mean of L), exact for uniform L
+// whatever the density gradient. The ratio is capped at 8; with σ̄_s = 0 the estimate is kept. A step whose source differs from the previous one by more
 // than the threshold (optical depth over the step, or the relative change of the emission it adds)
 // is halved recursively.
 #pragma once
@@ -38,6 +43,7 @@ private:
     /// Photon estimates at the gather strata that fall inside the step [a, a+len).
     void gatherInStep(March &m, double a, double len, const RGB &tStart, const RGB &sigmaT) const;
     double gatherSpacing(const March &m) const;
+    double densityRatio(const Vec3 &x, double r, const RGB &sigmaS, Media::Accessor &acc) const;
 };
 
 }  // namespace vdbp

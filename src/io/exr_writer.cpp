@@ -115,7 +115,8 @@ void writeExr(const std::string &path, const Image &img, const ImageMetadata &me
     // Header: channels, compression, string attributes.
     Imf::Header header(img.width, img.height);
     header.compression() = Imf::ZIP_COMPRESSION;
-    for (const char *c : {"R", "G", "B", "A"}) header.channels().insert(c, Imf::Channel(Imf::FLOAT));
+    for (const char *c : {"R", "G", "B", "A"})
+        header.channels().insert(c, Imf::Channel(Imf::FLOAT));
     for (const auto &aov : img.aovs) {
         if (header.channels().findChannel(aov.first))
             throw Error(kExitOutputFailure,

@@ -91,7 +91,8 @@ void writePngPreview(const std::string &path, const Image &img, double exposure)
     detail::AtomicOutputFile out(path);
     std::FILE *fp = std::fopen(out.tempPath().c_str(), "wb");
     if (!fp)
-        throw Error(kExitOutputFailure, path + ": cannot open for writing: " + std::strerror(errno));
+        throw Error(kExitOutputFailure,
+                    path + ": cannot open for writing: " + std::strerror(errno));
     PngErrorState state;
     const bool ok = writeRows(fp, img.width, img.height, rows.data(), state);
     const bool flushed = std::fflush(fp) == 0 && !std::ferror(fp);
@@ -99,8 +100,8 @@ void writePngPreview(const std::string &path, const Image &img, double exposure)
     const bool closed = std::fclose(fp) == 0;
     if (!ok) throw Error(kExitOutputFailure, path + ": cannot write PNG file: " + state.message);
     if (!flushed || !closed)
-        throw Error(kExitOutputFailure,
-                    path + ": cannot write PNG file: " + std::strerror(flushed ? errno : flushErrno));
+        throw Error(kExitOutputFailure, path + ": cannot write PNG file: " +
+                                            std::strerror(flushed ? errno : flushErrno));
     out.commit();
 }
 

@@ -19,6 +19,7 @@
 #include <cstring>
 #include <fstream>
 #include <functional>
+#include <limits>
 #include <memory>
 #include <mutex>
 #include <ostream>
@@ -116,8 +117,9 @@ std::unique_ptr<openvdb::io::File> openVdbFile(const std::string &path) {
     // Step 1: the file itself.
     struct stat st {};
     if (::stat(path.c_str(), &st) != 0)
-        throw inputError(path, errno == ENOENT ? std::string("no such file")
-                                               : std::string("cannot open: ") + std::strerror(errno));
+        throw inputError(path, errno == ENOENT
+                                   ? std::string("no such file")
+                                   : std::string("cannot open: ") + std::strerror(errno));
     if (S_ISDIR(st.st_mode)) throw inputError(path, "is a directory, not a .vdb file");
     if (::access(path.c_str(), R_OK) != 0)
         throw inputError(path, std::string("cannot read: ") + std::strerror(errno));
@@ -132,8 +134,8 @@ std::unique_ptr<openvdb::io::File> openVdbFile(const std::string &path) {
     try {
         file->open(/*delayLoad=*/false);
     } catch (const std::exception &e) {
-        throw inputError(path, std::string("not a readable VDB file, corrupt or truncated (OpenVDB: ") +
-                                   e.what() + ")");
+        throw inputError(path, std::string("not a readable VDB file, corrupt or truncated "
+                                           "(OpenVDB: ") + e.what() + ")");
     }
     return file;
 }
@@ -322,7 +324,8 @@ std::string formatBytes(uint64_t bytes) {
 
 std::string formatVec(const openvdb::Vec3d &v) {
     if (v.x() == v.y() && v.y() == v.z()) return formatNumber(v.x());
-    return "(" + formatNumber(v.x()) + ", " + formatNumber(v.y()) + ", " + formatNumber(v.z()) + ")";
+    return "(" + formatNumber(v.x()) + ", " + formatNumber(v.y()) + ", " + formatNumber(v.z()) +
+           ")";
 }
 
 }  // namespace

@@ -64,15 +64,16 @@ struct RenderSettings {
     enum class Integrator { Photon, Path };
     Integrator integrator = Integrator::Photon;
     long long photons = 500000;  ///< photons emitted in pass 1
-    int gatherK = 64;            ///< k nearest photons in the radiance estimate
+    int gatherK = 32;            ///< k nearest photons in the radiance estimate
     double maxGatherRadius = 0;  ///< world units; 0 = unlimited
+    bool densityNormalizedGather = true; ///< scale estimates by σ_s(x)/mean σ_s over the ball
     int spp = 16;                ///< camera samples per pixel
     uint64_t seed = 0;
-    double step = 0.5;           ///< ray-march step, in voxels of the finest volume
+    double step = 1.0;           ///< ray-march step, in voxels of the finest volume
     double adaptiveThreshold = 0.05; ///< relative radiance change that halves a step
     int maxSubdivisions = 3;     ///< halvings per step at most
     double minTransmittance = 1e-4; ///< stop marching below this
-    int maxBounces = 256;        ///< path/photon scattering events at most
+    int maxBounces = 100000;     ///< path/photon scattering events at most (RR ends paths first)
     int threads = 0;             ///< 0 = all the process may use
     std::vector<std::string> aovs;
 };

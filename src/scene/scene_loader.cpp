@@ -15,10 +15,10 @@
 //            spot: position, direction, intensity, cone_angle 30 (0,90], falloff_angle 5 [0,cone]
 //            quad: corner, edge_u [1,0,0], edge_v [0,0,1] (not parallel), radiance 1, visible true
 //            environment: radiance 1, visible true
-//   render   integrator "photon"|"path"  photons 500000 (>= 0)  gather_k 64 (>= 1)
-//            max_gather_radius 0 (>= 0)  spp 16 (>= 1)  seed 0 (>= 0)  step 0.5 (> 0, voxels)
+//   render   integrator "photon"|"path"  photons 500000 (>= 0)  gather_k 32 (>= 1)
+//            max_gather_radius 0 (>= 0)  density_normalized_gather true  spp 16 (>= 1)  seed 0 (>= 0)  step 1.0 (> 0, voxels)
 //            adaptive_threshold 0.05 (>= 0)  max_subdivisions 3 [0,16]
-//            min_transmittance 1e-4 [0,1)  max_bounces 256 (>= 0)  threads 0 (>= 0)  aovs []
+//            min_transmittance 1e-4 [0,1)  max_bounces 100000 (>= 0)  threads 0 (>= 0)  aovs []
 #include "scene/scene_loader.h"
 
 #include "core/error.h"
@@ -357,6 +357,7 @@ RenderSettings parseRender(ParamDict d) {
     r.photons = d.getInt64("photons", r.photons, R::atLeast(0));
     r.gatherK = d.getInt("gather_k", r.gatherK, R::atLeast(1));
     r.maxGatherRadius = d.getDouble("max_gather_radius", r.maxGatherRadius, R::atLeast(0));
+    r.densityNormalizedGather = d.getBool("density_normalized_gather", r.densityNormalizedGather);
     r.spp = d.getInt("spp", r.spp, R::atLeast(1));
     r.seed = uint64_t(d.getInt64("seed", (long long)r.seed, R::atLeast(0)));
     r.step = d.getDouble("step", r.step, R::above(0));
