@@ -25,6 +25,7 @@
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
+#include <filesystem>
 #include <functional>
 #include <string>
 #include <vector>
@@ -56,9 +57,9 @@ double fade(double t) { return t * t * t * (t * (t * 6.0 - 15.0) + 10.0); }
 /// Gradient dotted with the offset: one of the 12 cube-edge directions (Perlin 2002).
 double gradDot(uint64_t h, double x, double y, double z) {
     switch (h % 12) {
-        case 0: return x + y;   case 1: return -x + y;  case 2: return x - y;  case 3: return -x - y;
-        case 4: return x + z;   case 5: return -x + z;  case 6: return x - z;  case 7: return -x - z;
-        case 8: return y + z;   case 9: return -y + z;  case 10: return y - z; default: return -y - z;
+        case 0: return x + y;  case 1: return -x + y;  case 2: return x - y;  case 3: return -x - y;
+        case 4: return x + z;  case 5: return -x + z;  case 6: return x - z;  case 7: return -x - z;
+        case 8: return y + z;  case 9: return -y + z; case 10: return y - z; default: return -y - z;
     }
 }
 
@@ -196,7 +197,8 @@ float fireTemperature(const Vec3d &p) {
 }
 
 float fireSmoke(const Vec3d &p) {
-    const double r = plumeRadius(p, 1.7) + 0.20 * fbm(p * 2.8 + Vec3d(3.3, 1.1, 7.7), 606, 5, false);
+    const double r =
+        plumeRadius(p, 1.7) + 0.20 * fbm(p * 2.8 + Vec3d(3.3, 1.1, 7.7), 606, 5, false);
     const double ball = smoothstep(0.80, 0.58, r);
     const double detail = 0.45 + 0.55 * fbm(p * 6.0, 707, 4, true) / 0.6;
     const double burnt = 1.0 - 0.5 * fireFlame(p);  // the flame consumes some soot
@@ -246,7 +248,10 @@ void report(const openvdb::GridBase &base) {
                 (unsigned long long)base.activeVoxelCount());
     if (const auto *g = dynamic_cast<const openvdb::FloatGrid *>(&base)) {
         float lo = 1e30f, hi = -1e30f;
-        for (auto it = g->cbeginValueOn(); it; ++it) { lo = std::min(lo, *it); hi = std::max(hi, *it); }
+        for (auto it = g->cbeginValueOn(); it; ++it) {
+            lo = std::min(lo, *it);
+            hi = std::max(hi, *it);
+        }
         std::printf("  range %.4g..%.4g  int(rho dl) through centre x %.3f y %.3f z %.3f", lo, hi,
                     densityIntegral(*g, 0), densityIntegral(*g, 1), densityIntegral(*g, 2));
     } else if (const auto *v = dynamic_cast<const openvdb::Vec3SGrid *>(&base)) {
@@ -280,6 +285,7 @@ int main(int argc, char **argv) {
     const std::string outDir = argv[1];
     try {
         openvdb::initialize();
+        std::filesystem::create_directories(outDir);
 
         // cloud.vdb: ~96 voxels across a 2-unit extent.
         const double cloudVoxel = 2.0 / 96.0;

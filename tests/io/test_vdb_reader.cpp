@@ -63,7 +63,9 @@ std::string inputErrorOf(const std::function<void()> &f) {
 #define EXPECT_CONTAINS(haystack, needle) \
     EXPECT_NE(std::string(haystack).find(needle), std::string::npos) << (haystack)
 
-std::string sharedVdb(const std::string &relative) { return std::string(VDBP_SHARED_DIR) + "/vdb/" + relative; }
+std::string sharedVdb(const std::string &relative) {
+    return std::string(VDBP_SHARED_DIR) + "/vdb/" + relative;
+}
 bool haveShared() { return fs::is_directory(std::string(VDBP_SHARED_DIR) + "/vdb"); }
 #define REQUIRE_SHARED() \
     if (!haveShared()) GTEST_SKIP() << "no " VDBP_SHARED_DIR "/vdb (fresh clone)"
@@ -159,10 +161,12 @@ TEST(VdbReader, RejectsVectorGridsAndLevelSets) {
     auto vel = openvdb::Vec3SGrid::create();
     vel->setName("velocity");
     vel->tree().setValue(openvdb::Coord(0), openvdb::Vec3s(1, 2, 3));
-    auto ls = openvdb::tools::createLevelSetSphere<openvdb::FloatGrid>(1.0f, openvdb::Vec3f(0), 0.1f);
+    auto ls = openvdb::tools::createLevelSetSphere<openvdb::FloatGrid>(1.0f, openvdb::Vec3f(0),
+                                                                       0.1f);
     ls->setName("surface");
     writeGrids(path, {vel, ls});
-    const std::string v = inputErrorOf([&] { readScalarGrid(path, "velocity", "volumes[1].density_grid"); });
+    const std::string v =
+        inputErrorOf([&] { readScalarGrid(path, "velocity", "volumes[1].density_grid"); });
     EXPECT_CONTAINS(v, "grid 'velocity' holds vec3s values");
     EXPECT_CONTAINS(v, "volumes[1].density_grid");
     EXPECT_CONTAINS(inputErrorOf([&] { readScalarGrid(path, "surface", ""); }), "is a level set");
@@ -189,7 +193,8 @@ TEST(VdbReader, TruncatedFileIsCorrupt) {
     for (int i = 0; i < 40; ++i)
         for (int j = 0; j < 40; ++j)
             for (int k = 0; k < 40; ++k)
-                big->tree().setValue(openvdb::Coord(i, j, k), float((i * 7 + j * 3 + k) % 11) / 11.f);
+                big->tree().setValue(openvdb::Coord(i, j, k),
+                                     float((i * 7 + j * 3 + k) % 11) / 11.f);
     writeGrids(path, {fogGrid("flame"), big});
     const auto size = fs::file_size(path);
     // Cut inside the header, inside the descriptors, and inside the last grid's voxels.
