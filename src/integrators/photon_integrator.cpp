@@ -3,8 +3,17 @@
 namespace vdbp {
 
 namespace {
-/// Below this camera transmittance, shadow rays and gathers are Russian-rouletted (unbiased).
-constexpr double kRouletteT = 0.05;
+/// Shadow rays and gathers are taken with probability min(1, w / kRouletteWeight), w the share
+/// of the camera ray's remaining radiance the step can add, T·(1 − e^{−σ_t Δ}), and weighted
+/// by 1/p (Russian roulette: unbiased). Σ w ≤ 1 along a ray, so a ray makes at most about
+/// 1/kRouletteWeight such evaluations beyond the steps that each carry more than that share.
+constexpr double kRouletteWeight = 0.02;
+
+double roulette(const RGB &T, const RGB &sigmaT, double len) {
+    double w = 0;
+    for (int c = 0; c < 3; ++c) w = std::max(w, T[c] * -std::expm1(-sigmaT[c] * len));
+    return std::min(1.0, w / kRouletteWeight);
+}
 }  // namespace
 
 /// State of one camera ray's march.
@@ -57,7 +66,7 @@ void PhotonIntegrator::gatherInStep(March &m, double a, double len, const RGB &t
         if (m.indS >= a) {
             RGB T = tStart;
             for (int c = 0; c < 3; ++c) T[c] *= std::exp(-sigmaT[c] * (m.indS - a));
-            const double p = std::min(1.0, T.maxComponent() / kRouletteT);
+            const double p = roulette(T, sigmaT, m.indH);
             if (p > 0 && m.rng.uniform() < p) {
                 const Vec3 x = m.ray.at(m.indS);
                 const MediumPoint mp = scene_.media.sample(x, m.ts.acc, false);
@@ -113,7 +122,7 @@ void PhotonIntegrator::marchStep(March &m, double a, double len, int depth) cons
     // Direct light: one shadow ray per light, Russian-rouletted where little can be seen.
     RGB direct(0.0);
     if (!mp.sigmaS.isBlack()) {
-        const double p = std::min(1.0, m.T.maxComponent() / kRouletteT);
+        const double p = roulette(m.T, sigmaT, len);
         if (p > 0 && m.rng.uniform() < p)
             direct = mp.sigmaS * directLight(x, -m.ray.dir, mp.phase, m.rng, m.ts.acc) / p;
     }

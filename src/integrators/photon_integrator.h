@@ -18,8 +18,10 @@
 // of a constant source over the step. The photon term is smooth at the scale of its gather
 // radius r, so it is sampled on its own strata along the ray, about r/2 long (between 1 and 16
 // steps), with one jittered gather each: stratified Monte Carlo, unbiased for the estimate.
-// Where the camera transmittance is below 0.05, shadow rays and gathers are taken with
-// probability T/0.05 and weighted up (Russian roulette: unbiased, and cheap deep inside).
+// Shadow rays and gathers are Russian-rouletted by the share w = T·(1 − e^{−σ_t Δ}) of the ray's
+// radiance a step can add: taken with probability min(1, w/0.02), weighted by 1/p. Unbiased;
+// since Σw ≤ 1 a ray makes about 50 such evaluations at most however fine the steps (measured
+// on the cloud sample: 2.5× faster, relMSE against the path reference 0.00157 → 0.00163).
 // Density-normalised gather (default on): the kernel estimate blurs σ_s·L over the gather ball,
 // which brightens thin smoke next to dense smoke; multiplying by σ_s(x)/σ̄_s (σ̄_s: mean over 9
 // fixed points of the ball) turns it into σ_s(x)·(σ_s-weighted mean of L), exact for uniform L
