@@ -30,7 +30,7 @@ void addRenderOptions(CLI::App &cmd, vdbp::RenderOptions &o) {
     cmd.add_option("--seed", o.seed, "Random seed [scene, else 0]");
     cmd.add_option("--integrator", o.integrator, "photon (Jensen-Christensen) or path (unbiased reference) [photon]");
     cmd.add_option("--set", o.sets, "Override a scene value: key.path=JSON, e.g. volumes.0.phase_g=0.5 (repeatable)");
-    cmd.add_option("--aov", o.aovs, "Extra EXR layers: direct,indirect,emission,background,depth")->delimiter(',');
+    cmd.add_option("--aov", o.aovs, "Extra EXR layers: direct,indirect,emission,transmittance,background,depth")->delimiter(',');
     cmd.add_option("--resolution", o.resolution, "Image size W H (overrides the scene)")->expected(2);
     cmd.add_option("--up", o.up, "Quick look: up axis of the .vdb (y, or z for Blender caches)")->capture_default_str();
     cmd.add_flag("-v,--verbose", o.verbose, "Say what is read and done");

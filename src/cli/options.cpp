@@ -28,8 +28,10 @@ std::string RenderOptions::validate() const {
                        (*resolution)[0] > 65536 || (*resolution)[1] > 65536))
         return "render: --resolution takes two integers W H in 1..65536";
     for (const std::string &a : aovs)
-        if (a != "direct" && a != "indirect" && a != "emission" && a != "background" && a != "depth")
-            return "render: --aov: unknown AOV '" + a + "' (direct, indirect, emission, background, depth)";
+        if (a != "direct" && a != "indirect" && a != "emission" && a != "background" &&
+            a != "transmittance" && a != "depth")
+            return "render: --aov: unknown AOV '" + a +
+                   "' (direct, indirect, emission, transmittance, background, depth)";
     for (const std::string &s : sets)
         if (s.find('=') == std::string::npos) return "render: --set " + s + ": expected key.path=value";
     return "";

@@ -19,9 +19,10 @@ struct SceneView {
 };
 
 /// @brief One camera sample, split into the parts the AOVs report.
-/// L = direct + indirect + emission + background.
+/// L = direct + indirect + emission + background, background = (background radiance)·transmittance.
 struct RadianceSample {
     RGB L, direct, indirect, emission, background;
+    RGB transmittance;     ///< of the camera ray through the media (0 if it ended inside)
     double alpha = 0;      ///< 1 − transmittance of the camera ray
     double depth = kInfinity; ///< distance to the first significant density
 };

@@ -39,6 +39,7 @@ RadianceSample PathIntegrator::Li(const Ray &cameraRay, Rng &rng, ThreadState &t
             if (depth == 0) {
                 if (escaped) {
                     out.background = beta * bgL;
+                    out.transmittance = beta;
                     out.alpha = 1.0 - std::clamp(beta.average(), 0.0, 1.0);
                 } else {
                     out.alpha = 1.0;

@@ -157,7 +157,10 @@ RadianceSample PhotonIntegrator::Li(const Ray &ray, Rng &rng, ThreadState &ts) c
     out.direct = m.direct;
     out.indirect = m.indirect;
     out.emission = m.emission;
-    if (!m.done) out.background = m.T * bgL;
+    if (!m.done) {
+        out.background = m.T * bgL;
+        out.transmittance = m.T;
+    }
     out.alpha = 1.0 - std::clamp(m.done ? 0.0 : m.T.average(), 0.0, 1.0);
     out.depth = m.depth;
     out.L = out.direct + out.indirect + out.emission + out.background;

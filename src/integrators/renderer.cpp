@@ -31,7 +31,7 @@ Image renderImage(const Camera &camera, const Integrator &integrator, const Rend
     const int W = camera.width(), H = camera.height();
     Image img(W, H);
     if (aovs) {
-        for (const char *layer : {"direct", "indirect", "emission", "background"})
+        for (const char *layer : {"direct", "indirect", "emission", "background", "transmittance"})
             for (const char *ch : {".R", ".G", ".B"})
                 img.aovs[std::string(layer) + ch].assign(size_t(W) * H, 0.0f);
         img.aovs["depth.Z"].assign(size_t(W) * H, 0.0f);
@@ -50,6 +50,7 @@ Image renderImage(const Camera &camera, const Integrator &integrator, const Rend
                     RadianceSample sum;
                     double alpha = 0, depth = kInfinity;
                     sum.L = sum.direct = sum.indirect = sum.emission = sum.background = RGB(0.0);
+                    sum.transmittance = RGB(0.0);
                     for (int s = 0; s < spp; ++s) {
                         Rng rng(st.seed, pixel, uint64_t(s));
                         const double jx = rng.uniform(), jy = rng.uniform();
@@ -59,6 +60,7 @@ Image renderImage(const Camera &camera, const Integrator &integrator, const Rend
                         sum.indirect += rs.indirect;
                         sum.emission += rs.emission;
                         sum.background += rs.background;
+                        sum.transmittance += rs.transmittance;
                         alpha += rs.alpha;
                         depth = std::min(depth, rs.depth);
                     }
@@ -72,7 +74,13 @@ Image renderImage(const Camera &camera, const Integrator &integrator, const Rend
                         addLayer(img, "direct", pixel, sum.direct * inv);
                         addLayer(img, "indirect", pixel, sum.indirect * inv);
                         addLayer(img, "emission", pixel, sum.emission * inv);
-                        addLayer(img, "background", pixel, sum.background * inv);
+                        // background holds the radiance behind the media, so that per pixel
+                        // beauty = direct + indirect + emission + background·transmittance.
+                        RGB bg(0.0);
+                        for (int c = 0; c < 3; ++c)
+                            if (sum.transmittance[c] > 0) bg[c] = sum.background[c] / sum.transmittance[c];
+                        addLayer(img, "background", pixel, bg);
+                        addLayer(img, "transmittance", pixel, sum.transmittance * inv);
                         img.aovs["depth.Z"][pixel] = std::isfinite(depth) ? float(depth) : 0.0f;
                     }
                 }

@@ -16,7 +16,8 @@ struct RenderLoopStats {
 
 /// Renders the whole frame. Pixel (x, y) sample s uses the random stream (seed, pixel, s), so
 /// the image is the same whatever the thread count. With `aovs`, the image's aovs hold
-/// direct/indirect/emission/background ("*.R/G/B") and depth.Z.
+/// direct/indirect/emission/background/transmittance ("*.R/G/B") and depth.Z, where background is
+/// the radiance behind the media: beauty = direct + indirect + emission + background·transmittance.
 Image renderImage(const Camera &camera, const Integrator &integrator, const RenderSettings &st,
                   bool aovs, RenderLoopStats &stats,
                   const std::function<void(uint64_t, uint64_t)> &progress);
