@@ -70,3 +70,8 @@ endif()
 install(TARGETS vdb_photon RUNTIME DESTINATION bin)
 install(FILES README.md DESTINATION share/doc/vdb_photon)
 install(DIRECTORY docs/ DESTINATION share/doc/vdb_photon OPTIONAL)
+# Bundled OpenColorIO config (docs/color.md): beside the binary in the build tree, under share/ when
+# installed; color/color_manager.cpp looks in <exe_dir>/share/... and <exe_dir>/../share/...
+configure_file(src/color/vdb_photon.ocio
+               ${CMAKE_CURRENT_BINARY_DIR}/share/vdb_photon/ocio/config.ocio COPYONLY)
+install(FILES src/color/vdb_photon.ocio DESTINATION share/vdb_photon/ocio RENAME config.ocio)

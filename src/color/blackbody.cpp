@@ -1,68 +1,94 @@
+// vdb_photon — blackbody emission (see blackbody.h).
 #include "color/blackbody.h"
+
+#include "color/cie1931_cmf.h"
+#include "core/error.h"
+
+#include <array>
+#include <cmath>
 
 namespace vdbp {
 namespace {
 
-// CIE 1931 2° colour matching functions, multi-lobe fit (Wyman, Sloan & Shirley, JCGT 2013).
-double g(double x, double mu, double s1, double s2) {
-    const double t = (x - mu) / (x < mu ? s1 : s2);
-    return std::exp(-0.5 * t * t);
+// CIE 15:2004 radiation constants (the values colour-science uses, so the checked-in Planckian
+// locus of the tests is reproduced to rounding).
+constexpr double kC1 = 3.741771e-16;  // 2πhc², W·m²
+constexpr double kC2 = 1.4388e-2;     // hc/k, m·K (ITS-90)
+// Below this temperature nothing is emitted whatever the cutoff (Y < 1e-50 W·sr⁻¹·m⁻²).
+constexpr double kMinK = 100.0;
+
+/// c1 / (π λ⁵) per tabulated wavelength, in W·sr⁻¹·m⁻²·nm⁻¹ (λ⁵ in m⁵, then per nm: 1e-9).
+const std::array<double, cie::kCmfCount> &planckPrefactor() {
+    static const std::array<double, cie::kCmfCount> table = [] {
+        std::array<double, cie::kCmfCount> t{};
+        for (int i = 0; i < cie::kCmfCount; ++i) {
+            const double l = (cie::kCmfFirstNm + i) * 1e-9;
+            t[i] = kC1 / (kPi * std::pow(l, 5)) * 1e-9;
+        }
+        return t;
+    }();
+    return table;
 }
-void cmf(double nm, double &x, double &y, double &z) {
-    x = 1.056 * g(nm, 599.8, 37.9, 31.0) + 0.362 * g(nm, 442.0, 16.0, 26.7) -
-        0.065 * g(nm, 501.1, 20.4, 26.2);
-    y = 0.821 * g(nm, 568.8, 46.9, 40.5) + 0.286 * g(nm, 530.9, 16.3, 31.1);
-    z = 1.217 * g(nm, 437.0, 11.8, 36.0) + 0.681 * g(nm, 459.0, 26.0, 13.8);
-}
-// Planck's law, spectral radiance at wavelength nm (arbitrary overall scale).
-double planck(double nm, double kelvin) {
-    const double c = 299792458.0, h = 6.62606957e-34, kb = 1.3806488e-23;
-    const double l = nm * 1e-9;
-    return (2.0 * h * c * c) / (std::pow(l, 5) * (std::expm1((h * c) / (l * kb * kelvin))));
-}
-void integrateXYZ(double kelvin, double &X, double &Y, double &Z) {
-    X = Y = Z = 0;
-    for (double nm = 360; nm <= 830; nm += 1.0) {
-        double x, y, z;
-        cmf(nm, x, y, z);
-        const double p = planck(nm, kelvin);
-        X += x * p; Y += y * p; Z += z * p;
-    }
-}
+
 }  // namespace
 
-RGB BlackbodyTable::evaluate(double kelvin) {
-    if (!(kelvin >= kBlackbodyCutoffK)) return RGB(0.0);
-    double X, Y, Z;
-    integrateXYZ(kelvin, X, Y, Z);
-    if (!(Y > 0)) return RGB(0.0);
-    X /= Y; Z /= Y; Y = 1.0;
-    // XYZ -> linear Rec.709 (D65).
-    RGB c(3.2404542 * X - 1.5371385 * Y - 0.4985314 * Z,
-          -0.9692660 * X + 1.8760108 * Y + 0.0415560 * Z,
-          0.0556434 * X - 0.2040259 * Y + 1.0572252 * Z);
-    return max(c, RGB(0.0));  // clip the (tiny) out-of-gamut negative lobes of deep red
+std::optional<BlackbodyIntensity> parseBlackbodyIntensity(const std::string &name) {
+    if (name == "normalized") return BlackbodyIntensity::Normalized;
+    if (name == "physical") return BlackbodyIntensity::Physical;
+    return std::nullopt;
 }
 
-void BlackbodyTable::chromaticity(double kelvin, double &x, double &y) {
-    double X, Y, Z;
-    integrateXYZ(kelvin, X, Y, Z);
-    x = X / (X + Y + Z);
-    y = Y / (X + Y + Z);
+const char *toString(BlackbodyIntensity mode) {
+    return mode == BlackbodyIntensity::Physical ? "physical" : "normalized";
 }
 
-BlackbodyTable::BlackbodyTable() {
-    const size_t n = size_t(kMaxK / kStepK) + 2;
+RGB blackbodyXyz(double kelvin) {
+    if (!(kelvin > 0)) return RGB(0.0);
+    const auto &pre = planckPrefactor();
+    RGB xyz(0.0);
+    for (int i = 0; i < cie::kCmfCount; ++i) {
+        const double l = (cie::kCmfFirstNm + i) * 1e-9;
+        const double b = pre[i] / std::expm1(kC2 / (l * kelvin));  // 1 nm bin
+        xyz += RGB(cie::kCmf[i][0], cie::kCmf[i][1], cie::kCmf[i][2]) * b;
+    }
+    return xyz;
+}
+
+Xy blackbodyChromaticity(double kelvin) { return xyOf(blackbodyXyz(kelvin)); }
+
+BlackbodyTable::BlackbodyTable() : BlackbodyTable(Options()) {}
+
+BlackbodyTable::BlackbodyTable(const Options &options) : options_(options) {
+    if (!(options_.cutoffK >= 0 && options_.cutoffK < kMaxK))
+        throw Error(kExitBadInput, "blackbody cutoff temperature " +
+                                       std::to_string(options_.cutoffK) +
+                                       " K is outside [0, 40000) K");
+    options_.cutoffK = std::max(options_.cutoffK, kMinK);
+    const size_t n = size_t(std::ceil((kMaxK - options_.cutoffK) / kStepK)) + 2;
     table_.resize(n);
-    for (size_t i = 0; i < n; ++i) table_[i] = evaluate(double(i) * kStepK);
+    for (size_t i = 0; i < n; ++i) {
+        const RGB xyz = blackbodyXyz(options_.cutoffK + double(i) * kStepK);
+        table_[i].rgb = max(options_.xyzToRgb * (xyz / xyz.g), RGB(0.0));
+        table_[i].logY = std::log(xyz.g);
+    }
+}
+
+RGB BlackbodyTable::evaluate(double kelvin) const {
+    if (!(kelvin >= options_.cutoffK)) return RGB(0.0);
+    const RGB xyz = blackbodyXyz(std::min(kelvin, kMaxK));
+    const RGB rgb = max(options_.xyzToRgb * (xyz / xyz.g), RGB(0.0));
+    return options_.intensity == BlackbodyIntensity::Physical ? rgb * xyz.g : rgb;
 }
 
 RGB BlackbodyTable::operator()(double kelvin) const {
-    if (!(kelvin >= kBlackbodyCutoffK)) return RGB(0.0);
-    const double f = std::min(kelvin, kMaxK) / kStepK;
-    const size_t i = size_t(f);
+    if (!(kelvin >= options_.cutoffK)) return RGB(0.0);
+    const double f = (std::min(kelvin, kMaxK) - options_.cutoffK) / kStepK;
+    const size_t i = std::min(size_t(f), table_.size() - 2);
     const double t = f - double(i);
-    return table_[i] * (1.0 - t) + table_[i + 1] * t;
+    const Entry &a = table_[i], &b = table_[i + 1];
+    const RGB rgb = a.rgb * (1.0 - t) + b.rgb * t;
+    if (options_.intensity == BlackbodyIntensity::Normalized) return rgb;
+    return rgb * std::exp(a.logY * (1.0 - t) + b.logY * t);
 }
 
 const BlackbodyTable &blackbody() {

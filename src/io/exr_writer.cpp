@@ -7,11 +7,14 @@
 #include <OpenEXR/ImfFrameBuffer.h>
 #include <OpenEXR/ImfHeader.h>
 #include <OpenEXR/ImfOutputFile.h>
+#include <OpenEXR/ImfStandardAttributes.h>
 #include <OpenEXR/ImfStringAttribute.h>
+#include <Imath/half.h>
 
 #include <fcntl.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <atomic>
 #include <cassert>
 #include <cerrno>
@@ -19,6 +22,7 @@
 #include <cstdio>
 #include <cstring>
 #include <exception>
+#include <vector>
 
 namespace vdbp {
 namespace detail {
@@ -79,6 +83,8 @@ void AtomicOutputFile::commit() {
     committed_ = true;
 }
 
+void checkOutputPath(const std::string &path) { AtomicOutputFile probe(path); }
+
 void checkImageLayout(const std::string &path, const Image &img) {
     if (img.width <= 0 || img.height <= 0)
         throw outputError(path, "the image is empty (" + std::to_string(img.width) + "x" +
@@ -108,43 +114,114 @@ bool isAllFinite(const Image &img) {
 
 }  // namespace detail
 
-void writeExr(const std::string &path, const Image &img, const ImageMetadata &meta) {
+std::optional<ExrCompression> parseExrCompression(const std::string &name) {
+    if (name == "none") return ExrCompression::None;
+    if (name == "zip") return ExrCompression::Zip;
+    if (name == "piz") return ExrCompression::Piz;
+    if (name == "dwaa") return ExrCompression::Dwaa;
+    return std::nullopt;
+}
+
+const char *toString(ExrCompression c) {
+    switch (c) {
+    case ExrCompression::None: return "none";
+    case ExrCompression::Zip: return "zip";
+    case ExrCompression::Piz: return "piz";
+    case ExrCompression::Dwaa: return "dwaa";
+    }
+    return "?";
+}
+
+namespace {
+
+Imf::Compression imfCompression(ExrCompression c) {
+    switch (c) {
+    case ExrCompression::None: return Imf::NO_COMPRESSION;
+    case ExrCompression::Zip: return Imf::ZIP_COMPRESSION;
+    case ExrCompression::Piz: return Imf::PIZ_COMPRESSION;
+    case ExrCompression::Dwaa: return Imf::DWAA_COMPRESSION;
+    }
+    return Imf::ZIP_COMPRESSION;
+}
+
+/// The largest finite half (65504).
+constexpr float kHalfMax = 65504.0f;
+
+/// Depth channels keep 32 bits even in a half file: half has 11 bits of mantissa.
+bool isDepthChannel(const std::string &name) {
+    return name == "Z" || (name.size() > 2 && name.compare(name.size() - 2, 2, ".Z") == 0);
+}
+
+/// One channel to write: its name, pixel type, and where its pixels are.
+struct ChannelSource {
+    std::string name;
+    Imf::PixelType type;
+    const float *data;  ///< first value
+    size_t stride;      ///< floats between consecutive pixels
+};
+
+}  // namespace
+
+void writeExr(const std::string &path, const Image &img, const ExrWriteOptions &options) {
     detail::checkImageLayout(path, img);
     assert(detail::isAllFinite(img) && "writeExr: the caller must pass finite pixels");
 
-    // Header: channels, compression, string attributes.
-    Imf::Header header(img.width, img.height);
-    header.compression() = Imf::ZIP_COMPRESSION;
-    for (const char *c : {"R", "G", "B", "A"})
-        header.channels().insert(c, Imf::Channel(Imf::FLOAT));
-    for (const auto &aov : img.aovs) {
-        if (header.channels().findChannel(aov.first))
-            throw Error(kExitOutputFailure,
-                        path + ": AOV channel '" + aov.first + "' clashes with a colour channel");
-        header.channels().insert(aov.first, Imf::Channel(Imf::FLOAT));
+    // Step 1: the channel list. Beauty first, then the AOVs in name order.
+    std::vector<ChannelSource> channels;
+    const Imf::PixelType colourType = options.half ? Imf::HALF : Imf::FLOAT;
+    const char *rgba[4] = {"R", "G", "B", "A"};
+    for (int c = 0; c < 4; ++c) channels.push_back({rgba[c], colourType, img.rgba.data() + c, 4});
+    for (const auto &[name, values] : img.aovs) {
+        for (const char *c : rgba)
+            if (name == c)
+                throw Error(kExitOutputFailure,
+                            path + ": AOV channel '" + name + "' clashes with a colour channel");
+        channels.push_back(
+            {name, isDepthChannel(name) ? Imf::FLOAT : colourType, values.data(), 1});
     }
+
+    // Step 2: the header.
+    Imf::Header header(img.width, img.height);
+    header.compression() = imfCompression(options.compression);
+    for (const ChannelSource &c : channels) header.channels().insert(c.name, Imf::Channel(c.type));
 
     detail::AtomicOutputFile out(path);
     try {
-        for (const auto &[key, value] : meta) {
-            // A key naming a predefined attribute of another type (e.g. "compression") throws here.
+        for (const auto &[key, value] : options.metadata) {
+            // A key naming a predefined attribute of another type (e.g. "compression") throws.
             header.insert(key, Imf::StringAttribute(value));
         }
+        if (options.chromaticities) {
+            const Chromaticities &c = *options.chromaticities;
+            auto v2 = [](const Xy &p) { return Imath::V2f(float(p.x), float(p.y)); };
+            Imf::addChromaticities(header, Imf::Chromaticities(v2(c.red), v2(c.green),
+                                                               v2(c.blue), v2(c.white)));
+            Imf::addAdoptedNeutral(header, v2(c.white));
+        }
+        if (options.worldToCamera) Imf::addWorldToCamera(header, *options.worldToCamera);
+        if (options.worldToNDC) Imf::addWorldToNDC(header, *options.worldToNDC);
 
-        // Frame buffer: RGBA interleaved, each AOV a planar buffer. OpenEXR only reads from them.
+        // Step 3: the frame buffer. Float channels are read in place; half channels from a
+        // planar copy clamped to the half range.
+        const size_t n = size_t(img.width) * size_t(img.height);
+        std::vector<std::vector<half>> halves;
+        halves.reserve(channels.size());
         Imf::FrameBuffer fb;
-        const size_t px = sizeof(float) * 4, row = px * size_t(img.width);
-        char *base = reinterpret_cast<char *>(const_cast<float *>(img.rgba.data()));
-        const char *names[4] = {"R", "G", "B", "A"};
-        for (int c = 0; c < 4; ++c)
-            fb.insert(names[c], Imf::Slice(Imf::FLOAT, base + c * sizeof(float), px, row));
-        for (const auto &aov : img.aovs) {
-            char *p = reinterpret_cast<char *>(const_cast<float *>(aov.second.data()));
-            fb.insert(aov.first, Imf::Slice(Imf::FLOAT, p, sizeof(float),
-                                            sizeof(float) * size_t(img.width)));
+        for (const ChannelSource &c : channels) {
+            if (c.type == Imf::FLOAT) {
+                char *base = reinterpret_cast<char *>(const_cast<float *>(c.data));
+                fb.insert(c.name, Imf::Slice(Imf::FLOAT, base, sizeof(float) * c.stride,
+                                             sizeof(float) * c.stride * size_t(img.width)));
+                continue;
+            }
+            std::vector<half> &h = halves.emplace_back(n);
+            for (size_t i = 0; i < n; ++i)
+                h[i] = half(std::clamp(c.data[i * c.stride], -kHalfMax, kHalfMax));
+            fb.insert(c.name, Imf::Slice(Imf::HALF, reinterpret_cast<char *>(h.data()),
+                                         sizeof(half), sizeof(half) * size_t(img.width)));
         }
 
-        // The OutputFile must be closed (destroyed) before the rename.
+        // Step 4: write. The OutputFile must be closed (destroyed) before the rename.
         {
             Imf::OutputFile file(out.tempPath().c_str(), header);
             file.setFrameBuffer(fb);
@@ -156,6 +233,52 @@ void writeExr(const std::string &path, const Image &img, const ImageMetadata &me
         throw Error(kExitOutputFailure, path + ": cannot write OpenEXR file: " + e.what());
     }
     out.commit();
+}
+
+void writeExr(const std::string &path, const Image &img, const ImageMetadata &meta) {
+    ExrWriteOptions options;
+    options.metadata = meta;
+    writeExr(path, img, options);
+}
+
+ExrCameraMatrices exrCameraMatrices(const Vec3 &eye, const Vec3 &forward, const Vec3 &up,
+                                    double fovYDeg, int width, int height) {
+    // Camera basis as film/camera builds it.
+    Vec3 f = forward;
+    f.normalize();
+    Vec3 r = f.cross(up);
+    r.normalize();
+    const Vec3 u = r.cross(f);
+
+    // worldToCamera, row-vector convention: rows 0-2 hold the axes as columns, row 3 the
+    // translation that takes the eye to the origin.
+    ExrCameraMatrices m;
+    Imath::M44f &w2c = m.worldToCamera;
+    w2c.makeIdentity();
+    for (int i = 0; i < 3; ++i) {
+        w2c[i][0] = float(r[i]);
+        w2c[i][1] = float(u[i]);
+        w2c[i][2] = float(f[i]);
+    }
+    w2c[3][0] = float(-r.dot(eye));
+    w2c[3][1] = float(-u.dot(eye));
+    w2c[3][2] = float(-f.dot(eye));
+
+    // Camera → NDC: x_ndc = 0.5 + 0.5 x/(z tanHalf aspect), y_ndc = 0.5 - 0.5 y/(z tanHalf);
+    // z through a perspective with near n and far f (0 at n, -> f/(f-n) at infinity).
+    const double tanHalf = std::tan(0.5 * fovYDeg * kPi / 180.0);
+    const double aspect = double(width) / double(height);
+    const double n = 1e-2, fa = 1000.0;
+    Imath::M44f c2n(0.0f);
+    c2n[0][0] = float(0.5 / (tanHalf * aspect));
+    c2n[1][1] = float(-0.5 / tanHalf);
+    c2n[2][0] = 0.5f;
+    c2n[2][1] = 0.5f;
+    c2n[2][2] = float(fa / (fa - n));
+    c2n[2][3] = 1.0f;
+    c2n[3][2] = float(-fa * n / (fa - n));
+    m.worldToNDC = w2c * c2n;
+    return m;
 }
 
 }  // namespace vdbp

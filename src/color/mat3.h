@@ -1,0 +1,126 @@
+// vdb_photon — 3×3 colour matrices, CIE xy chromaticities and the fixed matrices of the default
+// (OpenColorIO-free) colour path.
+#pragma once
+
+#include "core/math.h"
+
+namespace vdbp {
+
+/// @brief A 3×3 matrix acting on column vectors: out = M · (r, g, b)ᵀ; m[row][col].
+struct Mat3 {
+    double m[3][3] = {{1, 0, 0}, {0, 1, 0}, {0, 0, 1}};
+
+    static Mat3 identity() { return Mat3(); }
+    static Mat3 diagonal(const RGB &d) {
+        Mat3 r;
+        for (int i = 0; i < 3; ++i) r.m[i][i] = d[i];
+        return r;
+    }
+    /// The matrix whose columns are @p c0, @p c1, @p c2.
+    static Mat3 fromColumns(const RGB &c0, const RGB &c1, const RGB &c2) {
+        Mat3 r;
+        for (int i = 0; i < 3; ++i) {
+            r.m[i][0] = c0[i];
+            r.m[i][1] = c1[i];
+            r.m[i][2] = c2[i];
+        }
+        return r;
+    }
+
+    RGB column(int c) const { return {m[0][c], m[1][c], m[2][c]}; }
+
+    RGB operator*(const RGB &v) const {
+        return {m[0][0] * v.r + m[0][1] * v.g + m[0][2] * v.b,
+                m[1][0] * v.r + m[1][1] * v.g + m[1][2] * v.b,
+                m[2][0] * v.r + m[2][1] * v.g + m[2][2] * v.b};
+    }
+    Mat3 operator*(const Mat3 &o) const {
+        Mat3 r;
+        for (int i = 0; i < 3; ++i)
+            for (int j = 0; j < 3; ++j)
+                r.m[i][j] = m[i][0] * o.m[0][j] + m[i][1] * o.m[1][j] + m[i][2] * o.m[2][j];
+        return r;
+    }
+    double determinant() const {
+        return m[0][0] * (m[1][1] * m[2][2] - m[1][2] * m[2][1]) -
+               m[0][1] * (m[1][0] * m[2][2] - m[1][2] * m[2][0]) +
+               m[0][2] * (m[1][0] * m[2][1] - m[1][1] * m[2][0]);
+    }
+    /// Inverse by cofactors; the caller makes sure the matrix is invertible.
+    Mat3 inverse() const {
+        const double d = 1.0 / determinant();
+        Mat3 r;
+        r.m[0][0] = (m[1][1] * m[2][2] - m[1][2] * m[2][1]) * d;
+        r.m[0][1] = (m[0][2] * m[2][1] - m[0][1] * m[2][2]) * d;
+        r.m[0][2] = (m[0][1] * m[1][2] - m[0][2] * m[1][1]) * d;
+        r.m[1][0] = (m[1][2] * m[2][0] - m[1][0] * m[2][2]) * d;
+        r.m[1][1] = (m[0][0] * m[2][2] - m[0][2] * m[2][0]) * d;
+        r.m[1][2] = (m[0][2] * m[1][0] - m[0][0] * m[1][2]) * d;
+        r.m[2][0] = (m[1][0] * m[2][1] - m[1][1] * m[2][0]) * d;
+        r.m[2][1] = (m[0][1] * m[2][0] - m[0][0] * m[2][1]) * d;
+        r.m[2][2] = (m[0][0] * m[1][1] - m[0][1] * m[1][0]) * d;
+        return r;
+    }
+    /// Largest absolute difference of two matrices' entries.
+    double maxAbsDiff(const Mat3 &o) const {
+        double d = 0;
+        for (int i = 0; i < 3; ++i)
+            for (int j = 0; j < 3; ++j) d = std::max(d, std::abs(m[i][j] - o.m[i][j]));
+        return d;
+    }
+};
+
+/// A CIE 1931 xy chromaticity.
+struct Xy {
+    double x = 0, y = 0;
+};
+
+/// xy of tristimulus @p XYZ (stored in an RGB as X, Y, Z); (0, 0) for black.
+inline Xy xyOf(const RGB &XYZ) {
+    const double s = XYZ.r + XYZ.g + XYZ.b;
+    if (!(std::abs(s) > 0)) return {};
+    return {XYZ.r / s, XYZ.g / s};
+}
+
+/// @brief The primaries and white point of an RGB colour space, as the OpenEXR
+/// `chromaticities` attribute stores them.
+struct Chromaticities {
+    Xy red, green, blue, white;
+};
+
+/// Normalised primary matrix: linear RGB in the space of @p c → CIE XYZ with white Y = 1
+/// (no chromatic adaptation: RGB (1,1,1) maps to the space's own white).
+Mat3 rgbToXyzMatrix(const Chromaticities &c);
+
+/// Bradford chromatic adaptation of CIE XYZ from white @p from to white @p to.
+Mat3 bradfordAdaptation(const Xy &from, const Xy &to);
+
+/// Chromaticities of known spaces (ACES TB-2014-004, ITU-R BT.709 / IEC 61966-2-1).
+constexpr Xy kWhiteD65{0.3127, 0.3290};
+constexpr Xy kWhiteAces{0.32168, 0.33767};
+constexpr Chromaticities kChromaticitiesAp0{{0.7347, 0.2653}, {0.0, 1.0}, {0.0001, -0.0770},
+                                            kWhiteAces};
+constexpr Chromaticities kChromaticitiesAp1{{0.713, 0.293}, {0.165, 0.830}, {0.128, 0.044},
+                                            kWhiteAces};
+constexpr Chromaticities kChromaticitiesRec709{{0.64, 0.33}, {0.30, 0.60}, {0.15, 0.06},
+                                               kWhiteD65};
+constexpr Chromaticities kChromaticitiesRec2020{{0.708, 0.292}, {0.170, 0.797}, {0.131, 0.046},
+                                                kWhiteD65};
+constexpr Chromaticities kChromaticitiesP3D65{{0.680, 0.320}, {0.265, 0.690}, {0.150, 0.060},
+                                              kWhiteD65};
+
+/// @brief CIE XYZ (D65) → linear Rec.709, as OpenColorIO 2.1 computes it in the bundled config
+/// (`CIE-XYZ-D65` → `Linear Rec.709 (sRGB)`; equal to the BT.709 matrix from the xy above).
+/// The matrices below are the default colour path when no OpenColorIO config is involved.
+constexpr Mat3 kXyzD65ToRec709{{{3.2409699419045226, -1.5373831775700939, -0.4986107602930034},
+                                {-0.9692436362808796, 1.8759675015077202, 0.0415550574071756},
+                                {0.0556300796969936, -0.2039769588889765, 1.0569715142428786}}};
+
+/// @brief CIE XYZ (D65) → ACEScg: the inverse of OpenColorIO 2.1's builtin
+/// `UTILITY - ACES-AP1_to_CIE-XYZ-D65_BFD` (AP1 primaries, Bradford adapted from the ACES white
+/// to D65, so XYZ of D65 white maps to ACEScg (1, 1, 1)).
+constexpr Mat3 kXyzD65ToAcescg{{{1.660585326491185, -0.3152955608258687, -0.2415093276083773},
+                                {-0.6599260632241536, 1.608391469566053, 0.0172985947054455},
+                                {0.009002569137834119, -0.003566876390337292, 0.9136433127631031}}};
+
+}  // namespace vdbp
