@@ -1,6 +1,7 @@
 // vdb_photon render: parse → load → prepare (photon pass) → render → write.
 #include "cli/commands.h"
 
+#include "core/cancel.h"
 #include "core/error.h"
 #include "core/log.h"
 #include "core/memory.h"
@@ -87,6 +88,7 @@ ImageMetadata metadataFor(const SceneDesc &d, const RenderOptions &o, uint64_t e
 int runRender(const RenderOptions &o) {
     if (const std::string err = o.validate(); !err.empty()) throw Error(kExitUsage, err);
     const auto tStart = std::chrono::steady_clock::now();
+    installCancelHandlers();
     verbose("command: ", o.commandLine());
     checkWritable(o.output, "image");
     if (!o.preview.empty()) checkWritable(o.preview, "preview");
@@ -117,6 +119,7 @@ int runRender(const RenderOptions &o) {
         Progress bar("photons", uint64_t(st.photons), !o.quiet);
         std::vector<Photon> photons = tracer.trace(uint64_t(st.photons), st.seed, pstats,
                                                    [&](uint64_t d, uint64_t n) { (void)n; bar.update(d); });
+        throwIfCancelled();
         bar.finish();
         const auto tIndex = std::chrono::steady_clock::now();
         photonMap = PhotonMap(std::move(photons));
@@ -136,6 +139,7 @@ int runRender(const RenderOptions &o) {
         Progress bar("render", uint64_t(desc.camera.width) * desc.camera.height, !o.quiet);
         img = renderImage(scene->camera(), *integrator, st, !st.aovs.empty(), rstats,
                           [&](uint64_t d, uint64_t) { bar.update(d); });
+        throwIfCancelled();
     }
     // Only the AOVs asked for are written.
     if (!st.aovs.empty()) {

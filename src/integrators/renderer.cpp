@@ -1,5 +1,7 @@
 #include "integrators/renderer.h"
 
+#include "core/cancel.h"
+
 #include <tbb/blocked_range2d.h>
 #include <tbb/parallel_for.h>
 
@@ -43,6 +45,7 @@ Image renderImage(const Camera &camera, const Integrator &integrator, const Rend
     tbb::parallel_for(
         tbb::blocked_range2d<int>(0, H, kTile, 0, W, kTile),
         [&](const tbb::blocked_range2d<int> &r) {
+            if (cancelled()) return;
             ThreadState ts = integrator.makeThreadState();
             for (int y = r.rows().begin(); y != r.rows().end(); ++y) {
                 for (int x = r.cols().begin(); x != r.cols().end(); ++x) {

@@ -1,5 +1,6 @@
 #include "photons/photon_tracer.h"
 
+#include "core/cancel.h"
 #include "media/free_flight.h"
 
 #include <tbb/blocked_range.h>
@@ -94,6 +95,7 @@ std::vector<Photon> PhotonTracer::trace(uint64_t count, uint64_t seed, PhotonPas
     tbb::parallel_for(tbb::blocked_range<uint64_t>(0, blocks, 1), [&](const tbb::blocked_range<uint64_t> &r) {
         Media::Accessor acc = media_.accessor();
         for (uint64_t b = r.begin(); b != r.end(); ++b) {
+            if (cancelled()) return;
             const uint64_t i0 = b * kBlock, i1 = std::min(count, i0 + kBlock);
             for (uint64_t i = i0; i < i1; ++i) traceOne(i, count, seed, acc, perBlock[b]);
             const uint64_t d = done.fetch_add(i1 - i0) + (i1 - i0);

@@ -1,0 +1,34 @@
+#include "core/cancel.h"
+
+#include "core/error.h"
+
+#include <csignal>
+
+namespace vdbp {
+
+std::atomic<int> &cancelSignal() {
+    static std::atomic<int> sig{0};
+    return sig;
+}
+
+namespace {
+extern "C" void onSignal(int sig) { cancelSignal().store(sig); }
+}  // namespace
+
+void installCancelHandlers() {
+    struct sigaction sa {};
+    sa.sa_handler = onSignal;
+    sigemptyset(&sa.sa_mask);
+    sigaction(SIGINT, &sa, nullptr);
+    sigaction(SIGTERM, &sa, nullptr);
+}
+
+void throwIfCancelled() {
+    const int sig = cancelSignal().load();
+    if (sig == 0) return;
+    throw Error(sig == SIGTERM ? ExitCode(143) : kExitInterrupted,
+                std::string("interrupted by ") + (sig == SIGTERM ? "SIGTERM" : "SIGINT") +
+                    "; no output written");
+}
+
+}  // namespace vdbp
