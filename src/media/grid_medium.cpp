@@ -26,9 +26,9 @@ Affine GridMedium::gridIndexToWorld(const openvdb::GridBase &grid, const std::st
 }
 
 GridMedium::GridMedium(const VolumeDesc &desc, openvdb::FloatGrid::ConstPtr density,
-                       openvdb::FloatGrid::ConstPtr emission)
+                       openvdb::FloatGrid::ConstPtr emission, openvdb::FloatGrid::ConstPtr mask)
     : name_(desc.fileKey + ":" + desc.densityGrid), density_(std::move(density)),
-      emission_(std::move(emission)), densityScale_(desc.densityScale), g_(desc.phaseG),
+      emission_(std::move(emission)), mask_(emission_ ? std::move(mask) : nullptr), densityScale_(desc.densityScale), g_(desc.phaseG),
       emissionDesc_(desc.emission) {
     // Compose the scene transform after the grid's own index-to-world map.
     Affine scene;
@@ -43,6 +43,7 @@ GridMedium::GridMedium(const VolumeDesc &desc, openvdb::FloatGrid::ConstPtr dens
         emissionIndexToWorld_ = scene.compose(gridIndexToWorld(*emission_, desc.fileKey));
         emissionWorldToIndex_ = emissionIndexToWorld_.inverse();
     }
+    if (mask_) maskWorldToIndex_ = scene.compose(gridIndexToWorld(*mask_, desc.fileKey)).inverse();
     sigmaA_ = desc.sigmaA * densityScale_;
     sigmaS_ = desc.sigmaS * densityScale_;
 
@@ -56,22 +57,28 @@ GridMedium::GridMedium(const VolumeDesc &desc, openvdb::FloatGrid::ConstPtr dens
 
     // World bounds: the active index box, grown by one voxel for the trilinear footprint.
     const openvdb::CoordBBox ib = density_->evalActiveVoxelBoundingBox();
-    if (!ib.empty()) bounds_ = worldBoxOfIndexBox(ib, 1.0);
+    if (!ib.empty()) bounds_ = worldBoxOfIndexBox(indexToWorld_, ib, 1.0);
+    if (mask_) {  // a density mask can glow where there is no density
+        const openvdb::CoordBBox mb = mask_->evalActiveVoxelBoundingBox();
+        if (!mb.empty()) bounds_.extend(worldBoxOfIndexBox(maskWorldToIndex_.inverse(), mb, 1.0));
+    }
 }
 
-Box3 GridMedium::worldBoxOfIndexBox(const openvdb::CoordBBox &b, double grow) const {
+Box3 GridMedium::worldBoxOfIndexBox(const Affine &indexToWorld, const openvdb::CoordBBox &b,
+                                    double grow) {
     Box3 w;
     const Vec3 lo(b.min().x() - grow, b.min().y() - grow, b.min().z() - grow);
     const Vec3 hi(b.max().x() + grow, b.max().y() + grow, b.max().z() + grow);
     for (int i = 0; i < 8; ++i)
-        w.extend(indexToWorld_.apply(Vec3(i & 1 ? hi.x() : lo.x(), i & 2 ? hi.y() : lo.y(),
+        w.extend(indexToWorld.apply(Vec3(i & 1 ? hi.x() : lo.x(), i & 2 ? hi.y() : lo.y(),
                                           i & 4 ? hi.z() : lo.z())));
     return w;
 }
 
 GridMedium::Accessor GridMedium::accessor() const {
-    Accessor a{density_->getConstAccessor(), std::nullopt};
+    Accessor a{density_->getConstAccessor(), std::nullopt, std::nullopt};
     if (emission_) a.emission.emplace(emission_->getConstAccessor());
+    if (mask_) a.mask.emplace(mask_->getConstAccessor());
     return a;
 }
 
@@ -91,17 +98,46 @@ RGB GridMedium::emittedRadiance(const Vec3 &pWorld, Accessor &acc) const {
     return blackbody()(kelvin) * emissionDesc_.scale;
 }
 
-void GridMedium::forEachDensityBlock(const std::function<void(const Box3 &, double)> &f) const {
-    const auto &tree = density_->tree();
+RGB GridMedium::emissionSource(const Vec3 &pWorld, double density, Accessor &acc) const {
+    if (!emission_) return RGB(0.0);
+    double d = density;
+    if (mask_) {
+        const Vec3 idx = maskWorldToIndex_.apply(pWorld);
+        d = double(openvdb::tools::BoxSampler::sample(*acc.mask, idx)) * densityScale_;
+    }
+    if (!(d > 0)) return RGB(0.0);
+    return sigmaA_ * d * emittedRadiance(pWorld, acc);
+}
+
+namespace {
+/// f(index box, max value) for every leaf (max over all its values) and active tile.
+void forEachBlock(const openvdb::FloatGrid &grid,
+                  const std::function<void(const openvdb::CoordBBox &, float)> &f) {
+    const auto &tree = grid.tree();
     for (auto leaf = tree.cbeginLeaf(); leaf; ++leaf) {
         float mx = 0.0f;
         for (auto v = leaf->cbeginValueAll(); v; ++v) mx = std::max(mx, *v);
-        if (mx > 0.0f) f(worldBoxOfIndexBox(leaf->getNodeBoundingBox(), 1.0), double(mx) * densityScale_);
+        if (mx > 0.0f) f(leaf->getNodeBoundingBox(), mx);
     }
     for (auto it = tree.cbeginValueOn(); it; ++it) {
         if (it.isVoxelValue()) continue;  // voxels were covered leaf by leaf
-        if (*it > 0.0f) f(worldBoxOfIndexBox(it.getBoundingBox(), 1.0), double(*it) * densityScale_);
+        if (*it > 0.0f) f(it.getBoundingBox(), *it);
     }
+}
+}  // namespace
+
+void GridMedium::forEachDensityBlock(const std::function<void(const Box3 &, double)> &f) const {
+    forEachBlock(*density_, [&](const openvdb::CoordBBox &b, float mx) {
+        f(worldBoxOfIndexBox(indexToWorld_, b, 1.0), double(mx) * densityScale_);
+    });
+}
+
+void GridMedium::forEachMaskBlock(const std::function<void(const Box3 &)> &f) const {
+    if (!mask_) return;
+    const Affine maskToWorld = maskWorldToIndex_.inverse();
+    forEachBlock(*mask_, [&](const openvdb::CoordBBox &b, float) {
+        f(worldBoxOfIndexBox(maskToWorld, b, 1.0));
+    });
 }
 
 void GridMedium::forEachEmissionVoxel(const std::function<void(const Vec3 &, double)> &f) const {

@@ -30,12 +30,12 @@ public:
     /// Per-thread lookup state (OpenVDB accessors cache tree paths and are not thread-safe).
     struct Accessor {
         openvdb::FloatGrid::ConstAccessor density;
-        std::optional<openvdb::FloatGrid::ConstAccessor> emission;
+        std::optional<openvdb::FloatGrid::ConstAccessor> emission, mask;
     };
 
     /// @throw vdbp::Error naming desc.keyPath when a transform is not affine or not invertible.
     GridMedium(const VolumeDesc &desc, openvdb::FloatGrid::ConstPtr density,
-               openvdb::FloatGrid::ConstPtr emission);
+               openvdb::FloatGrid::ConstPtr emission, openvdb::FloatGrid::ConstPtr mask = nullptr);
 
     Accessor accessor() const;
 
@@ -43,6 +43,8 @@ public:
     double density(const Vec3 &pWorld, Accessor &acc) const;
     /// Emitted radiance Le (not yet multiplied by σ_a) at a world position.
     RGB emittedRadiance(const Vec3 &pWorld, Accessor &acc) const;
+    /// The emission source term σ_a·Le (or mask·σ_a·Le) at p, given the density there.
+    RGB emissionSource(const Vec3 &pWorld, double density, Accessor &acc) const;
 
     const RGB &sigmaA() const { return sigmaA_; }  ///< per unit (scaled) density
     const RGB &sigmaS() const { return sigmaS_; }
@@ -57,6 +59,9 @@ public:
     /// Calls f(world box, max density in it) for every leaf and active tile of the density
     /// tree, the box grown by one voxel so trilinear lookups are covered.
     void forEachDensityBlock(const std::function<void(const Box3 &, double)> &f) const;
+    /// Calls f(world box) for every leaf and active tile of the density mask (if any): the
+    /// free-flight walk must propose collisions there to collect its emission.
+    void forEachMaskBlock(const std::function<void(const Box3 &)> &f) const;
     /// Calls f(world position of a voxel centre, world voxel volume) for every active, positive
     /// emission voxel (active tiles voxel by voxel); used to build the emission photon source.
     void forEachEmissionVoxel(const std::function<void(const Vec3 &, double)> &f) const;
@@ -66,11 +71,13 @@ public:
 
 private:
     static Affine gridIndexToWorld(const openvdb::GridBase &grid, const std::string &where);
-    Box3 worldBoxOfIndexBox(const openvdb::CoordBBox &b, double grow) const;
+    static Box3 worldBoxOfIndexBox(const Affine &indexToWorld, const openvdb::CoordBBox &b,
+                                   double grow);
 
     std::string name_;
-    openvdb::FloatGrid::ConstPtr density_, emission_;
-    Affine indexToWorld_, worldToIndex_, emissionWorldToIndex_, emissionIndexToWorld_;
+    openvdb::FloatGrid::ConstPtr density_, emission_, mask_;
+    Affine indexToWorld_, worldToIndex_, emissionWorldToIndex_, emissionIndexToWorld_,
+        maskWorldToIndex_;
     RGB sigmaA_, sigmaS_;
     double densityScale_ = 1, g_ = 0;
     EmissionDesc emissionDesc_;

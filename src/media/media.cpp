@@ -23,6 +23,9 @@ Media::Media(std::vector<std::unique_ptr<GridMedium>> volumes, double majorantCe
             // A small relative margin keeps the bound safe under float rounding.
             mine.splatMax(box, maxDensity * sigmaTMax * (1.0 + 1e-6));
         });
+        // Emission outside the density (density mask): about one tentative collision per
+        // voxel, all of them null collisions, so emission is collected there.
+        v->forEachMaskBlock([&](const Box3 &box) { mine.splatMax(box, 1.0 / v->voxelSize()); });
         majorants_.add(mine);
     }
 }
@@ -40,12 +43,12 @@ MediumPoint Media::sample(const Vec3 &p, Accessor &acc, bool withEmission) const
         const GridMedium &v = *volumes_[i];
         if (!v.bounds().contains(p)) continue;
         const double d = v.density(p, acc.perVolume[i]);
+        if (withEmission && v.hasEmission()) mp.emission += v.emissionSource(p, d, acc.perVolume[i]);
         if (!(d > 0)) continue;
-        const RGB sa = v.sigmaA() * d, ss = v.sigmaS() * d;
-        mp.sigmaA += sa;
+        const RGB ss = v.sigmaS() * d;
+        mp.sigmaA += v.sigmaA() * d;
         mp.sigmaS += ss;
         mp.phase.add(v.phaseG(), ss.average());
-        if (withEmission && v.hasEmission()) mp.emission += sa * v.emittedRadiance(p, acc.perVolume[i]);
     }
     return mp;
 }

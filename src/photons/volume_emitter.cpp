@@ -6,9 +6,7 @@ namespace vdbp {
 
 namespace {
 RGB emissionOf(const GridMedium &v, const Vec3 &p, GridMedium::Accessor &a) {
-    const double d = v.density(p, a);
-    if (!(d > 0)) return RGB(0.0);
-    return v.sigmaA() * d * v.emittedRadiance(p, a);
+    return v.emissionSource(p, v.density(p, a), a);
 }
 }  // namespace
 

@@ -27,9 +27,15 @@ std::unique_ptr<Scene> Scene::load(const SceneDesc &desc) {
                     " active voxels)");
             emission = e.grid;
         }
+        openvdb::FloatGrid::Ptr mask;
+        if (emission && !v.emission.densityMask.empty()) {
+            ScalarGrid m = readScalarGrid(v.file, v.emission.densityMask, v.keyPath + ".emission.density_mask");
+            verbose("read ", v.file, ": grid '", v.emission.densityMask, "' (density mask)");
+            mask = m.grid;
+        }
         if (density.grid->activeVoxelCount() == 0)
             warn(v.file, ": grid '", v.densityGrid, "' is empty");
-        volumes.push_back(std::make_unique<GridMedium>(v, density.grid, emission));
+        volumes.push_back(std::make_unique<GridMedium>(v, density.grid, emission, mask));
     }
     scene->media_ = Media(std::move(volumes));
 

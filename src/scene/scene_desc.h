@@ -30,6 +30,12 @@ struct EmissionDesc {
     double scale = 1.0;
     double temperatureScale = 1000.0;  ///< Mode::Blackbody: T = offset + scale * grid (kelvin)
     double temperatureOffset = 0.0;
+    /// Blackbody: "normalized" (colour only, luminance 1 × scale) or "physical" (Planck radiance).
+    bool physicalIntensity = false;
+    double cutoffK = 500.0;      ///< blackbody: no emission below this temperature
+    /// Optional grid whose value replaces σ_a as the emitter's density: source = mask·Le
+    /// (fire glows where there is no smoke). Empty = source σ_a·Le.
+    std::string densityMask;
 };
 
 struct VolumeDesc {
@@ -78,8 +84,13 @@ struct RenderSettings {
     std::vector<std::string> aovs;
 };
 
+struct ColorDesc {
+    std::string renderingSpace = "ACEScg";  ///< scene RGB values and the EXR are in this space
+};
+
 struct SceneDesc {
     std::string path;            ///< the scene file ("" for a quick look)
+    ColorDesc color;
     CameraDesc camera;
     std::vector<VolumeDesc> volumes;
     std::vector<LightDesc> lights;

@@ -8,7 +8,9 @@
 //            file (required; frame pattern)     density_grid "density"  density_scale 1 (>= 0)
 //            sigma_a 0.1 (>= 0)  sigma_s 1 (>= 0)  phase_g 0 (-1,1)  transform (16 numbers)
 //            emission {mode "color"|"blackbody" (required), grid (required), scale 1 (>= 0),
-//                      color 1 (>= 0) | temperature_scale 1000 (>= 0), temperature_offset 0}
+//                      color 1 (>= 0) | temperature_scale 1000 (>= 0), temperature_offset 0,
+//                      intensity "normalized"|"physical", cutoff 500 K; density_mask "" (grid)}
+//   color    rendering_space "ACEScg" (an OCIO colour space; scene-linear)
 //   lights[i]
 //            type (required) directional|point|spot|quad|environment, then per type:
 //            directional: direction [0,-1,0], irradiance 1   point: position [0,0,0], intensity 1
@@ -251,7 +253,11 @@ EmissionDesc parseEmission(ParamDict d) {
         e.temperatureScale =
             d.getDouble("temperature_scale", e.temperatureScale, ParamRange::atLeast(0));
         e.temperatureOffset = d.getDouble("temperature_offset", e.temperatureOffset);
+        e.physicalIntensity =
+            d.getEnum("intensity", "normalized", {"normalized", "physical"}) == "physical";
+        e.cutoffK = d.getDouble("cutoff", e.cutoffK, ParamRange::atLeast(0));
     }
+    e.densityMask = d.getString("density_mask", "");
     return e;
 }
 
@@ -436,6 +442,12 @@ SceneDesc parseScene(const json &scene, const std::string &sceneDir,
         desc.volumes.push_back(parseVolume(v, sceneDir, frame));
     for (const ParamDict &l : root.children("lights")) desc.lights.push_back(parseLight(l));
     desc.render = parseRender(root.child("render"));
+    if (root.has("color")) {
+        ParamDict c = root.child("color");
+        c.describeAs("the colour settings");
+        desc.color.renderingSpace = c.getString("rendering_space", desc.color.renderingSpace);
+        if (desc.color.renderingSpace.empty()) throw c.error("rendering_space", "must name a colour space");
+    }
     root.reportUnused();
     return desc;
 }
