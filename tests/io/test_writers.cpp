@@ -1,5 +1,6 @@
 // Tests for io/exr_writer and io/png_writer: exact round trips, atomic writes, clear failures.
 #include "core/error.h"
+#include "film/camera.h"
 #include "io/exr_writer.h"
 #include "io/png_writer.h"
 
@@ -7,7 +8,9 @@
 #include <OpenEXR/ImfFrameBuffer.h>
 #include <OpenEXR/ImfHeader.h>
 #include <OpenEXR/ImfInputFile.h>
+#include <OpenEXR/ImfStandardAttributes.h>
 #include <OpenEXR/ImfStringAttribute.h>
+#include <Imath/half.h>
 #include <gtest/gtest.h>
 #include <png.h>
 
@@ -17,6 +20,7 @@
 #include <filesystem>
 #include <functional>
 #include <fstream>
+#include <map>
 #include <string>
 #include <vector>
 
@@ -76,6 +80,32 @@ void expectOutputError(const std::function<void()> &f, const std::string &pathPr
     }
 }
 
+/// Every channel of the EXR at @p path as float planes (half channels converted by OpenEXR).
+std::map<std::string, std::vector<float>> readChannels(const std::string &path) {
+    Imf::InputFile in(path.c_str());
+    const Imath::Box2i dw = in.header().dataWindow();
+    const int w = dw.max.x - dw.min.x + 1, h = dw.max.y - dw.min.y + 1;
+    std::map<std::string, std::vector<float>> planes;
+    Imf::FrameBuffer fb;
+    for (auto c = in.header().channels().begin(); c != in.header().channels().end(); ++c) {
+        auto &p = planes[c.name()];
+        p.assign(size_t(w) * h, -1.0f);
+        fb.insert(c.name(), Imf::Slice(Imf::FLOAT, reinterpret_cast<char *>(p.data()),
+                                       sizeof(float), sizeof(float) * w));
+    }
+    in.setFrameBuffer(fb);
+    in.readPixels(dw.min.y, dw.max.y);
+    return planes;
+}
+
+/// The value of channel @p name of pixel @p i in @p img.
+float sourceValue(const Image &img, const std::string &name, size_t i) {
+    static const std::string rgba = "RGBA";
+    if (name.size() == 1 && rgba.find(name) != std::string::npos)
+        return img.rgba[i * 4 + rgba.find(name)];
+    return img.aovs.at(name)[i];
+}
+
 }  // namespace
 
 TEST(ExrWriter, RoundTripIsExact) {
@@ -125,7 +155,7 @@ TEST(ExrWriter, OverwritesAnExistingFile) {
     TempDir dir;
     const std::string path = dir.file("out.exr");
     { std::ofstream(path) << "old content"; }
-    writeExr(path, testImage(3, 2), {});
+    writeExr(path, testImage(3, 2), ImageMetadata{});
     Imf::InputFile in(path.c_str());
     EXPECT_EQ(in.header().dataWindow().max.x, 2);
     EXPECT_EQ(dir.entries().size(), 1u);
@@ -134,7 +164,7 @@ TEST(ExrWriter, OverwritesAnExistingFile) {
 TEST(ExrWriter, MissingDirectoryIsAnOutputError) {
     TempDir dir;
     const std::string path = dir.file("no/such/dir/out.exr");
-    expectOutputError([&] { writeExr(path, testImage(2, 2), {}); }, path);
+    expectOutputError([&] { writeExr(path, testImage(2, 2), ImageMetadata{}); }, path);
     EXPECT_TRUE(dir.entries().empty());
 }
 
@@ -143,7 +173,7 @@ TEST(ExrWriter, FailureLeavesNoPartialFile) {
     // The target is a directory: the rename fails after the file was written.
     const std::string path = dir.file("taken");
     fs::create_directory(path);
-    expectOutputError([&] { writeExr(path, testImage(4, 4), {}); }, path);
+    expectOutputError([&] { writeExr(path, testImage(4, 4), ImageMetadata{}); }, path);
     EXPECT_EQ(dir.entries(), std::vector<std::string>{"taken"});
 
     // An attribute name OpenEXR reserves with another type fails mid-way.
@@ -155,13 +185,13 @@ TEST(ExrWriter, FailureLeavesNoPartialFile) {
 TEST(ExrWriter, RejectsBadLayouts) {
     TempDir dir;
     const std::string path = dir.file("x.exr");
-    expectOutputError([&] { writeExr(path, Image(), {}); }, path);
+    expectOutputError([&] { writeExr(path, Image(), ImageMetadata{}); }, path);
     Image img = testImage(3, 3);
     img.aovs["direct.R"].pop_back();
-    expectOutputError([&] { writeExr(path, img, {}); }, path);
+    expectOutputError([&] { writeExr(path, img, ImageMetadata{}); }, path);
     Image clash = testImage(3, 3);
     clash.aovs["R"] = std::vector<float>(9, 0.0f);
-    expectOutputError([&] { writeExr(path, clash, {}); }, path);
+    expectOutputError([&] { writeExr(path, clash, ImageMetadata{}); }, path);
     EXPECT_TRUE(dir.entries().empty());
 }
 
@@ -210,4 +240,165 @@ TEST(PngWriter, UnwritablePathIsAnOutputError) {
     fs::create_directory(taken);
     expectOutputError([&] { writePngPreview(taken, testImage(2, 2)); }, taken);
     EXPECT_EQ(dir.entries(), std::vector<std::string>{"taken.png"});
+}
+
+TEST(ExrWriter, CompressionNames) {
+    for (const char *name : {"none", "zip", "piz", "dwaa"})
+        EXPECT_STREQ(toString(*parseExrCompression(name)), name);
+    EXPECT_FALSE(parseExrCompression("ZIP").has_value());
+    EXPECT_FALSE(parseExrCompression("b44").has_value());
+}
+
+// --half with each --compression: lossless ones give back exactly half(value); DWAA is lossy on
+// R, G, B (and *.R/G/B) and checked on a smooth image to 1 % of the value.
+TEST(ExrWriter, HalfRoundTripsWithEveryCompression) {
+    TempDir dir;
+    const Imf::Compression expected[] = {Imf::NO_COMPRESSION, Imf::ZIP_COMPRESSION,
+                                         Imf::PIZ_COMPRESSION, Imf::DWAA_COMPRESSION};
+    const ExrCompression modes[] = {ExrCompression::None, ExrCompression::Zip,
+                                    ExrCompression::Piz, ExrCompression::Dwaa};
+    for (int m = 0; m < 4; ++m) {
+        const bool lossy = modes[m] == ExrCompression::Dwaa;
+        Image img = testImage(37, 41);  // more than one 32-line DWA block
+        if (lossy)
+            for (size_t i = 0; i < img.rgba.size(); ++i)
+                img.rgba[i] = i % 4 == 3 ? 1.0f : 0.5f + 0.4f * std::sin(0.01f * float(i));
+        img.aovs["depth.Z"] = std::vector<float>(37 * 41, 12345.678f);
+        ExrWriteOptions o;
+        o.half = true;
+        o.compression = modes[m];
+        const std::string path = dir.file(std::string(toString(modes[m])) + ".exr");
+        writeExr(path, img, o);
+
+        Imf::InputFile in(path.c_str());
+        EXPECT_EQ(in.header().compression(), expected[m]) << toString(modes[m]);
+        for (auto c = in.header().channels().begin(); c != in.header().channels().end(); ++c)
+            EXPECT_EQ(c.channel().type, std::string(c.name()) == "depth.Z" ? Imf::FLOAT : Imf::HALF)
+                << c.name();
+        const auto planes = readChannels(path);
+        EXPECT_EQ(planes.size(), 4u + 3u + 1u);
+        for (const auto &[name, values] : planes)
+            for (size_t i = 0; i < values.size(); ++i) {
+                const float src = sourceValue(img, name, i);
+                if (name == "depth.Z") {
+                    EXPECT_EQ(values[i], src) << "depth stays float";
+                } else if (!lossy || name == "A" || name.rfind("direct.", 0) == 0) {
+                    EXPECT_EQ(values[i], float(half(src))) << toString(modes[m]) << " " << name;
+                } else {
+                    EXPECT_NEAR(values[i], src, 0.01f * std::abs(src) + 1e-3f) << name << " " << i;
+                }
+            }
+    }
+    EXPECT_EQ(dir.entries().size(), 4u);
+}
+
+TEST(ExrWriter, HalfClampsToTheHalfRange) {
+    TempDir dir;
+    Image img(2, 1);
+    img.rgba = {1e6f, -1e6f, 65504.0f, 1.0f, 70000.0f, 0.5f, 1e-3f, 0.0f};
+    ExrWriteOptions o;
+    o.half = true;
+    const std::string path = dir.file("clamp.exr");
+    writeExr(path, img, o);
+    const auto planes = readChannels(path);
+    EXPECT_EQ(planes.at("R")[0], 65504.0f);
+    EXPECT_EQ(planes.at("G")[0], -65504.0f);
+    EXPECT_EQ(planes.at("R")[1], 65504.0f);
+    EXPECT_EQ(planes.at("G")[1], 0.5f);
+}
+
+TEST(ExrWriter, HeaderCarriesChromaticitiesMetadataAndCameraMatrices) {
+    TempDir dir;
+    ExrWriteOptions o;
+    o.chromaticities = kChromaticitiesAp1;
+    o.metadata = {{"vdbp/ocio/config", "/x/config.ocio"}, {"vdbp/colorspace", "ACEScg"}};
+    const ExrCameraMatrices cam = exrCameraMatrices({1, 2, 3}, {0, 0, -1}, {0, 1, 0}, 40, 7, 5);
+    o.worldToCamera = cam.worldToCamera;
+    o.worldToNDC = cam.worldToNDC;
+    const std::string path = dir.file("attrs.exr");
+    writeExr(path, testImage(7, 5), o);
+
+    Imf::InputFile in(path.c_str());
+    const Imf::Header &h = in.header();
+    ASSERT_TRUE(Imf::hasChromaticities(h));
+    const Imf::Chromaticities &c = Imf::chromaticities(h);
+    const Chromaticities &want = kChromaticitiesAp1;
+    EXPECT_EQ(c.red, Imath::V2f(float(want.red.x), float(want.red.y)));
+    EXPECT_EQ(c.green, Imath::V2f(float(want.green.x), float(want.green.y)));
+    EXPECT_EQ(c.blue, Imath::V2f(float(want.blue.x), float(want.blue.y)));
+    EXPECT_EQ(c.white, Imath::V2f(0.32168f, 0.33767f));
+    ASSERT_TRUE(Imf::hasAdoptedNeutral(h));
+    EXPECT_EQ(Imf::adoptedNeutral(h), c.white);
+    for (const auto &[key, value] : o.metadata)
+        EXPECT_EQ(h.typedAttribute<Imf::StringAttribute>(key).value(), value);
+    ASSERT_TRUE(Imf::hasWorldToCamera(h));
+    ASSERT_TRUE(Imf::hasWorldToNDC(h));
+    EXPECT_EQ(Imf::worldToCamera(h), cam.worldToCamera);
+    EXPECT_EQ(Imf::worldToNDC(h), cam.worldToNDC);
+
+    // Without options nothing colour- or camera-related is written.
+    writeExr(path, testImage(2, 2), ExrWriteOptions{});
+    Imf::InputFile plain(path.c_str());
+    EXPECT_FALSE(Imf::hasChromaticities(plain.header()));
+    EXPECT_FALSE(Imf::hasWorldToCamera(plain.header()));
+}
+
+// worldToCamera / worldToNDC agree with the rays film/camera shoots: a point along the ray
+// through pixel position (px, py) lands at NDC (px/W, py/H), in front of the camera (+z).
+TEST(ExrWriter, CameraMatricesFollowTheCamera) {
+    CameraDesc d;
+    d.position = {1.5, -2.0, 4.0};
+    d.lookAt = {0.2, 0.3, -1.0};
+    d.up = {0.1, 1.0, 0.0};
+    d.fovDeg = 35;
+    d.width = 320;
+    d.height = 200;
+    const Camera camera(d);
+    const ExrCameraMatrices m =
+        exrCameraMatrices(d.position, d.lookAt - d.position, d.up, d.fovDeg, d.width, d.height);
+    for (auto [px, py] : {std::pair{0.0, 0.0}, {320.0, 200.0}, {100.5, 37.25}, {160.0, 100.0}}) {
+        const Ray r = camera.generateRay(px, py);
+        const Vec3 q = r.at(7.5);
+        const Imath::V3f pw{float(q[0]), float(q[1]), float(q[2])};
+        Imath::V3f pc, ndc;
+        m.worldToCamera.multVecMatrix(pw, pc);
+        m.worldToNDC.multVecMatrix(pw, ndc);
+        EXPECT_NEAR(pc.length(), 7.5, 1e-4);
+        EXPECT_GT(pc.z, 0.0f);
+        EXPECT_NEAR(ndc.x, px / d.width, 1e-5) << px;
+        EXPECT_NEAR(ndc.y, py / d.height, 1e-5) << py;
+        if (px > 160) {
+            EXPECT_GT(pc.x, 0.0f) << "+x is right";
+        }
+        if (py < 100) {
+            EXPECT_GT(pc.y, 0.0f) << "+y is up";
+        }
+    }
+}
+
+TEST(ExrWriter, CheckOutputPathBeforeRendering) {
+    TempDir dir;
+    EXPECT_NO_THROW(detail::checkOutputPath(dir.file("out.exr")));
+    EXPECT_TRUE(dir.entries().empty()) << "the probe leaves nothing behind";
+    const std::string missing = dir.file("missing/out.exr");
+    expectOutputError([&] { detail::checkOutputPath(missing); }, missing);
+}
+
+TEST(PngWriter, WritesDisplayEncodedBytes) {
+    TempDir dir;
+    const std::vector<uint8_t> rgb = {0, 10, 20, 30, 40, 50, 255, 128, 1, 2, 3, 4};
+    const std::string path = dir.file("display.png");
+    writePng(path, 2, 2, rgb);
+    png_image pi;
+    std::memset(&pi, 0, sizeof(pi));
+    pi.version = PNG_IMAGE_VERSION;
+    ASSERT_TRUE(png_image_begin_read_from_file(&pi, path.c_str())) << pi.message;
+    pi.format = PNG_FORMAT_RGB;
+    std::vector<png_byte> px(PNG_IMAGE_SIZE(pi));
+    ASSERT_TRUE(png_image_finish_read(&pi, nullptr, px.data(), 0, nullptr)) << pi.message;
+    EXPECT_EQ(std::vector<uint8_t>(px.begin(), px.end()), rgb);
+
+    expectOutputError([&] { writePng(path, 2, 3, rgb); }, path);
+    expectOutputError([&] { writePng(path, 0, 0, {}); }, path);
+    EXPECT_EQ(dir.entries(), std::vector<std::string>{"display.png"});
 }
