@@ -1,0 +1,208 @@
+// End-to-end tests of the vdb_photon binary (VDBP_BINARY): version, info on a real cache,
+// the documented exit codes for bad input (3) and bad usage (2) with no output left behind,
+// and images that do not depend on the thread count.
+#include "support/test_scenes.h"
+
+#include <OpenEXR/ImfChannelList.h>
+#include <OpenEXR/ImfFrameBuffer.h>
+#include <OpenEXR/ImfHeader.h>
+#include <OpenEXR/ImfInputFile.h>
+#include <gtest/gtest.h>
+
+#include <sys/wait.h>
+
+#include <cstdlib>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+namespace fs = std::filesystem;
+using namespace vdbp;
+using namespace vdbp::test;
+
+namespace {
+
+struct RunResult {
+    int exitCode = -1;
+    std::string out, err;
+};
+
+std::string slurp(const std::string &path) {
+    std::ifstream in(path, std::ios::binary);
+    std::ostringstream os;
+    os << in.rdbuf();
+    return os.str();
+}
+
+std::string quote(const std::string &s) {
+    std::string q = "'";
+    for (char c : s) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
+    return q + "'";
+}
+
+/// Runs the binary with `args` (already quoted as needed), capturing stdout and stderr in files
+/// of `dir`.
+RunResult run(const TempDir &dir, const std::string &args) {
+    const std::string out = dir.file("stdout.txt"), err = dir.file("stderr.txt");
+    const std::string cmd = quote(VDBP_BINARY) + " " + args + " >" + quote(out) + " 2>" + quote(err);
+    const int status = std::system(cmd.c_str());
+    RunResult r;
+    r.exitCode = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+    r.out = slurp(out);
+    r.err = slurp(err);
+    fs::remove(out);
+    fs::remove(err);
+    return r;
+}
+
+int lineCount(const std::string &s) {
+    int n = 0;
+    for (char c : s) n += c == '\n';
+    return n + (!s.empty() && s.back() != '\n');
+}
+
+/// Everything in `dir` (hidden temporaries included).
+std::vector<std::string> entries(const TempDir &dir) {
+    std::vector<std::string> names;
+    for (const auto &e : fs::directory_iterator(dir.path())) names.push_back(e.path().filename());
+    std::sort(names.begin(), names.end());
+    return names;
+}
+
+#define EXPECT_CONTAINS(haystack, needle) \
+    EXPECT_NE(std::string(haystack).find(needle), std::string::npos) << (haystack)
+
+/// A small scene file with a heterogeneous cube, a directional light and an environment.
+std::string writeScene(const TempDir &dir, const std::string &vdbPath) {
+    const std::string path = dir.file("scene.json");
+    std::ofstream(path) << R"({
+  "camera": {"position": [0.4, 0.3, 3], "look_at": [0, 0, 0], "fov": 30, "resolution": [20, 12]},
+  "volumes": [{"file": ")" << vdbPath << R"(", "sigma_a": 0.5, "sigma_s": 4, "phase_g": 0.3}],
+  "lights": [{"type": "directional", "direction": [-1, -1, -0.5], "irradiance": 2},
+             {"type": "environment", "radiance": 0.1}],
+  "render": {"photons": 20000, "spp": 2, "gather_k": 16}
+})";
+    return path;
+}
+
+void writeCube(const std::string &path) {
+    writeVdb(path, {makeCubeGrid("density", 16, 1.0 / 16, [](int i, int j, int k) {
+                 return float(0.3 + 0.7 * ((i * 3 + j * 5 + k * 7) % 11) / 10.0);
+             })});
+}
+
+/// The R, G, B, A planes of an EXR file, as raw floats.
+std::vector<float> readRgba(const std::string &path, int &w, int &h) {
+    Imf::InputFile in(path.c_str());
+    const Imath::Box2i dw = in.header().dataWindow();
+    w = dw.max.x - dw.min.x + 1;
+    h = dw.max.y - dw.min.y + 1;
+    std::vector<float> px(size_t(w) * h * 4, -1.0f);
+    Imf::FrameBuffer fb;
+    const char *names[] = {"R", "G", "B", "A"};
+    for (int c = 0; c < 4; ++c)
+        fb.insert(names[c], Imf::Slice(Imf::FLOAT, reinterpret_cast<char *>(px.data() + c),
+                                       4 * sizeof(float), 4 * sizeof(float) * size_t(w)));
+    in.setFrameBuffer(fb);
+    in.readPixels(dw.min.y, dw.max.y);
+    return px;
+}
+
+}  // namespace
+
+TEST(Cli, VersionNamesOpenVdb) {
+    TempDir dir;
+    const RunResult r = run(dir, "--version");
+    EXPECT_EQ(r.exitCode, 0) << r.err;
+    EXPECT_CONTAINS(r.out, "vdb_photon");
+    EXPECT_CONTAINS(r.out, "OpenVDB");
+}
+
+TEST(Cli, InfoListsTheGridsOfARealCache) {
+    const std::string file = std::string(VDBP_SHARED_DIR) + "/vdb/blender_fire_a/fluid_data_0040.vdb";
+    if (!fs::exists(file)) GTEST_SKIP() << "no " << file << " (fresh clone)";
+    TempDir dir;
+    const RunResult r = run(dir, "info " + quote(file));
+    ASSERT_EQ(r.exitCode, 0) << r.err;
+    for (const char *grid : {"density", "temperature", "flame", "velocity"}) EXPECT_CONTAINS(r.out, grid);
+}
+
+TEST(Cli, RenderMissingSceneFileIsBadInput) {
+    TempDir dir;
+    const std::string scene = dir.file("no_such_scene.json"), out = dir.file("out.exr");
+    const RunResult r = run(dir, "render " + quote(scene) + " -o " + quote(out) + " -q");
+    EXPECT_EQ(r.exitCode, 3) << r.err;
+    EXPECT_EQ(lineCount(r.err), 1) << r.err;
+    EXPECT_CONTAINS(r.err, scene);
+    EXPECT_FALSE(fs::exists(out));
+    EXPECT_TRUE(entries(dir).empty()) << "nothing written, not even a temporary";
+}
+
+TEST(Cli, RenderMissingVdbIsBadInput) {
+    TempDir dir;
+    const std::string vdb = dir.file("missing.vdb"), out = dir.file("out.exr");
+    const std::string scene = writeScene(dir, vdb);
+    for (const std::string &input : {scene, vdb}) {  // a scene naming it, and the bare .vdb
+        const RunResult r = run(dir, "render " + quote(input) + " -o " + quote(out) + " -q");
+        EXPECT_EQ(r.exitCode, 3) << r.err;
+        EXPECT_EQ(lineCount(r.err), 1) << r.err;
+        EXPECT_CONTAINS(r.err, "missing.vdb");
+        EXPECT_FALSE(fs::exists(out));
+    }
+    EXPECT_EQ(entries(dir), std::vector<std::string>{"scene.json"});
+}
+
+TEST(Cli, BadOptionIsUsageError) {
+    TempDir dir;
+    const std::string out = dir.file("out.exr");
+    for (const std::string &args : {std::string("render x.json -o ") + quote(out) + " --no-such-option",
+                                    std::string("--no-such-option"), std::string("render x.json"),
+                                    std::string("render x.json -o ") + quote(out) + " --spp many",
+                                    std::string("frobnicate")}) {
+        const RunResult r = run(dir, args);
+        EXPECT_EQ(r.exitCode, 2) << args << "\n" << r.err;
+        EXPECT_FALSE(r.err.empty()) << args;
+    }
+    EXPECT_TRUE(entries(dir).empty());
+}
+
+TEST(Cli, RenderIsIndependentOfTheThreadCount) {
+    TempDir dir;
+    const std::string vdb = dir.file("cube.vdb");
+    writeCube(vdb);
+    const std::string scene = writeScene(dir, vdb);
+    for (const char *integrator : {"photon", "path"}) {
+        std::vector<float> images[2];
+        int w = 0, h = 0;
+        for (int threads : {1, 2}) {
+            const std::string out = dir.file(std::string(integrator) + std::to_string(threads) + ".exr");
+            const RunResult r = run(dir, "render " + quote(scene) + " -o " + quote(out) + " -q --integrator " +
+                                             integrator + " --threads " + std::to_string(threads));
+            ASSERT_EQ(r.exitCode, 0) << r.err;
+            ASSERT_TRUE(fs::exists(out));
+            images[threads - 1] = readRgba(out, w, h);
+            EXPECT_EQ(w, 20);
+            EXPECT_EQ(h, 12);
+        }
+        ASSERT_EQ(images[0].size(), images[1].size());
+        EXPECT_EQ(std::memcmp(images[0].data(), images[1].data(), images[0].size() * sizeof(float)), 0)
+            << integrator << ": pixels differ between --threads 1 and --threads 2";
+        // And the image is not trivially empty.
+        double sum = 0;
+        for (size_t i = 0; i < images[0].size(); i += 4) sum += images[0][i];
+        EXPECT_GT(sum, 0.0) << integrator;
+    }
+}
+
+TEST(Cli, UnwritableOutputIsOutputError) {
+    TempDir dir;
+    const std::string vdb = dir.file("cube.vdb");
+    writeCube(vdb);
+    const std::string scene = writeScene(dir, vdb);
+    const std::string out = dir.file("no_such_dir/out.exr");
+    const RunResult r = run(dir, "render " + quote(scene) + " -o " + quote(out) + " -q");
+    EXPECT_EQ(r.exitCode, 5) << r.err;
+    EXPECT_EQ(lineCount(r.err), 1) << r.err;
+    EXPECT_CONTAINS(r.err, out);
+}
