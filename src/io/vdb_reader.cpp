@@ -2,6 +2,8 @@
 #include "io/vdb_reader.h"
 
 #include "core/error.h"
+#include "io/read_sandbox.h"
+#include "io/vdb_file_check.h"
 
 #include <openvdb/io/File.h>
 #include <openvdb/io/GridDescriptor.h>
@@ -9,6 +11,7 @@
 
 #include <tbb/parallel_reduce.h>
 
+#include <csignal>
 #include <sys/stat.h>
 #include <unistd.h>
 
@@ -16,13 +19,15 @@
 #include <cerrno>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
-#include <fstream>
 #include <functional>
 #include <limits>
 #include <memory>
 #include <mutex>
+#include <new>
 #include <ostream>
+#include <shared_mutex>
 #include <sstream>
 #include <type_traits>
 
@@ -36,84 +41,19 @@ void initializeOpenVdb() {
 namespace {
 
 // ---------------------------------------------------------------------------------------------
-// File checks before OpenVDB sees the file
+// Opening a file and reading grids, with one-line errors
 // ---------------------------------------------------------------------------------------------
 
-/// @brief Walks the file header and grid descriptors to check that every grid lies inside the
-/// file. OpenVDB itself reads a truncated last grid without complaint and returns garbage, so
-/// this is our only defence. Returns "" when the layout is sound (or too old to check), else
-/// the complete reason for the error message.
-std::string checkFileLayout(const std::string &path, uint64_t fileSize) {
-    std::ifstream in(path, std::ios::binary);
-    if (!in) return "";  // the open below reports it
-    auto read = [&](auto &value) {
-        in.read(reinterpret_cast<char *>(&value), sizeof(value));
-        return bool(in);
-    };
-    auto readString = [&](std::string &s) {
-        uint32_t size = 0;
-        if (!read(size)) return false;
-        const uint64_t pos = uint64_t(in.tellg());
-        if (uint64_t(size) > fileSize - pos) return false;
-        s.resize(size);
-        return size == 0 || bool(in.read(&s[0], size));
-    };
-    const std::string corrupt = "truncated or corrupt VDB file: ";
-    const std::string truncatedHeader = corrupt + "the file ends inside its header";
-
-    // 1) Header: magic, format version, library version, offsets flag, UUID (format >= 222).
-    int64_t magic = 0;
-    uint32_t version = 0, libMajor = 0, libMinor = 0;
-    if (fileSize == 0) return "empty file, not an OpenVDB file";
-    if (fileSize < sizeof(magic))
-        return "truncated or not an OpenVDB file: only " + std::to_string(fileSize) + " bytes";
-    if (!read(magic) || magic != openvdb::OPENVDB_MAGIC)
-        return "not an OpenVDB file (no VDB magic number at the start)";
-    if (!read(version)) return truncatedHeader;
-    if (version < 222) return "";  // older layouts: trust OpenVDB
-    char hasOffsets = 0;
-    char uuid[36];
-    if (!read(libMajor) || !read(libMinor) || !read(hasOffsets) || !in.read(uuid, 36))
-        return truncatedHeader;
-    if (!hasOffsets) return "";
-
-    // 2) File-level metadata: count, then (name, type name, byte count, bytes) per entry.
-    int32_t count = 0;
-    if (!read(count) || count < 0) return truncatedHeader;
-    for (int32_t i = 0; i < count; ++i) {
-        std::string name, type;
-        uint32_t bytes = 0;
-        if (!readString(name) || !readString(type) || !read(bytes)) return truncatedHeader;
-        if (uint64_t(bytes) > fileSize - uint64_t(in.tellg())) return truncatedHeader;
-        in.seekg(bytes, std::ios::cur);
-    }
-
-    // 3) Grid descriptors: name, type, instance parent, then grid/block/end offsets.
-    int32_t grids = 0;
-    if (!read(grids) || grids < 0) return truncatedHeader;
-    for (int32_t g = 0; g < grids; ++g) {
-        std::string name, type, parent;
-        int64_t gridPos = 0, blockPos = 0, endPos = 0;
-        if (!readString(name) || !readString(type) || !readString(parent) || !read(gridPos) ||
-            !read(blockPos) || !read(endPos))
-            return corrupt + "the file ends inside the description of grid " +
-                   std::to_string(g + 1) + " of " + std::to_string(grids);
-        const std::string shown = openvdb::io::GridDescriptor::nameAsString(name);
-        if (endPos < 0 || uint64_t(endPos) > fileSize)
-            return corrupt + "grid '" + shown + "' should end at byte " +
-                   std::to_string(endPos) + " but the file has only " + std::to_string(fileSize) +
-                   " bytes";
-        if (gridPos < int64_t(in.tellg()) || blockPos < gridPos || endPos < blockPos)
-            return corrupt + "grid '" + shown + "' has inconsistent offsets";
-        in.seekg(endPos);
-    }
-    return "";
+/// What OpenVDB said, fit for an error line: printable, one line, at most ~200 characters (some
+/// of its messages quote megabytes of whatever the file held).
+std::string libraryText(const std::exception &e) {
+    if (dynamic_cast<const std::bad_alloc *>(&e)) return "out of memory";
+    return oneLine(e.what(), 200);
 }
 
-/// Opens @p path for reading grids, with clear errors for every way that can fail.
-std::unique_ptr<openvdb::io::File> openVdbFile(const std::string &path) {
-    initializeOpenVdb();
-
+/// The checks that need no OpenVDB: the file exists, is readable, and its layout is sound.
+/// Returns the file's size.
+uint64_t checkFile(const std::string &path) {
     // Step 1: the file itself.
     struct stat st {};
     if (::stat(path.c_str(), &st) != 0)
@@ -125,17 +65,24 @@ std::unique_ptr<openvdb::io::File> openVdbFile(const std::string &path) {
         throw inputError(path, std::string("cannot read: ") + std::strerror(errno));
 
     // Step 2: our own layout check (catches truncation OpenVDB would read as garbage).
-    const std::string layout = checkFileLayout(path, uint64_t(st.st_size));
+    const std::string layout = checkVdbFileLayout(path, uint64_t(st.st_size));
     if (!layout.empty()) throw inputError(path, layout);
+    return uint64_t(st.st_size);
+}
 
-    // Step 3: OpenVDB's header and descriptor parsing; no delayed loading, so errors surface
-    // here and in readGrid rather than later during rendering.
+/// Opens @p path for reading grids, with clear errors for every way that can fail.
+std::unique_ptr<openvdb::io::File> openVdbFile(const std::string &path) {
+    initializeOpenVdb();
+    checkFile(path);
+
+    // OpenVDB's header and descriptor parsing; no delayed loading, so errors surface here and
+    // in readGrid rather than later during rendering.
     auto file = std::make_unique<openvdb::io::File>(path);
     try {
         file->open(/*delayLoad=*/false);
     } catch (const std::exception &e) {
-        throw inputError(path, std::string("not a readable VDB file, corrupt or truncated "
-                                           "(OpenVDB: ") + e.what() + ")");
+        throw inputError(path, "not a readable VDB file, corrupt or truncated (OpenVDB: " +
+                                   libraryText(e) + ")");
     }
     return file;
 }
@@ -152,7 +99,7 @@ std::string displayName(const std::string &name) {
 std::string listGridNames(openvdb::io::File &file) {
     std::string names;
     for (auto it = file.beginName(); it != file.endName(); ++it)
-        names += (names.empty() ? "" : ", ") + displayName(it.gridName());
+        names += (names.empty() ? "" : ", ") + oneLine(displayName(it.gridName()), 80);
     return names.empty() ? "the file holds no grids" : "grids: " + names;
 }
 
@@ -166,9 +113,9 @@ openvdb::GridBase::Ptr readGridChecked(openvdb::io::File &file, const std::strin
     try {
         return metadataOnly ? file.readGridMetadata(name) : file.readGrid(name);
     } catch (const std::exception &e) {
-        throw inputError(path, "grid '" + name +
+        throw inputError(path, "grid '" + oneLine(name, 80) +
                                    "' cannot be read, the file is corrupt or truncated (OpenVDB: " +
-                                   e.what() + ")");
+                                   libraryText(e) + ")");
     }
 }
 
@@ -328,13 +275,11 @@ std::string formatVec(const openvdb::Vec3d &v) {
            ")";
 }
 
-}  // namespace
-
 // ---------------------------------------------------------------------------------------------
-// Public entry points
+// Direct reads (what the sandbox child runs, and the parent after it)
 // ---------------------------------------------------------------------------------------------
 
-std::vector<GridInfo> readGridInfo(const std::string &file) {
+std::vector<GridInfo> readGridInfoDirect(const std::string &file) {
     auto vdb = openVdbFile(file);
     std::vector<GridInfo> infos;
     for (auto it = vdb->beginName(); it != vdb->endName(); ++it) {
@@ -345,8 +290,10 @@ std::vector<GridInfo> readGridInfo(const std::string &file) {
     return infos;
 }
 
-ScalarGrid readScalarGrid(const std::string &file, const std::string &gridName,
-                          const std::string &keyPath) {
+/// readScalarGrid() without the sandbox; @p fixValues false skips Step 3 (for the sandbox
+/// child, which only proves that the read succeeds).
+ScalarGrid readScalarGridDirect(const std::string &file, const std::string &gridName,
+                                const std::string &keyPath, bool fixValues) {
     auto vdb = openVdbFile(file);
     const std::string shown = "'" + gridName + "'";
 
@@ -382,8 +329,168 @@ ScalarGrid readScalarGrid(const std::string &file, const std::string &gridName,
     }
 
     // Step 3: values a density can not be.
-    result.invalidValues = sanitizeValues(*result.grid);
+    if (fixValues) result.invalidValues = sanitizeValues(*result.grid);
     return result;
+}
+
+// ---------------------------------------------------------------------------------------------
+// The sandbox: policy, limits, and turning a child's end into one error line
+// ---------------------------------------------------------------------------------------------
+
+std::mutex &policyMutex() {
+    static std::mutex m;
+    return m;
+}
+
+VdbReadPolicy &policyStore() {
+    static VdbReadPolicy policy = [] {
+        VdbReadPolicy p;
+        const char *off = std::getenv("VDBP_NO_SANDBOX");
+        p.sandbox = !(off && *off && std::string(off) != "0");
+        return p;
+    }();
+    return policy;
+}
+
+/// The limits for a child reading a file of @p fileBytes bytes (see VdbReadPolicy).
+SandboxLimits limitsFor(const VdbReadPolicy &policy, uint64_t fileBytes) {
+    SandboxLimits limits;
+    const uint64_t ram = uint64_t(::sysconf(_SC_PHYS_PAGES)) * uint64_t(::sysconf(_SC_PAGESIZE));
+    limits.memoryBytes =
+        policy.memoryBytes
+            ? policy.memoryBytes
+            : std::max(uint64_t(4) << 30, std::min(fileBytes * 32, ram / 4 * 3));
+    limits.seconds = policy.seconds > 0 ? policy.seconds : 60.0 + double(fileBytes) / 20e6;
+    return limits;
+}
+
+std::string gibText(uint64_t bytes) {
+    char buf[32];
+    std::snprintf(buf, sizeof(buf), "%.1f GiB", double(bytes) / double(1ull << 30));
+    return buf;
+}
+
+/// Runs @p work for @p file in a sandbox child; returns its payload when it succeeded, else
+/// throws the one-line error for what happened. @p what names the grid(s) ("grid 'density'").
+std::string readInSandbox(const std::string &file, const std::string &what,
+                          const std::function<std::string()> &work) {
+    const uint64_t bytes = checkFile(file);  // cheap refusals need no child
+    const SandboxLimits limits = limitsFor(vdbReadPolicy(), bytes);
+    const SandboxOutcome r = runSandboxed(work, limits);
+    const std::string prefix = what.empty() ? std::string() : what + ": ";
+    const std::string corrupt = prefix + "corrupt VDB file (the OpenVDB reader ";
+    using S = SandboxOutcome::Status;
+    switch (r.status) {
+    case S::Ok:
+        return r.payload;
+    case S::Error:  // the child's vdbp::Error names the file; anything else gets it here
+        throw Error(ExitCode(r.code), r.message.rfind(file + ": ", 0) == 0
+                                          ? r.message
+                                          : file + ": " + prefix + oneLine(r.message, 200));
+    case S::OutOfMemory:
+        throw inputError(file, corrupt + "needed more than " + gibText(limits.memoryBytes) +
+                                   " of memory; a sound file this large needs a higher limit, "
+                                   "see docs/robustness.md)");
+    case S::TimedOut:
+        throw inputError(file, corrupt + "did not finish within " +
+                                   std::to_string(int(limits.seconds)) + " s)");
+    case S::Interrupted:
+        throw Error(r.signal == SIGTERM ? ExitCode(143) : kExitInterrupted,
+                    std::string("interrupted by ") + signalName(r.signal) + " while reading " +
+                        file + "; no output written");
+    case S::Crashed:
+        break;
+    }
+    const std::string how = r.signal ? signalName(r.signal)
+                                     : "exit status " + std::to_string(r.exitStatus);
+    throw inputError(file, corrupt + "crashed: " + how +
+                               (r.stderrHead.empty() ? "" : ": " + oneLine(r.stderrHead, 120)) +
+                               ")");
+}
+
+// GridInfo through the child's pipe: fixed-size fields as bytes, strings length-prefixed.
+template <class T> void put(std::string &out, const T &v) {
+    static_assert(std::is_trivially_copyable_v<T>);
+    out.append(reinterpret_cast<const char *>(&v), sizeof(T));
+}
+void put(std::string &out, const std::string &s) {
+    put(out, uint64_t(s.size()));
+    out += s;
+}
+template <class T> void get(const std::string &in, size_t &at, T &v) {
+    static_assert(std::is_trivially_copyable_v<T>);
+    if (at + sizeof(T) > in.size()) throw Error(kExitRenderFailure, "short sandbox report");
+    std::memcpy(&v, in.data() + at, sizeof(T));
+    at += sizeof(T);
+}
+void get(const std::string &in, size_t &at, std::string &s) {
+    uint64_t n = 0;
+    get(in, at, n);
+    if (n > in.size() - at) throw Error(kExitRenderFailure, "short sandbox report");
+    s = in.substr(at, n);
+    at += n;
+}
+template <class Io> void fields(GridInfo &g, Io &&io) {
+    io(g.name), io(g.type), io(g.gridClass), io(g.voxelSize), io(g.activeIndexBBox);
+    io(g.worldMin), io(g.worldMax), io(g.valueMin), io(g.valueMax), io(g.background);
+    io(g.activeVoxels), io(g.memoryBytes), io(g.savedAsHalf);
+}
+
+std::string encodeInfos(std::vector<GridInfo> infos) {
+    std::string out;
+    put(out, uint64_t(infos.size()));
+    for (GridInfo &g : infos) fields(g, [&](const auto &v) { put(out, v); });
+    return out;
+}
+
+std::vector<GridInfo> decodeInfos(const std::string &in) {
+    size_t at = 0;
+    uint64_t n = 0;
+    get(in, at, n);
+    if (n > in.size()) throw Error(kExitRenderFailure, "short sandbox report");
+    std::vector<GridInfo> infos(n);
+    for (GridInfo &g : infos) fields(g, [&](auto &v) { get(in, at, v); });
+    return infos;
+}
+
+}  // namespace
+
+// ---------------------------------------------------------------------------------------------
+// Public entry points
+// ---------------------------------------------------------------------------------------------
+
+VdbReadPolicy vdbReadPolicy() {
+    std::lock_guard<std::mutex> lock(policyMutex());
+    return policyStore();
+}
+
+void setVdbReadPolicy(const VdbReadPolicy &policy) {
+    std::lock_guard<std::mutex> lock(policyMutex());
+    policyStore() = policy;
+}
+
+std::vector<GridInfo> readGridInfo(const std::string &file) {
+    initializeOpenVdb();
+    if (inSandboxChild() || !vdbReadPolicy().sandbox) {
+        std::shared_lock<std::shared_mutex> lock(forkGuard(), std::defer_lock);
+        if (!inSandboxChild()) lock.lock();
+        return readGridInfoDirect(file);
+    }
+    // The child's summaries are all the parent needs: the file is read once, in the child.
+    return decodeInfos(readInSandbox(file, "", [&] { return encodeInfos(readGridInfoDirect(file)); }));
+}
+
+ScalarGrid readScalarGrid(const std::string &file, const std::string &gridName,
+                          const std::string &keyPath) {
+    initializeOpenVdb();
+    if (!inSandboxChild() && vdbReadPolicy().sandbox)
+        readInSandbox(file, "grid '" + gridName + "'", [&] {
+            readScalarGridDirect(file, gridName, keyPath, /*fixValues=*/false);
+            return std::string();
+        });
+    std::shared_lock<std::shared_mutex> lock(forkGuard(), std::defer_lock);
+    if (!inSandboxChild()) lock.lock();
+    return readScalarGridDirect(file, gridName, keyPath, /*fixValues=*/true);
 }
 
 void printVdbInfo(const std::string &file, std::ostream &out) {

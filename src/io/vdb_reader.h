@@ -3,6 +3,11 @@
 // This is the loader boundary of the house rules: every OpenVDB exception is caught here and
 // rethrown as one vdbp::Error line naming the file (and grid / scene key). Nothing here runs in a
 // per-sample path.
+//
+// Files are untrusted: OpenVDB 10 can abort, exhaust memory or spin on a damaged file. So every
+// read is first done in a sandboxed child process (io/read_sandbox.h, under a memory and a time
+// limit), and a child that crashed, ran out of memory or timed out becomes one error line
+// (kExitBadInput). See docs/robustness.md; VDBP_NO_SANDBOX=1 or setVdbReadPolicy() turn it off.
 #pragma once
 
 #include <openvdb/openvdb.h>
@@ -36,9 +41,29 @@ struct GridInfo {
     bool empty() const { return activeVoxels == 0; }
 };
 
-/// @brief Reads every grid of @p file (fully, voxels included) and summarises it.
+/// @brief How VDB files are read.
+struct VdbReadPolicy {
+    /// Read each file in a sandbox child first. Default: on, unless the environment variable
+    /// VDBP_NO_SANDBOX is set to anything but "" or "0" when the policy is first used.
+    bool sandbox = true;
+    /// The child's memory limit in bytes; 0 = automatic: 32 x the file size, at least 4 GiB and
+    /// otherwise at most 3/4 of physical memory. A front end with a memory budget sets it.
+    uint64_t memoryBytes = 0;
+    /// The child's time limit in seconds; 0 = automatic: 60 s + 1 s per 20 MB of file.
+    double seconds = 0;
+};
+
+/// The policy in force (thread-safe).
+VdbReadPolicy vdbReadPolicy();
+/// Replaces the policy for reads that start afterwards (thread-safe).
+void setVdbReadPolicy(const VdbReadPolicy &policy);
+
+/// @brief Reads every grid of @p file (fully, voxels included) and summarises it. With the
+/// sandbox on, the file is read only in the child, which sends the summaries back.
 /// @throw vdbp::Error(kExitBadInput) naming the file when it is missing, unreadable, not a VDB
-///        file, corrupt or truncated.
+///        file, corrupt or truncated, or when the OpenVDB reader crashed, exceeded the memory
+///        limit or the time limit on it (see VdbReadPolicy).
+/// @throw vdbp::Error(kExitInterrupted or 143) on SIGINT/SIGTERM while the child reads.
 std::vector<GridInfo> readGridInfo(const std::string &file);
 
 /// @brief A float scalar grid ready for a medium, and where it came from.
@@ -56,12 +81,16 @@ struct ScalarGrid {
 ///
 /// `""` names an unnamed grid (OpenVDB also calls it `[0]`). NaN, ±Inf and negative values are
 /// replaced by 0 and counted. Thread-safe: calls for different files may run concurrently.
+/// With the sandbox on (VdbReadPolicy), a child process reads the grid first and this process
+/// reads it again only if the child succeeded.
 /// @param keyPath the scene key that named the grid (e.g. `volumes[0].density_grid`), quoted in
 ///        errors about the grid; may be empty.
 /// @throw vdbp::Error(kExitBadInput), one line, when the file is missing, unreadable, not a VDB
 ///        file, corrupt or truncated (with OpenVDB's reason); when no grid has that name (the
 ///        message lists the grids); when the grid is not a float/double scalar grid (names its
-///        type) or is a level set rather than a fog volume.
+///        type) or is a level set rather than a fog volume; when the OpenVDB reader crashed,
+///        exceeded the memory or the time limit on the file ("corrupt VDB file (...)").
+/// @throw vdbp::Error(kExitInterrupted or 143) on SIGINT/SIGTERM while the child reads.
 ScalarGrid readScalarGrid(const std::string &file, const std::string &gridName,
                           const std::string &keyPath);
 

@@ -1,0 +1,296 @@
+// vdb_photon — running an untrusted read in a child process (see read_sandbox.h).
+#include "io/read_sandbox.h"
+
+#include "core/cancel.h"
+#include "core/error.h"
+
+#include <tbb/global_control.h>
+
+#include <fcntl.h>
+#include <poll.h>
+#include <signal.h>
+#include <sys/resource.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cctype>
+#include <cerrno>
+#include <chrono>
+#include <cstdio>
+#include <cstring>
+#include <mutex>
+#include <new>
+
+#if defined(__SANITIZE_ADDRESS__)
+#define VDBP_ASAN 1
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer)
+#define VDBP_ASAN 1
+#endif
+#endif
+
+// Present only in sanitizer builds; lets the child drop libFuzzer's "dump the input" callback.
+extern "C" void __sanitizer_set_death_callback(void (*callback)(void)) __attribute__((weak));
+
+namespace vdbp {
+
+namespace {
+
+constexpr char kTagOk = 'O', kTagError = 'E', kTagNoMemory = 'M';
+constexpr size_t kMaxPayload = size_t(256) << 20;  // far above any summary a child returns
+constexpr size_t kMaxStderr = 8192;                // kept for the crash message; the rest is read and dropped
+
+bool writeAll(int fd, const char *data, size_t n) {
+    while (n > 0) {
+        const ssize_t w = ::write(fd, data, n);
+        if (w < 0 && errno == EINTR) continue;
+        if (w <= 0) return false;
+        data += w;
+        n -= size_t(w);
+    }
+    return true;
+}
+
+/// Field @p index (0 = total size, 1 = resident) of /proc/<pid>/statm, in bytes; 0 if unknown.
+uint64_t statmBytes(const char *pidText, int index) {
+    char path[64];
+    std::snprintf(path, sizeof(path), "/proc/%s/statm", pidText);
+    FILE *f = std::fopen(path, "r");
+    if (!f) return 0;
+    unsigned long long fields[2] = {0, 0};
+    const int n = std::fscanf(f, "%llu %llu", &fields[0], &fields[1]);
+    std::fclose(f);
+    if (n != 2) return 0;
+    return uint64_t(fields[index]) * uint64_t(::sysconf(_SC_PAGESIZE));
+}
+
+/// The child: set up the process, run the work single-threaded, report, and _exit (no atexit
+/// handlers, no static destructors, no flushing of stdio buffers copied from the parent).
+[[noreturn]] void childMain(int resultFd, int errFd, const std::function<std::string()> &work,
+                            const SandboxLimits &limits) {
+    // Step 1: default signal dispositions (the parent's may be libFuzzer's or our cancel
+    // handler), no core files, stdout to /dev/null, stderr into the parent's pipe.
+    for (int sig : {SIGABRT, SIGSEGV, SIGBUS, SIGFPE, SIGILL, SIGINT, SIGTERM, SIGPIPE})
+        ::signal(sig, SIG_DFL);
+    if (__sanitizer_set_death_callback) __sanitizer_set_death_callback(nullptr);
+    struct rlimit noCore {0, 0};
+    ::setrlimit(RLIMIT_CORE, &noCore);
+    if (!builtWithAddressSanitizer()) {
+        const uint64_t base = statmBytes("self", 0);
+        struct rlimit as {};
+        as.rlim_cur = as.rlim_max = rlim_t(base + limits.memoryBytes);
+        ::setrlimit(RLIMIT_AS, &as);
+    }
+    const int devNull = ::open("/dev/null", O_WRONLY);
+    if (devNull >= 0) ::dup2(devNull, STDOUT_FILENO);
+    ::dup2(errFd, STDERR_FILENO);
+
+    // Step 2: the work, on this thread only (the parent's TBB workers do not exist here).
+    char tag = kTagOk;
+    int32_t code = 0;
+    std::string body;
+    try {
+        tbb::global_control one(tbb::global_control::max_allowed_parallelism, 1);
+        body = work();
+    } catch (const Error &e) {
+        tag = kTagError;
+        code = e.code();
+        body = oneLine(e.what(), 2000);
+    } catch (const std::bad_alloc &) {
+        tag = kTagNoMemory;
+    } catch (const std::exception &e) {
+        tag = kTagError;
+        code = kExitBadInput;
+        body = oneLine(e.what(), 2000);
+    } catch (...) {
+        tag = kTagError;
+        code = kExitBadInput;
+        body = "unknown exception";
+    }
+
+    // Step 3: the report: tag, code, body.
+    char header[5];
+    header[0] = tag;
+    std::memcpy(header + 1, &code, sizeof(code));
+    const bool ok = writeAll(resultFd, header, sizeof(header)) &&
+                    writeAll(resultFd, body.data(), body.size());
+    ::_exit(ok ? 0 : 1);
+}
+
+/// The first informative line of the child's stderr ("prog: File.cc:12: f: Assertion `x'
+/// failed.", "==12==ERROR: AddressSanitizer: ..."), without the sanitizer's "==pid==" prefix.
+std::string firstInformativeLine(const std::string &text) {
+    size_t start = 0;
+    while (start < text.size()) {
+        size_t end = text.find('\n', start);
+        if (end == std::string::npos) end = text.size();
+        std::string line = text.substr(start, end - start);
+        start = end + 1;
+        if (line.size() > 2 && line[0] == '=' && line[1] == '=') {
+            const size_t close = line.find("==", 2);
+            if (close != std::string::npos) line = line.substr(close + 2);
+        }
+        const bool hasWord = std::any_of(line.begin(), line.end(),
+                                         [](unsigned char c) { return std::isalpha(c); });
+        if (hasWord) return oneLine(line, 160);
+    }
+    return "";
+}
+
+double secondsSince(std::chrono::steady_clock::time_point t) {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count();
+}
+
+}  // namespace
+
+bool builtWithAddressSanitizer() {
+#ifdef VDBP_ASAN
+    return true;
+#else
+    return false;
+#endif
+}
+
+std::shared_mutex &forkGuard() {
+    static std::shared_mutex m;
+    return m;
+}
+
+bool &inSandboxChild() {
+    static bool inChild = false;
+    return inChild;
+}
+
+std::string signalName(int sig) {
+    if (const char *abbrev = ::sigabbrev_np(sig)) return std::string("SIG") + abbrev;
+    return "signal " + std::to_string(sig);
+}
+
+std::string oneLine(const std::string &text, size_t maxChars) {
+    std::string out;
+    out.reserve(std::min(text.size(), maxChars + 3));
+    bool space = false;
+    for (unsigned char c : text) {
+        if (c < 0x20 || c >= 0x7f || c == ' ') {
+            space = !out.empty();
+            continue;
+        }
+        if (space) out += ' ';
+        space = false;
+        out += char(c);
+        if (out.size() >= maxChars) return out + "...";
+    }
+    return out;
+}
+
+SandboxOutcome runSandboxed(const std::function<std::string()> &work, const SandboxLimits &limits) {
+    // Step 1: the pipes and the child. The fork happens under an exclusive forkGuard(), so no
+    // thread of ours is inside OpenVDB (holding one of its locks) at that moment.
+    int resultPipe[2], errPipe[2];
+    if (::pipe2(resultPipe, O_CLOEXEC) != 0)
+        throw Error(kExitRenderFailure, std::string("cannot create a pipe: ") + std::strerror(errno));
+    if (::pipe2(errPipe, O_CLOEXEC) != 0) {
+        const int e = errno;
+        ::close(resultPipe[0]);
+        ::close(resultPipe[1]);
+        throw Error(kExitRenderFailure, std::string("cannot create a pipe: ") + std::strerror(e));
+    }
+    pid_t pid;
+    {
+        std::unique_lock<std::shared_mutex> lock(forkGuard());
+        pid = ::fork();
+        if (pid == 0) {
+            inSandboxChild() = true;
+            ::close(resultPipe[0]);
+            ::close(errPipe[0]);
+            childMain(resultPipe[1], errPipe[1], work, limits);
+        }
+    }
+    const int forkErrno = errno;
+    ::close(resultPipe[1]);
+    ::close(errPipe[1]);
+    if (pid < 0) {
+        ::close(resultPipe[0]);
+        ::close(errPipe[0]);
+        throw Error(kExitRenderFailure,
+                    std::string("cannot start the reader process: ") + std::strerror(forkErrno));
+    }
+
+    // Step 2: collect the report and stderr until both pipes close, watching the deadline, the
+    // child's memory (under ASan, where RLIMIT_AS is not set) and the user's Ctrl-C.
+    SandboxOutcome out;
+    std::string result, errText;
+    const auto start = std::chrono::steady_clock::now();
+    const std::string pidText = std::to_string(pid);
+    bool timedOut = false, tooBig = false, interrupted = false;
+    struct pollfd fds[2] = {{resultPipe[0], POLLIN, 0}, {errPipe[0], POLLIN, 0}};
+    int open = 2;
+    char buf[65536];
+    while (open > 0) {
+        const int n = ::poll(fds, 2, 50);
+        if (n < 0 && errno != EINTR) break;
+        for (int i = 0; i < 2 && n > 0; ++i) {
+            if (fds[i].fd < 0 || !(fds[i].revents & (POLLIN | POLLHUP | POLLERR))) continue;
+            const ssize_t r = ::read(fds[i].fd, buf, sizeof(buf));
+            if (r < 0 && errno == EINTR) continue;
+            if (r <= 0) {
+                ::close(fds[i].fd);
+                fds[i].fd = -1;
+                --open;
+                continue;
+            }
+            std::string &sink = i == 0 ? result : errText;
+            const size_t cap = i == 0 ? kMaxPayload : kMaxStderr;
+            if (sink.size() < cap) sink.append(buf, std::min(size_t(r), cap - sink.size()));
+        }
+        if (cancelled()) interrupted = true;
+        else if (secondsSince(start) > limits.seconds) timedOut = true;
+        else if (builtWithAddressSanitizer() && statmBytes(pidText.c_str(), 1) > limits.memoryBytes)
+            tooBig = true;
+        if (interrupted || timedOut || tooBig) {
+            ::kill(pid, SIGKILL);
+            break;
+        }
+    }
+    for (auto &fd : fds)
+        if (fd.fd >= 0) ::close(fd.fd);
+    int status = 0;
+    while (::waitpid(pid, &status, 0) < 0 && errno == EINTR) {
+    }
+    out.stderrHead = firstInformativeLine(errText);
+
+    // Step 3: what happened.
+    using S = SandboxOutcome::Status;
+    if (interrupted) {
+        out.status = S::Interrupted;
+        out.signal = cancelSignal().load();
+    } else if (timedOut) {
+        out.status = S::TimedOut;
+    } else if (tooBig) {
+        out.status = S::OutOfMemory;
+    } else if (WIFSIGNALED(status)) {
+        const int sig = WTERMSIG(status);
+        out.status = sig == SIGINT || sig == SIGTERM ? S::Interrupted : S::Crashed;
+        out.signal = sig;
+    } else if (WIFEXITED(status) && WEXITSTATUS(status) == 0 && result.size() >= 5) {
+        int32_t code = 0;
+        std::memcpy(&code, result.data() + 1, sizeof(code));
+        if (result[0] == kTagOk) {
+            out.status = S::Ok;
+            out.payload = result.substr(5);
+        } else if (result[0] == kTagError) {
+            out.status = S::Error;
+            out.code = code;
+            out.message = result.substr(5);
+        } else {
+            out.status = S::OutOfMemory;
+        }
+    } else {
+        out.status = S::Crashed;
+        out.exitStatus = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+    }
+    return out;
+}
+
+}  // namespace vdbp
