@@ -278,6 +278,9 @@ ExrCameraMatrices exrCameraMatrices(const Vec3 &eye, const Vec3 &forward, const 
     c2n[2][3] = 1.0f;
     c2n[3][2] = float(-fa * n / (fa - n));
     m.worldToNDC = w2c * c2n;
+    for (Imath::M44f *mat : {&m.worldToCamera, &m.worldToNDC})
+        for (int i = 0; i < 4; ++i)
+            for (int j = 0; j < 4; ++j) (*mat)[i][j] += 0.0f;  // -0 → +0, for tidy headers
     return m;
 }
 

@@ -8,12 +8,15 @@
 #include <OpenEXR/ImfFrameBuffer.h>
 #include <OpenEXR/ImfHeader.h>
 #include <OpenEXR/ImfInputFile.h>
-#include <OpenEXR/ImfStandardAttributes.h>
+#include <OpenEXR/ImfChromaticitiesAttribute.h>
+#include <OpenEXR/ImfMatrixAttribute.h>
+#include <OpenEXR/ImfVecAttribute.h>
 #include <OpenEXR/ImfStringAttribute.h>
 #include <Imath/half.h>
 #include <gtest/gtest.h>
 #include <png.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <cstring>
@@ -250,7 +253,8 @@ TEST(ExrWriter, CompressionNames) {
 }
 
 // --half with each --compression: lossless ones give back exactly half(value); DWAA is lossy on
-// R, G, B (and *.R/G/B) and checked on a smooth image to 1 % of the value.
+// R, G, B and *.R/G/B (alpha stays exact), checked on smooth values: 3 % per value, 0.5 % on
+// average.
 TEST(ExrWriter, HalfRoundTripsWithEveryCompression) {
     TempDir dir;
     const Imf::Compression expected[] = {Imf::NO_COMPRESSION, Imf::ZIP_COMPRESSION,
@@ -277,17 +281,24 @@ TEST(ExrWriter, HalfRoundTripsWithEveryCompression) {
                 << c.name();
         const auto planes = readChannels(path);
         EXPECT_EQ(planes.size(), 4u + 3u + 1u);
+        double lossyError = 0;
+        size_t lossyCount = 0;
         for (const auto &[name, values] : planes)
             for (size_t i = 0; i < values.size(); ++i) {
                 const float src = sourceValue(img, name, i);
+                const float asHalf = float(half(std::clamp(src, -65504.0f, 65504.0f)));
                 if (name == "depth.Z") {
                     EXPECT_EQ(values[i], src) << "depth stays float";
-                } else if (!lossy || name == "A" || name.rfind("direct.", 0) == 0) {
-                    EXPECT_EQ(values[i], float(half(src))) << toString(modes[m]) << " " << name;
+                } else if (!lossy || name == "A") {
+                    EXPECT_EQ(values[i], asHalf) << toString(modes[m]) << " " << name;
                 } else {
-                    EXPECT_NEAR(values[i], src, 0.01f * std::abs(src) + 1e-3f) << name << " " << i;
+                    // DWAA quantises 8x8 DCT blocks: a few percent per pixel, less on average.
+                    EXPECT_NEAR(values[i], src, 0.03f * std::abs(src) + 1e-3f) << name << " " << i;
+                    lossyError += std::abs(values[i] - src) / std::abs(src);
+                    ++lossyCount;
                 }
             }
+        if (lossy) EXPECT_LT(lossyError / double(lossyCount), 0.005);
     }
     EXPECT_EQ(dir.entries().size(), 4u);
 }
@@ -318,29 +329,38 @@ TEST(ExrWriter, HeaderCarriesChromaticitiesMetadataAndCameraMatrices) {
     const std::string path = dir.file("attrs.exr");
     writeExr(path, testImage(7, 5), o);
 
+    // findTypedAttribute, not Imf::chromaticities(h) & co.: those throw Iex exceptions, and the
+    // tests do not link Iex directly.
     Imf::InputFile in(path.c_str());
     const Imf::Header &h = in.header();
-    ASSERT_TRUE(Imf::hasChromaticities(h));
-    const Imf::Chromaticities &c = Imf::chromaticities(h);
+    const auto *chroma = h.findTypedAttribute<Imf::ChromaticitiesAttribute>("chromaticities");
+    ASSERT_NE(chroma, nullptr);
+    const Imf::Chromaticities &c = chroma->value();
     const Chromaticities &want = kChromaticitiesAp1;
     EXPECT_EQ(c.red, Imath::V2f(float(want.red.x), float(want.red.y)));
     EXPECT_EQ(c.green, Imath::V2f(float(want.green.x), float(want.green.y)));
     EXPECT_EQ(c.blue, Imath::V2f(float(want.blue.x), float(want.blue.y)));
     EXPECT_EQ(c.white, Imath::V2f(0.32168f, 0.33767f));
-    ASSERT_TRUE(Imf::hasAdoptedNeutral(h));
-    EXPECT_EQ(Imf::adoptedNeutral(h), c.white);
-    for (const auto &[key, value] : o.metadata)
-        EXPECT_EQ(h.typedAttribute<Imf::StringAttribute>(key).value(), value);
-    ASSERT_TRUE(Imf::hasWorldToCamera(h));
-    ASSERT_TRUE(Imf::hasWorldToNDC(h));
-    EXPECT_EQ(Imf::worldToCamera(h), cam.worldToCamera);
-    EXPECT_EQ(Imf::worldToNDC(h), cam.worldToNDC);
+    const auto *neutral = h.findTypedAttribute<Imf::V2fAttribute>("adoptedNeutral");
+    ASSERT_NE(neutral, nullptr);
+    EXPECT_EQ(neutral->value(), c.white);
+    for (const auto &[key, value] : o.metadata) {
+        const auto *attr = h.findTypedAttribute<Imf::StringAttribute>(key);
+        ASSERT_NE(attr, nullptr) << key;
+        EXPECT_EQ(attr->value(), value);
+    }
+    const auto *w2c = h.findTypedAttribute<Imf::M44fAttribute>("worldToCamera");
+    const auto *w2n = h.findTypedAttribute<Imf::M44fAttribute>("worldToNDC");
+    ASSERT_NE(w2c, nullptr);
+    ASSERT_NE(w2n, nullptr);
+    EXPECT_EQ(w2c->value(), cam.worldToCamera);
+    EXPECT_EQ(w2n->value(), cam.worldToNDC);
 
     // Without options nothing colour- or camera-related is written.
     writeExr(path, testImage(2, 2), ExrWriteOptions{});
     Imf::InputFile plain(path.c_str());
-    EXPECT_FALSE(Imf::hasChromaticities(plain.header()));
-    EXPECT_FALSE(Imf::hasWorldToCamera(plain.header()));
+    EXPECT_EQ(plain.header().find("chromaticities"), plain.header().end());
+    EXPECT_EQ(plain.header().find("worldToCamera"), plain.header().end());
 }
 
 // worldToCamera / worldToNDC agree with the rays film/camera shoots: a point along the ray
