@@ -250,6 +250,13 @@ void ColorManager::requireDisplayView(const std::string &display, const std::str
 
 namespace {
 
+/// Throws Error(kExitRenderFailure) when the RGBA buffer of @p img is not width*height*4.
+void checkRgba(const Image &img, const char *what) {
+    if (img.rgba.size() != size_t(std::max(img.width, 0)) * size_t(std::max(img.height, 0)) * 4)
+        throw Error(kExitRenderFailure, std::string(what) + ": internal error: the RGBA buffer "
+                                                            "does not match the image size");
+}
+
 /// Applies @p cpu to @p n RGB triples spaced @p strideFloats apart, in place.
 void applyStrided(const OCIO::ConstCPUProcessorRcPtr &cpu, float *data, long width, long height,
                   long strideFloats) {
@@ -263,6 +270,7 @@ void applyStrided(const OCIO::ConstCPUProcessorRcPtr &cpu, float *data, long wid
 
 void ColorManager::convertImage(Image &img, const std::string &from, const std::string &to,
                                 const std::set<std::string> &keepLayers) const {
+    checkRgba(img, "colour conversion");
     const std::string src = requireColorSpace(from, "colour conversion source");
     const std::string dst = requireColorSpace(to, "colour conversion target");
     if (src == dst || img.width <= 0 || img.height <= 0) return;
@@ -303,6 +311,7 @@ void ColorManager::convertImage(Image &img, const std::string &from, const std::
 std::vector<uint8_t> ColorManager::toDisplay8(const Image &img, const std::string &from,
                                               const std::string &display, const std::string &view,
                                               double exposure) const {
+    checkRgba(img, "preview");
     const std::string src = requireColorSpace(from, "preview source");
     requireDisplayView(display, view, "preview");
     auto cpu = ocioCall("cannot make the preview transform", [&] {
