@@ -11,6 +11,8 @@
 // A string is a uint32 length and that many bytes.
 #include "io/vdb_file_check.h"
 
+#include "io/read_sandbox.h"
+
 #include <openvdb/io/GridDescriptor.h>
 #include <openvdb/openvdb.h>
 
@@ -125,7 +127,7 @@ std::string checkVdbFileLayout(const std::string &path, uint64_t fileSize) {
             break;
         }
         const std::string shown =
-            "grid '" + openvdb::io::GridDescriptor::nameAsString(name) + "'";
+            "grid '" + oneLine(openvdb::io::GridDescriptor::nameAsString(name), 80) + "'";
         if (endPos < 0 || uint64_t(endPos) > fileSize)
             return corrupt + shown + " should end at byte " + std::to_string(endPos) +
                    " but the file has only " + std::to_string(fileSize) + " bytes";
