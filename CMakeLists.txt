@@ -13,6 +13,7 @@ endif()
 set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 option(VDB_PHOTON_BUILD_TESTS "Build the gtest suite" ON)
 option(VDB_PHOTON_BUILD_TOOLS "Build tools/ (sample generator, benchmarks)" ON)
+option(VDB_PHOTON_BUILD_FUZZERS "Build the libFuzzer targets in tests/fuzz (clang only; see docs/robustness.md)" OFF)
 
 add_compile_options(-Wall -Wextra -Wno-deprecated-declarations)
 
@@ -65,6 +66,9 @@ endif()
 if(VDB_PHOTON_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
+endif()
+if(VDB_PHOTON_BUILD_FUZZERS)
+  add_subdirectory(tests/fuzz)
 endif()
 
 install(TARGETS vdb_photon RUNTIME DESTINATION bin)

@@ -1,16 +1,33 @@
 # vdb_photon — convenience targets around CMake (the build itself lives in CMakeLists.txt).
 #
-#   make demo   install deps, build (Release) and render the cloud sample to out/demo.exr + .png
-#   make test   install deps, build and run the test suite with ctest
-#   make build  configure (once) and build into build/
-#   make deps   install missing Debian packages (fast no-op when all are present)
-#   make clean  remove build/ and out/
+#   make demo      install deps, build (Release) and render the cloud sample to out/demo.exr + .png
+#   make test      everything CI runs: deps, build, ctest, then `sanitize` and `fuzz`
+#   make ctest     deps, build and the test suite with ctest (the quick part of `make test`)
+#   make sanitize  the whole test suite built with AddressSanitizer + UBSan (gcc, build-asan/)
+#   make fuzz      libFuzzer targets built with clang + ASan + UBSan (build-fuzz/), each run for
+#                  FUZZ_SECONDS (default 60); fails on any crash or sanitizer report
+#   make build     configure (once) and build into build/
+#   make deps      install missing Debian packages (fast no-op when all are present)
+#   make clean     remove build/, build-asan/, build-fuzz/ and out/
+# See docs/robustness.md for the sanitizer and fuzzing set-up.
 
-BUILD_DIR  ?= build
-BUILD_TYPE ?= Release
-JOBS       ?= 2
+BUILD_DIR    ?= build
+BUILD_TYPE   ?= Release
+JOBS         ?= 2
+ASAN_DIR     ?= build-asan
+FUZZ_DIR     ?= build-fuzz
+FUZZ_SECONDS ?= 60
+FUZZ_CXX     ?= clang++-14
+FUZZ_CC      ?= clang-14
 
-.PHONY: all deps configure build demo test clean
+# -O1 keeps the sanitizer builds usable. UBSan findings stay recoverable at compile time so that
+# tests/fuzz/ubsan.supp can silence library false positives; halt_on_error makes the rest fatal.
+SANITIZE_FLAGS := -O1 -g -fno-omit-frame-pointer -fsanitize=address,undefined
+UBSAN_SUPP     := $(CURDIR)/tests/fuzz/ubsan.supp
+SANITIZE_ENV   := ASAN_OPTIONS=halt_on_error=1:detect_leaks=1 \
+                  UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1:suppressions=$(UBSAN_SUPP)
+
+.PHONY: all deps configure build demo test ctest sanitize fuzz clean
 
 all: build
 
@@ -29,8 +46,31 @@ demo: build
 	mkdir -p out
 	$(BUILD_DIR)/vdb_photon render vdb_samples/cloud.json -o out/demo.exr --preview out/demo.png
 
-test: build
+ctest: build
 	ctest --test-dir $(BUILD_DIR) --output-on-failure -j$(JOBS)
 
+test: ctest
+	$(MAKE) sanitize
+	$(MAKE) fuzz
+
+# The whole suite under ASan + UBSan. Debug (assertions on) at -O1; tools are not needed.
+# Configured on every run (a no-op when nothing changed) so flag changes here take effect.
+sanitize: deps
+	cmake -S . -B $(ASAN_DIR) -DCMAKE_BUILD_TYPE=Debug -DCMAKE_CXX_FLAGS_DEBUG="-g" \
+	    -DCMAKE_CXX_FLAGS="$(SANITIZE_FLAGS)" -DCMAKE_EXE_LINKER_FLAGS="-fsanitize=address,undefined" \
+	    -DVDB_PHOTON_BUILD_TOOLS=OFF
+	cmake --build $(ASAN_DIR) -j$(JOBS)
+	$(SANITIZE_ENV) ctest --test-dir $(ASAN_DIR) --output-on-failure -j$(JOBS)
+
+# libFuzzer targets: the core library with coverage + ASan + UBSan, then tests/fuzz/run.sh.
+fuzz: deps
+	CXX=$(FUZZ_CXX) CC=$(FUZZ_CC) cmake -S . -B $(FUZZ_DIR) -DCMAKE_BUILD_TYPE=Debug \
+	    -DCMAKE_CXX_FLAGS_DEBUG="-g" \
+	    -DCMAKE_CXX_FLAGS="$(SANITIZE_FLAGS) -fsanitize=fuzzer-no-link" \
+	    -DCMAKE_EXE_LINKER_FLAGS="-fsanitize=address,undefined" \
+	    -DVDB_PHOTON_BUILD_TESTS=OFF -DVDB_PHOTON_BUILD_TOOLS=OFF -DVDB_PHOTON_BUILD_FUZZERS=ON
+	cmake --build $(FUZZ_DIR) -j$(JOBS) --target fuzz_scene fuzz_vdb
+	$(SANITIZE_ENV) tests/fuzz/run.sh $(FUZZ_DIR) $(FUZZ_SECONDS)
+
 clean:
-	rm -rf $(BUILD_DIR) out
+	rm -rf $(BUILD_DIR) $(ASAN_DIR) $(FUZZ_DIR) out

@@ -47,7 +47,9 @@ namespace {
 /// What OpenVDB said, fit for an error line: printable, one line, at most ~200 characters (some
 /// of its messages quote megabytes of whatever the file held).
 std::string libraryText(const std::exception &e) {
-    if (dynamic_cast<const std::bad_alloc *>(&e)) return "out of memory";
+    if (dynamic_cast<const std::bad_alloc *>(&e))
+        return inSandboxChild() ? "out of memory within the reader's limit, see docs/robustness.md"
+                                : "out of memory";
     return oneLine(e.what(), 200);
 }
 
