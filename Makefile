@@ -21,11 +21,12 @@ FUZZ_CXX     ?= clang++-14
 FUZZ_CC      ?= clang-14
 
 # -O1 keeps the sanitizer builds usable. UBSan findings stay recoverable at compile time so that
-# tests/fuzz/ubsan.supp can silence library false positives; halt_on_error makes the rest fatal.
+# suppressions work; halt_on_error makes every other finding fatal.
 SANITIZE_FLAGS := -O1 -g -fno-omit-frame-pointer -fsanitize=address,undefined
-UBSAN_SUPP     := $(CURDIR)/tests/fuzz/ubsan.supp
+# Library false positives and library leaks on damaged input: tests/fuzz/{ubsan,lsan}.supp.
 SANITIZE_ENV   := ASAN_OPTIONS=halt_on_error=1:detect_leaks=1 \
-                  UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1:suppressions=$(UBSAN_SUPP)
+                  LSAN_OPTIONS=suppressions=$(CURDIR)/tests/fuzz/lsan.supp \
+                  UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1:suppressions=$(CURDIR)/tests/fuzz/ubsan.supp
 
 .PHONY: all deps configure build demo test ctest sanitize fuzz clean
 

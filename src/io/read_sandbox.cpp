@@ -196,6 +196,9 @@ SandboxOutcome runSandboxed(const std::function<std::string()> &work, const Sand
         ::close(resultPipe[1]);
         throw Error(kExitRenderFailure, std::string("cannot create a pipe: ") + std::strerror(e));
     }
+    // Under ASan the child's resident memory is watched instead of RLIMIT_AS; it starts out
+    // sharing this process's pages, so the limit counts from what this process holds now.
+    const uint64_t residentBase = builtWithAddressSanitizer() ? statmBytes("self", 1) : 0;
     pid_t pid;
     {
         std::unique_lock<std::shared_mutex> lock(forkGuard());
@@ -246,7 +249,8 @@ SandboxOutcome runSandboxed(const std::function<std::string()> &work, const Sand
         }
         if (cancelled()) interrupted = true;
         else if (secondsSince(start) > limits.seconds) timedOut = true;
-        else if (builtWithAddressSanitizer() && statmBytes(pidText.c_str(), 1) > limits.memoryBytes)
+        else if (builtWithAddressSanitizer() &&
+                 statmBytes(pidText.c_str(), 1) > residentBase + limits.memoryBytes)
             tooBig = true;
         if (interrupted || timedOut || tooBig) {
             ::kill(pid, SIGKILL);

@@ -45,7 +45,7 @@ struct SandboxOutcome {
 /// first line is kept for crash reports), SIGINT/SIGTERM and crash signals at their defaults and
 /// core dumps off. The memory limit is RLIMIT_AS on top of the address space the process
 /// already has; under AddressSanitizer (which reserves terabytes of address space) the parent
-/// instead kills a child whose resident memory exceeds it. A SIGINT/SIGTERM seen by the parent
+/// instead kills a child whose resident memory grows by more than it. A SIGINT/SIGTERM seen by the parent
 /// while it waits kills the child and reports Interrupted.
 ///
 /// @warning Only code that is safe after fork() in a multi-threaded process may run in @p work:

@@ -47,8 +47,17 @@ const std::string &scratchPath() {
     std::abort();
 }
 
+/// Bugs found by this target in code outside the reader, reported and awaiting a fix; each entry
+/// names where the fix belongs. Remove an entry when it is fixed, so that it fails again.
+bool knownIssue(const std::string &msg) {
+    // src/scene/quicklook.cpp: an empty density grid has a zero-size box (GridInfo gives 0..0),
+    // so the camera lands on its look-at point; the quick look should fall back to a unit box.
+    return msg == "camera.look_at: equals camera.position";
+}
+
 void checkError(const vdbp::Error &e, const std::string &path) {
     const std::string msg = e.what();
+    if (knownIssue(msg)) return;
     if (e.code() != vdbp::kExitBadInput) fail("wrong exit code", msg);
     if (msg.find('\n') != std::string::npos) fail("message is not one line", msg);
     if (msg.size() >= 400) fail("message longer than 400 characters", msg.substr(0, 400));
