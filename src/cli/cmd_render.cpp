@@ -110,15 +110,11 @@ int runRender(const RenderOptions &o) {
     PhotonPassStats pstats;
     double indexSeconds = 0;
     PhotonMap photonMap;
-    const bool photonPass = st.integrator == RenderSettings::Integrator::Photon && scene->needsPhotons() &&
-                            st.photons > 0;
+    const bool photonPass = scene->runsPhotonPass(st);
     if (photonPass) {
-        std::vector<const Light *> lights;
-        for (const auto &l : scene->lights()) lights.push_back(l.get());
-        PhotonTracer tracer(scene->media(), lights, scene->emitter(), st.maxBounces);
         Progress bar("photons", uint64_t(st.photons), !o.quiet);
-        std::vector<Photon> photons = tracer.trace(uint64_t(st.photons), st.seed, pstats,
-                                                   [&](uint64_t d, uint64_t n) { (void)n; bar.update(d); });
+        std::vector<Photon> photons =
+            scene->tracePhotons(st, pstats, [&](uint64_t d, uint64_t) { bar.update(d); });
         throwIfCancelled();
         bar.finish();
         const auto tIndex = std::chrono::steady_clock::now();

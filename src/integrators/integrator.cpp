@@ -7,9 +7,10 @@
 namespace vdbp {
 
 RGB Integrator::directLight(const Vec3 &p, const Vec3 &dOut, const PhaseMix &phase, Rng &rng,
-                            Media::Accessor &acc) const {
+                            Media::Accessor &acc, bool skipEnvironment) const {
     RGB sum(0.0);
     for (const auto &light : scene_.lights) {
+        if (skipEnvironment && light->isEnvironment()) continue;
         LiSample s;
         if (!light->sampleLi(p, dOut, phase, rng, s) || !(s.pdf > 0)) continue;
         const double f = s.phaseSampled ? 1.0 : phase.eval(-s.wi, dOut) / s.pdf;

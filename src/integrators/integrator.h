@@ -46,12 +46,12 @@ protected:
     /// Single-sample direct light at p from every light, with ratio-tracking transmittance:
     /// Σ_l p(−wi → dOut) Li Tr / pdf.
     RGB directLight(const Vec3 &p, const Vec3 &dOut, const PhaseMix &phase, Rng &rng,
-                    Media::Accessor &acc) const;
+                    Media::Accessor &acc, bool skipEnvironment = false) const;
     /// Where a camera ray ends: the nearest visible light surface before tMax (its radiance in
     /// L, its distance returned), or kInfinity with L = environment radiance.
     double backgroundHit(const Ray &ray, RGB &L) const;
 
-    const SceneView &scene_;
+    SceneView scene_;  ///< by value: it only holds references, and callers may pass a temporary
 };
 
 std::unique_ptr<Integrator> createIntegrator(const SceneView &scene);

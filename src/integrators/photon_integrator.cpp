@@ -7,7 +7,9 @@ namespace {
 /// of the camera ray's remaining radiance the step can add, T·(1 − e^{−σ_t Δ}), and weighted
 /// by 1/p (Russian roulette: unbiased). Σ w ≤ 1 along a ray, so a ray makes at most about
 /// 1/kRouletteWeight such evaluations beyond the steps that each carry more than that share.
-constexpr double kRouletteWeight = 0.02;
+constexpr double kRouletteWeight = 0.01;
+/// A gather stratum spans at most this optical depth (at the step where it starts).
+constexpr double kStratumTau = 0.1;
 
 double roulette(const RGB &T, const RGB &sigmaT, double len) {
     double w = 0;
@@ -25,17 +27,27 @@ struct PhotonIntegrator::March {
     RGB T{1.0};                 ///< camera transmittance so far
     RGB direct{0.0}, indirect{0.0}, emission{0.0};
     double prevSigma = -1, prevE = 0; ///< previous step's σ_t (−1: none yet) and T·σ_a·Le
-    // The current stratum of the photon-gather sampling: [indA, indA + indH), sample at indS.
+    // The current stratum of the photon-gather sampling, [indA, indA + indH), and the estimate
+    // gathered at a uniformly chosen point of it.
     bool indStarted = false;
-    double indA = 0, indH = 0, indS = 0;
+    double indA = 0, indH = 0;
+    RGB indE{0.0};
     double lastRadius = 0;      ///< gather radius of the last estimate
     double depth = kInfinity;
     bool done = false;
 };
 
-double PhotonIntegrator::gatherSpacing(const March &m) const {
-    const double h = m.lastRadius > 0 ? 0.5 * m.lastRadius : 4.0 * m.stepLen;
-    return std::clamp(h, m.stepLen, 16.0 * m.stepLen);
+bool PhotonIntegrator::environmentByPhotons() const {
+    return scene_.settings.environmentByPhotons && scene_.photons && scene_.photons->size();
+}
+
+double PhotonIntegrator::gatherSpacing(const March &m, const RGB &sigmaT) const {
+    // About half a gather radius (the estimate is smooth at that scale), one step at first, and
+    // short enough that the transmittance changes little inside the stratum.
+    double h = m.lastRadius > 0 ? 0.5 * m.lastRadius : m.stepLen;
+    const double st = sigmaT.maxComponent();
+    if (st > 0) h = std::min(h, kStratumTau / st);
+    return std::clamp(h, 0.25 * m.stepLen, 16.0 * m.stepLen);
 }
 
 double PhotonIntegrator::densityRatio(const Vec3 &x, double r, const RGB &sigmaS,
@@ -52,40 +64,49 @@ double PhotonIntegrator::densityRatio(const Vec3 &x, double r, const RGB &sigmaS
     return std::min(sigmaS.average() / mean, 8.0);
 }
 
+RGB PhotonIntegrator::gatherAt(March &m, double t, double weight) const {
+    const RenderSettings &st = scene_.settings;
+    const double p = std::min(1.0, weight / kRouletteWeight);
+    if (!(p > 0) || m.rng.uniform() >= p) return RGB(0.0);
+    const Vec3 x = m.ray.at(t);
+    const MediumPoint mp = scene_.media.sample(x, m.ts.acc, false);
+    if (mp.sigmaS.isBlack()) return RGB(0.0);
+    double r = 0;
+    RGB E = scene_.photons->estimate(x, -m.ray.dir, mp.phase, st.gatherK, st.maxGatherRadius,
+                                     m.ts.scratch, &r, st.gatherPhaseOrder);
+    if (r > 0) {
+        m.lastRadius = r;
+        if (st.densityNormalizedGather) E *= densityRatio(x, r, mp.sigmaS, m.ts.acc);
+    }
+    return E / p;
+}
+
 void PhotonIntegrator::gatherInStep(March &m, double a, double len, const RGB &tStart,
                                     const RGB &sigmaT) const {
-    const RenderSettings &st = scene_.settings;
-    for (;;) {
-        if (!m.indStarted || m.indA + m.indH <= a) {  // (re)start the strata at this step
+    const double b = a + len;
+    double t = a;
+    while (t < b) {
+        if (!m.indStarted || m.indA + m.indH <= t) {
+            // A new stratum from t: gather once at a uniform point of it. Strata restart where
+            // an empty stretch (skipped cells) interrupted them.
             m.indStarted = true;
-            m.indA = a;
-            m.indH = gatherSpacing(m);
-            m.indS = m.indA + m.rng.uniform() * m.indH;
+            m.indA = t;
+            m.indH = gatherSpacing(m, sigmaT);
+            double w = 0;  // share of the ray's radiance the stratum can add (for the roulette)
+            for (int c = 0; c < 3; ++c) w = std::max(w, tStart[c] * -std::expm1(-sigmaT[c] * m.indH));
+            m.indE = gatherAt(m, m.indA + m.rng.uniform() * m.indH, w);
         }
-        if (m.indS >= a + len) return;  // this stratum's sample lies in a later step
-        if (m.indS >= a) {
-            RGB T = tStart;
-            for (int c = 0; c < 3; ++c) T[c] *= std::exp(-sigmaT[c] * (m.indS - a));
-            const double p = roulette(T, sigmaT, m.indH);
-            if (p > 0 && m.rng.uniform() < p) {
-                const Vec3 x = m.ray.at(m.indS);
-                const MediumPoint mp = scene_.media.sample(x, m.ts.acc, false);
-                if (!mp.sigmaS.isBlack()) {
-                    double r = 0;
-                    RGB E = scene_.photons->estimate(x, -m.ray.dir, mp.phase, st.gatherK,
-                                                     st.maxGatherRadius, m.ts.scratch, &r);
-                    if (r > 0) {
-                        m.lastRadius = r;
-                        if (st.densityNormalizedGather) E *= densityRatio(x, r, mp.sigmaS, m.ts.acc);
-                    }
-                    m.indirect += T * E * (m.indH / p);
-                }
+        // Weight the stratum's estimate by the exact ∫T over its overlap with this step.
+        const double t1 = std::min(b, m.indA + m.indH);
+        if (!m.indE.isBlack()) {
+            RGB w;
+            for (int c = 0; c < 3; ++c) {
+                const double e0 = std::exp(-sigmaT[c] * (t - a)), e1 = std::exp(-sigmaT[c] * (t1 - a));
+                w[c] = tStart[c] * (sigmaT[c] > 1e-12 ? (e0 - e1) / sigmaT[c] : (t1 - t) * e0);
             }
+            m.indirect += w * m.indE;
         }
-        // Next stratum.
-        m.indA += m.indH;
-        m.indH = gatherSpacing(m);
-        m.indS = m.indA + m.rng.uniform() * m.indH;
+        t = t1;
     }
 }
 
@@ -124,7 +145,8 @@ void PhotonIntegrator::marchStep(March &m, double a, double len, int depth) cons
     if (!mp.sigmaS.isBlack()) {
         const double p = roulette(m.T, sigmaT, len);
         if (p > 0 && m.rng.uniform() < p)
-            direct = mp.sigmaS * directLight(x, -m.ray.dir, mp.phase, m.rng, m.ts.acc) / p;
+            direct = mp.sigmaS * directLight(x, -m.ray.dir, mp.phase, m.rng, m.ts.acc,
+                                             environmentByPhotons()) / p;
     }
 
     // Exact integral of a constant source over the step, then attenuate.

@@ -9,6 +9,8 @@
 // | gather_k           | int    | 32      | photons per radiance estimate                    |
 // | max_gather_radius  | double | 0       | world units, 0 = no limit                        |
 // | density_normalized_gather | bool | true | estimate × σ_s(x) / mean σ_s over the gather ball |
+// | gather_phase_order | int    | -1      | −1 exact HG in the gather; 0..3 band-limited       |
+// | environment_direct | string | shadow_rays | or "photons": the sky through the photon map |
 //
 // Along each camera ray, inside the media bounds and skipping empty majorant cells, a step of
 // length Δ takes one jittered sample x of the source term
@@ -16,12 +18,13 @@
 // (direct: one shadow ray per light with ratio-tracking transmittance; photons: the k-nearest
 // estimate, which already contains σ_s), and adds T·S·(1 − e^{−σ_t Δ})/σ_t, the exact integral
 // of a constant source over the step. The photon term is smooth at the scale of its gather
-// radius r, so it is sampled on its own strata along the ray, about r/2 long (between 1 and 16
-// steps), with one jittered gather each: stratified Monte Carlo, unbiased for the estimate.
+// radius r, so it is sampled on its own strata along the ray: about r/2 long (between 1/4 and
+// 16 steps, and at most 0.1 optical depth), one gather at a uniform point of each, weighted by the
+// exact ∫T over the stratum (no noise from where in the stratum the gather fell).
 // Shadow rays and gathers are Russian-rouletted by the share w = T·(1 − e^{−σ_t Δ}) of the ray's
-// radiance a step can add: taken with probability min(1, w/0.02), weighted by 1/p. Unbiased;
-// since Σw ≤ 1 a ray makes about 50 such evaluations at most however fine the steps (measured
-// on the cloud sample: 2.5× faster, relMSE against the path reference 0.00157 → 0.00163).
+// radiance a step can add: taken with probability min(1, w/0.01), weighted by 1/p. Unbiased;
+// since Σw ≤ 1 a ray makes about 100 such evaluations at most however fine the steps (measured
+// on the cloud sample at 0.02: 2.5× faster, relMSE against the path reference 0.00157 → 0.00163).
 // Density-normalised gather (default on): the kernel estimate blurs σ_s·L over the gather ball,
 // which brightens thin smoke next to dense smoke; multiplying by σ_s(x)/σ̄_s (σ̄_s: mean over 9
 // fixed points of the ball) turns it into σ_s(x)·(σ_s-weighted mean of L), exact for uniform L
@@ -44,7 +47,11 @@ private:
     void marchStep(March &m, double a, double len, int depth) const;
     /// Photon estimates at the gather strata that fall inside the step [a, a+len).
     void gatherInStep(March &m, double a, double len, const RGB &tStart, const RGB &sigmaT) const;
-    double gatherSpacing(const March &m) const;
+    double gatherSpacing(const March &m, const RGB &sigmaT) const;
+    /// One photon estimate at ray distance t (Russian-rouletted by the stratum's weight).
+    RGB gatherAt(March &m, double t, double weight) const;
+    /// Environment light left to the photon map (no shadow rays towards it).
+    bool environmentByPhotons() const;
     double densityRatio(const Vec3 &x, double r, const RGB &sigmaS, Media::Accessor &acc) const;
 };
 

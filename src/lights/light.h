@@ -51,6 +51,9 @@ public:
     /// Radiance of rays escaping the scene towards `dir` (environment lights).
     virtual RGB escapedRadiance(const Vec3 &dir) const { (void)dir; return RGB(0.0); }
     virtual const char *typeName() const = 0;
+    /// Soft, scene-surrounding light (the environment): the photon integrator may leave it to
+    /// the photon map entirely (render.environment_direct = "photons").
+    virtual bool isEnvironment() const { return false; }
 };
 
 /// Builds the light described by `d`.

@@ -44,8 +44,9 @@ GridMedium::GridMedium(const VolumeDesc &desc, openvdb::FloatGrid::ConstPtr dens
         emissionWorldToIndex_ = emissionIndexToWorld_.inverse();
     }
     if (mask_) maskWorldToIndex_ = scene.compose(gridIndexToWorld(*mask_, desc.fileKey)).inverse();
-    sigmaA_ = desc.sigmaA * densityScale_;
-    sigmaS_ = desc.sigmaS * densityScale_;
+    // Per unit of *scaled* density: density() already applies density_scale.
+    sigmaA_ = desc.sigmaA;
+    sigmaS_ = desc.sigmaS;
 
     // Smallest world-space voxel edge and the voxel volume.
     voxelSize_ = kInfinity;

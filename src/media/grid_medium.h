@@ -46,7 +46,7 @@ public:
     /// The emission source term σ_a·Le (or mask·σ_a·Le) at p, given the density there.
     RGB emissionSource(const Vec3 &pWorld, double density, Accessor &acc) const;
 
-    const RGB &sigmaA() const { return sigmaA_; }  ///< per unit (scaled) density
+    const RGB &sigmaA() const { return sigmaA_; }  ///< per unit of scaled density (density())
     const RGB &sigmaS() const { return sigmaS_; }
     double phaseG() const { return g_; }
     bool hasEmission() const { return bool(emission_); }

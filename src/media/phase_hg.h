@@ -20,7 +20,7 @@ inline double hgPdf(double g, double cosTheta) {
 
 /// Sample cosθ from HG with uniform u in [0,1).
 inline double hgSampleCos(double g, double u) {
-    if (std::abs(g) < 1e-3) return 1.0 - 2.0 * u;
+    if (std::abs(g) < 1e-3) return 2.0 * u - 1.0;  // same orientation as the general case
     const double s = (1.0 - g * g) / (1.0 - g + 2.0 * g * u);
     return std::clamp((1.0 + g * g - s * s) / (2.0 * g), -1.0, 1.0);
 }
@@ -55,6 +55,22 @@ struct PhaseMix {
         double s = 0;
         for (int i = 0; i < n; ++i) s += w[i] * hgPdf(g[i], cosT);
         return s / total();
+    }
+    /// The phase function's Legendre expansion truncated after order `order` (0..3):
+    /// Σ_{l≤L} (2l+1)/(4π) g^l P_l(cosθ). Used by the photon gather, where it equals projecting
+    /// the photons' directions on spherical harmonics up to order L before convolving with HG.
+    double evalBandLimited(const Vec3 &dIn, const Vec3 &dOut, int order) const {
+        const double x = std::clamp(dIn.dot(dOut), -1.0, 1.0);
+        const double P[4] = {1.0, x, 0.5 * (3 * x * x - 1), 0.5 * x * (5 * x * x - 3)};
+        double s = 0;
+        const int lobes = n ? n : 1;
+        for (int i = 0; i < lobes; ++i) {
+            const double gi = n ? g[i] : 0.0, wi = n > 1 ? w[i] : 1.0;
+            double gl = 1, f = 0;
+            for (int l = 0; l <= order && l < 4; ++l, gl *= gi) f += (2 * l + 1) * gl * P[l];
+            s += wi * f;
+        }
+        return s * kInv4Pi / (n > 1 ? total() : 1.0);
     }
     /// Sample dOut given dIn; u1 picks the lobe and the polar angle, u2 the azimuth.
     Vec3 sample(const Vec3 &dIn, double u1, double u2) const {

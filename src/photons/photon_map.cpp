@@ -46,7 +46,7 @@ size_t PhotonMap::memoryBytes() const {
 }
 
 RGB PhotonMap::estimate(const Vec3 &x, const Vec3 &dOut, const PhaseMix &phase, int k,
-                        double maxRadius, Scratch &scratch, double *radius) const {
+                        double maxRadius, Scratch &scratch, double *radius, int phaseOrder) const {
     if (radius) *radius = 0;
     if (!index_ || k < 1) return RGB(0.0);
     Scratch::Impl &s = *scratch.impl;
@@ -72,8 +72,10 @@ RGB PhotonMap::estimate(const Vec3 &x, const Vec3 &dOut, const PhaseMix &phase, 
     RGB sum(0.0);
     for (size_t i = 0; i < inside; ++i) {
         const Photon &p = photons_[s.indices[i]];
-        sum += p.flux() * phase.eval(p.direction(), dOut);
+        sum += p.flux() * (phaseOrder < 0 ? phase.eval(p.direction(), dOut)
+                                          : phase.evalBandLimited(p.direction(), dOut, phaseOrder));
     }
+    sum = max(sum, RGB(0.0));  // a band-limited phase function can dip below zero
     if (radius) *radius = std::sqrt(r2);
     const double volume = (4.0 / 3.0) * kPi * r2 * std::sqrt(r2);
     return sum / volume;

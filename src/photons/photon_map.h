@@ -42,8 +42,11 @@ public:
 
     /// In-scattered radiance from the stored photons at x towards dOut (direction of travel
     /// of the scattered light). Writes the gather radius used to `radius`.
+    /// `phaseOrder` ≥ 0 evaluates the phase function band-limited to that Legendre order
+    /// (PhaseMix::evalBandLimited); −1 uses the exact HG.
     RGB estimate(const Vec3 &x, const Vec3 &dOut, const PhaseMix &phase, int k,
-                 double maxRadius, Scratch &scratch, double *radius = nullptr) const;
+                 double maxRadius, Scratch &scratch, double *radius = nullptr,
+                 int phaseOrder = -1) const;
 
 private:
     struct Index;

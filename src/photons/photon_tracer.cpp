@@ -13,9 +13,11 @@
 namespace vdbp {
 
 PhotonTracer::PhotonTracer(const Media &media, const std::vector<const Light *> &lights,
-                           const VolumeEmitter *emitter, int maxBounces)
+                           const VolumeEmitter *emitter, int maxBounces,
+                           std::vector<bool> storeFirstScatter)
     : media_(media), lights_(lights), emitter_(emitter && !emitter->empty() ? emitter : nullptr),
-      maxBounces_(maxBounces) {
+      maxBounces_(maxBounces), storeFirst_(std::move(storeFirstScatter)) {
+    storeFirst_.resize(lights_.size(), false);
     for (const Light *l : lights_) {
         totalWeight_ += std::max(0.0, l->power().average());
         sourceCdf_.push_back(totalWeight_);
@@ -43,6 +45,7 @@ void PhotonTracer::traceOne(uint64_t index, uint64_t count, uint64_t seed, Media
     const double pSrc = (sourceCdf_[src] - (src ? sourceCdf_[src - 1] : 0.0)) / totalWeight_;
     if (!(pSrc > 0)) return;
     const bool fromVolume = src >= lights_.size();
+    const bool storeFirst = fromVolume || storeFirst_[src];
     const PhotonEmission em = fromVolume ? emitter_->emitPhoton(rng, acc) : lights_[src]->emitPhoton(rng);
     RGB beta = em.power / (pSrc * double(count));
     if (!beta.isFinite() || beta.isBlack()) return;
@@ -66,7 +69,7 @@ void PhotonTracer::traceOne(uint64_t index, uint64_t count, uint64_t seed, Media
                          });
         if (!scattered || !beta.isFinite() || beta.isBlack()) return;
         // Store all but the first scattering of a light's photon (pass 2 does direct light).
-        if (bounce > 0 || fromVolume) {
+        if (bounce > 0 || storeFirst) {
             Photon p;
             for (int c = 0; c < 3; ++c) {
                 p.pos[c] = float(pos[c]);

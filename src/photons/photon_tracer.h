@@ -34,8 +34,11 @@ struct PhotonPassStats {
 
 class PhotonTracer {
 public:
+    /// `storeFirstScatter[i]`: light i is not sampled by shadow rays in pass 2, so its photons are
+    /// stored from their first scattering on (empty = no such light).
     PhotonTracer(const Media &media, const std::vector<const Light *> &lights,
-                 const VolumeEmitter *emitter, int maxBounces);
+                 const VolumeEmitter *emitter, int maxBounces,
+                 std::vector<bool> storeFirstScatter = {});
 
     /// Total power of all sources (what the photons carry between them).
     RGB totalPower() const;
@@ -51,6 +54,7 @@ private:
     std::vector<const Light *> lights_;
     const VolumeEmitter *emitter_;
     int maxBounces_;
+    std::vector<bool> storeFirst_;
     std::vector<double> sourceCdf_;  ///< lights first, then the emitter
     double totalWeight_ = 0;
 };

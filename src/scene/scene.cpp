@@ -51,6 +51,22 @@ std::unique_ptr<Scene> Scene::load(const SceneDesc &desc) {
     return scene;
 }
 
+bool Scene::runsPhotonPass(const RenderSettings &st) const {
+    return st.integrator == RenderSettings::Integrator::Photon && st.photons > 0 && needsPhotons();
+}
+
+std::vector<Photon> Scene::tracePhotons(const RenderSettings &st, PhotonPassStats &stats,
+                                        const std::function<void(uint64_t, uint64_t)> &progress) const {
+    std::vector<const Light *> lights;
+    std::vector<bool> storeFirst;
+    for (const auto &l : lights_) {
+        lights.push_back(l.get());
+        storeFirst.push_back(st.environmentByPhotons && l->isEnvironment());
+    }
+    PhotonTracer tracer(media_, lights, emitter(), st.maxBounces, storeFirst);
+    return tracer.trace(uint64_t(st.photons), st.seed, stats, progress);
+}
+
 bool Scene::needsPhotons() const {
     if (media_.empty() || !media_.hasScattering()) return false;
     for (const auto &l : lights_)

@@ -7,9 +7,12 @@
 #include "film/camera.h"
 #include "lights/light.h"
 #include "media/media.h"
+#include "photons/photon_map.h"
+#include "photons/photon_tracer.h"
 #include "photons/volume_emitter.h"
 #include "scene/scene_desc.h"
 
+#include <functional>
 #include <memory>
 #include <vector>
 
@@ -27,6 +30,13 @@ public:
     const VolumeEmitter *emitter() const { return emitter_.get(); }
     /// Whether pass 1 can contribute: something scatters and something emits light into it.
     bool needsPhotons() const;
+    /// Whether these settings run pass 1 (photon integrator, photons > 0, needsPhotons()).
+    bool runsPhotonPass(const RenderSettings &st) const;
+    /// Pass 1: traces st.photons photons and stores them (without the index: see PhotonMap).
+    /// Lights that pass 2 leaves to the photons (the environment when
+    /// st.environmentByPhotons) have their photons stored from the first scattering.
+    std::vector<Photon> tracePhotons(const RenderSettings &st, PhotonPassStats &stats,
+                                     const std::function<void(uint64_t, uint64_t)> &progress) const;
 
 private:
     explicit Scene(const SceneDesc &desc) : desc_(desc), camera_(desc.camera) {}

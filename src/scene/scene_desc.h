@@ -73,6 +73,10 @@ struct RenderSettings {
     int gatherK = 32;            ///< k nearest photons in the radiance estimate
     double maxGatherRadius = 0;  ///< world units; 0 = unlimited
     bool densityNormalizedGather = true; ///< scale estimates by σ_s(x)/mean σ_s over the ball
+    /// Photon integrator: environment light through the photon map (its photons stored from
+    /// the first scattering) instead of a shadow ray per step. render.environment_direct.
+    bool environmentByPhotons = false;
+    int gatherPhaseOrder = -1;   ///< −1 exact HG in the gather; 0..3 band-limited (less noise)
     int spp = 16;                ///< camera samples per pixel
     uint64_t seed = 0;
     double step = 1.0;           ///< ray-march step, in voxels of the finest volume

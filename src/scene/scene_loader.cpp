@@ -364,6 +364,9 @@ RenderSettings parseRender(ParamDict d) {
     r.gatherK = d.getInt("gather_k", r.gatherK, R::atLeast(1));
     r.maxGatherRadius = d.getDouble("max_gather_radius", r.maxGatherRadius, R::atLeast(0));
     r.densityNormalizedGather = d.getBool("density_normalized_gather", r.densityNormalizedGather);
+    r.environmentByPhotons =
+        d.getEnum("environment_direct", "shadow_rays", {"shadow_rays", "photons"}) == "photons";
+    r.gatherPhaseOrder = d.getInt("gather_phase_order", r.gatherPhaseOrder, ParamRange::closed(-1, 3));
     r.spp = d.getInt("spp", r.spp, R::atLeast(1));
     r.seed = uint64_t(d.getInt64("seed", (long long)r.seed, R::atLeast(0)));
     r.step = d.getDouble("step", r.step, R::above(0));

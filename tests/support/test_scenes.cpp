@@ -194,14 +194,10 @@ TestRenderer::TestRenderer(const SceneDesc &desc) {
     const RenderSettings &st = scene_->desc().render;
 
     // Pass 1, as cmd_render does: only for the photon integrator when something scatters.
-    photonPass_ = st.integrator == RenderSettings::Integrator::Photon && scene_->needsPhotons() &&
-                  st.photons > 0;
+    photonPass_ = scene_->runsPhotonPass(st);
     if (photonPass_) {
-        std::vector<const Light *> lights;
-        for (const auto &l : scene_->lights()) lights.push_back(l.get());
-        PhotonTracer tracer(scene_->media(), lights, scene_->emitter(), st.maxBounces);
         PhotonPassStats stats;
-        photons_ = PhotonMap(tracer.trace(uint64_t(st.photons), st.seed, stats, nullptr));
+        photons_ = PhotonMap(scene_->tracePhotons(st, stats, nullptr));
     }
 
     // Pass 2 set-up.
