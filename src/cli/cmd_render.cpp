@@ -8,9 +8,7 @@
 #include "core/progress.h"
 #include "core/version_config.h"
 #include "integrators/renderer.h"
-#include "io/exr_writer.h"
-#include "io/png_writer.h"
-#include "photons/photon_tracer.h"
+#include "cli/output.h"
 #include "scene/quicklook.h"
 #include "scene/scene.h"
 #include "scene/scene_loader.h"
@@ -19,9 +17,7 @@
 #include <tbb/info.h>
 
 #include <chrono>
-#include <cstdio>
 #include <sstream>
-#include <unistd.h>
 
 namespace vdbp {
 
@@ -29,15 +25,6 @@ namespace {
 
 bool endsWith(const std::string &s, const std::string &suffix) {
     return s.size() >= suffix.size() && s.compare(s.size() - suffix.size(), suffix.size(), suffix) == 0;
-}
-
-/// Fails early (before any long work) when the output's directory cannot take the file.
-void checkWritable(const std::string &path, const char *what) {
-    const size_t slash = path.find_last_of('/');
-    const std::string dir = slash == std::string::npos ? "." : (slash == 0 ? "/" : path.substr(0, slash));
-    if (access(dir.c_str(), W_OK) != 0)
-        throw Error(kExitOutputFailure, path + ": cannot write the " + what + " (directory '" + dir +
-                                            "' does not exist or is not writable)");
 }
 
 /// The scene description from the input and the command-line overrides.
@@ -66,23 +53,6 @@ double secondsSince(std::chrono::steady_clock::time_point t) {
     return std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count();
 }
 
-ImageMetadata metadataFor(const SceneDesc &d, const RenderOptions &o, uint64_t emitted, uint64_t stored) {
-    const RenderSettings &r = d.render;
-    ImageMetadata m;
-    m["software"] = std::string("vdb_photon ") + VDB_PHOTON_VERSION;
-    m["vdb_photon/command"] = o.commandLine();
-    m["vdb_photon/scene"] = o.input;
-    m["vdb_photon/frame"] = std::to_string(o.frame);
-    m["vdb_photon/integrator"] = r.integrator == RenderSettings::Integrator::Path ? "path" : "photon";
-    m["vdb_photon/spp"] = std::to_string(r.spp);
-    m["vdb_photon/seed"] = std::to_string(r.seed);
-    m["vdb_photon/photons_emitted"] = std::to_string(emitted);
-    m["vdb_photon/photons_stored"] = std::to_string(stored);
-    m["vdb_photon/gather_k"] = std::to_string(r.gatherK);
-    m["vdb_photon/step_voxels"] = std::to_string(r.step);
-    return m;
-}
-
 }  // namespace
 
 int runRender(const RenderOptions &o) {
@@ -90,11 +60,10 @@ int runRender(const RenderOptions &o) {
     const auto tStart = std::chrono::steady_clock::now();
     installCancelHandlers();
     verbose("command: ", o.commandLine());
-    checkWritable(o.output, "image");
-    if (!o.preview.empty()) checkWritable(o.preview, "preview");
 
-    // Parse.
+    // Parse, and settle the colour pipeline and outputs before any long work.
     const SceneDesc desc = describeScene(o);
+    const OutputSetup output = prepareOutput(o, desc);
     const RenderSettings &st = desc.render;
     const int threads = st.threads > 0 ? st.threads : tbb::info::default_concurrency();
     tbb::global_control threadLimit(tbb::global_control::max_allowed_parallelism, size_t(std::max(1, threads)));
@@ -102,7 +71,7 @@ int runRender(const RenderOptions &o) {
 
     // Load.
     const auto tLoad = std::chrono::steady_clock::now();
-    std::unique_ptr<Scene> scene = Scene::load(desc);
+    std::unique_ptr<Scene> scene = Scene::load(desc, output.color.xyzD65To(output.renderingSpace));
     const double loadSeconds = secondsSince(tLoad);
     if (scene->media().empty()) warn(o.input, ": the scene has no density to render");
 
@@ -149,8 +118,14 @@ int runRender(const RenderOptions &o) {
     }
 
     // Write.
-    writeExr(o.output, img, metadataFor(desc, o, pstats.emitted, pstats.stored));
-    if (!o.preview.empty()) writePngPreview(o.preview, img);
+    RenderRecord rec;
+    rec.photonsEmitted = pstats.emitted;
+    rec.photonsStored = pstats.stored;
+    rec.loadSeconds = loadSeconds;
+    rec.photonSeconds = pstats.seconds;
+    rec.indexSeconds = indexSeconds;
+    rec.renderSeconds = rstats.seconds;
+    writeOutputs(o, desc, output, img, rec);
 
     // Summary.
     std::ostringstream sum;

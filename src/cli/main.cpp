@@ -21,7 +21,7 @@ void addRenderOptions(CLI::App &cmd, vdbp::RenderOptions &o) {
     const vdbp::RenderSettings defaults;
     cmd.add_option("input", o.input, "Scene file (.json) or a bare .vdb for a quick look")->required();
     cmd.add_option("-o,--output", o.output, "Output OpenEXR image")->required();
-    cmd.add_option("--preview", o.preview, "Also write an 8-bit sRGB PNG preview");
+    cmd.add_option("--preview", o.preview, "Also write an 8-bit PNG preview through the display/view");
     cmd.add_option("--frame", o.frame, "Frame number substituted for #### in file names")->capture_default_str();
     cmd.add_option("--photons", o.photons, "Photons emitted in pass 1 [scene, else " +
                                                std::to_string(defaults.photons) + "]");
@@ -33,6 +33,14 @@ void addRenderOptions(CLI::App &cmd, vdbp::RenderOptions &o) {
     cmd.add_option("--aov", o.aovs, "Extra EXR layers: direct,indirect,emission,transmittance,background,depth")->delimiter(',');
     cmd.add_option("--resolution", o.resolution, "Image size W H (overrides the scene)")->expected(2);
     cmd.add_option("--up", o.up, "Quick look: up axis of the .vdb (y, or z for Blender caches)")->capture_default_str();
+    cmd.add_option("--ocio", o.ocio, "OpenColorIO config [$OCIO, else the bundled config]");
+    cmd.add_option("--rendering-space", o.renderingSpace,
+                   "Scene-linear colour space of the scene's RGB values [scene color.rendering_space, else ACEScg]");
+    cmd.add_option("--output-colorspace", o.outputColorspace, "Colour space of the EXR pixels [the rendering space]");
+    cmd.add_option("--display", o.display, "Preview display [the config's default: sRGB]");
+    cmd.add_option("--view", o.view, "Preview view [the display's default: ACES 1.0 - SDR Video]");
+    cmd.add_flag("--half", o.half, "16-bit half channels instead of 32-bit float");
+    cmd.add_option("--compression", o.compression, "EXR compression: zip, piz, dwaa, none")->capture_default_str();
     cmd.add_flag("-v,--verbose", o.verbose, "Say what is read and done");
     cmd.add_flag("-q,--quiet", o.quiet, "No progress or summary, errors only");
 }

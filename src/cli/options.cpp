@@ -32,6 +32,8 @@ std::string RenderOptions::validate() const {
             a != "transmittance" && a != "depth")
             return "render: --aov: unknown AOV '" + a +
                    "' (direct, indirect, emission, transmittance, background, depth)";
+    if (compression != "zip" && compression != "piz" && compression != "dwaa" && compression != "none")
+        return "render: --compression must be zip, piz, dwaa or none, not '" + compression + "'";
     for (const std::string &s : sets)
         if (s.find('=') == std::string::npos) return "render: --set " + s + ": expected key.path=value";
     return "";
@@ -46,10 +48,19 @@ std::string RenderOptions::commandLine() const {
     if (threads) os << " --threads " << *threads;
     if (seed) os << " --seed " << *seed;
     if (integrator) os << " --integrator " << *integrator;
+    if (compression != "zip" && compression != "piz" && compression != "dwaa" && compression != "none")
+        return "render: --compression must be zip, piz, dwaa or none, not '" + compression + "'";
     for (const std::string &s : sets) os << " --set '" << s << "'";
     for (const std::string &a : aovs) os << " --aov " << a;
     if (resolution) os << " --resolution " << (*resolution)[0] << ' ' << (*resolution)[1];
     if (up != "y") os << " --up " << up;
+    if (!ocio.empty()) os << " --ocio " << ocio;
+    if (!renderingSpace.empty()) os << " --rendering-space '" << renderingSpace << "'";
+    if (!outputColorspace.empty()) os << " --output-colorspace '" << outputColorspace << "'";
+    if (!display.empty()) os << " --display '" << display << "'";
+    if (!view.empty()) os << " --view '" << view << "'";
+    if (half) os << " --half";
+    if (compression != "zip") os << " --compression " << compression;
     return os.str();
 }
 

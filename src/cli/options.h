@@ -22,6 +22,13 @@ struct RenderOptions {
     std::vector<std::string> aovs;   ///< --aov direct,indirect,...
     std::string up = "y";            ///< quick look: the file's up axis
     std::optional<std::vector<int>> resolution;  ///< --resolution W H
+    // Colour and output (docs/color.md).
+    std::string ocio;                ///< --ocio PATH ("" = $OCIO, else the bundled config)
+    std::string renderingSpace;      ///< --rendering-space ("" = the scene's, default ACEScg)
+    std::string outputColorspace;    ///< --output-colorspace ("" = the rendering space)
+    std::string display, view;       ///< preview display/view ("" = the config's defaults)
+    bool half = false;               ///< --half
+    std::string compression = "zip"; ///< --compression zip|piz|dwaa|none
     bool verbose = false, quiet = false;
 
     /// Returns an error message, or "" when the options are usable.

@@ -26,10 +26,11 @@ Affine GridMedium::gridIndexToWorld(const openvdb::GridBase &grid, const std::st
 }
 
 GridMedium::GridMedium(const VolumeDesc &desc, openvdb::FloatGrid::ConstPtr density,
-                       openvdb::FloatGrid::ConstPtr emission, openvdb::FloatGrid::ConstPtr mask)
+                       openvdb::FloatGrid::ConstPtr emission, openvdb::FloatGrid::ConstPtr mask,
+                       std::shared_ptr<const BlackbodyTable> blackbodyTable)
     : name_(desc.fileKey + ":" + desc.densityGrid), density_(std::move(density)),
       emission_(std::move(emission)), mask_(emission_ ? std::move(mask) : nullptr), densityScale_(desc.densityScale), g_(desc.phaseG),
-      emissionDesc_(desc.emission) {
+      emissionDesc_(desc.emission), blackbody_(std::move(blackbodyTable)) {
     // Compose the scene transform after the grid's own index-to-world map.
     Affine scene;
     if (desc.transform) scene = Affine::fromRowMajor4x4(*desc.transform);
@@ -96,7 +97,7 @@ RGB GridMedium::emittedRadiance(const Vec3 &pWorld, Accessor &acc) const {
     if (emissionDesc_.mode == EmissionDesc::Mode::Color)
         return emissionDesc_.color * (emissionDesc_.scale * v);
     const double kelvin = emissionDesc_.temperatureOffset + emissionDesc_.temperatureScale * v;
-    return blackbody()(kelvin) * emissionDesc_.scale;
+    return (blackbody_ ? (*blackbody_)(kelvin) : blackbody()(kelvin)) * emissionDesc_.scale;
 }
 
 RGB GridMedium::emissionSource(const Vec3 &pWorld, double density, Accessor &acc) const {

@@ -16,6 +16,7 @@
 // each with its own Accessor.
 #pragma once
 
+#include "color/blackbody.h"
 #include "media/affine.h"
 #include "scene/scene_desc.h"
 
@@ -34,8 +35,11 @@ public:
     };
 
     /// @throw vdbp::Error naming desc.keyPath when a transform is not affine or not invertible.
+    /// `blackbodyTable`: for blackbody emission, the table in the rendering space with the
+    /// volume's intensity mode and cutoff (null: the default Rec.709 normalised table).
     GridMedium(const VolumeDesc &desc, openvdb::FloatGrid::ConstPtr density,
-               openvdb::FloatGrid::ConstPtr emission, openvdb::FloatGrid::ConstPtr mask = nullptr);
+               openvdb::FloatGrid::ConstPtr emission, openvdb::FloatGrid::ConstPtr mask = nullptr,
+               std::shared_ptr<const BlackbodyTable> blackbodyTable = nullptr);
 
     Accessor accessor() const;
 
@@ -81,6 +85,7 @@ private:
     RGB sigmaA_, sigmaS_;
     double densityScale_ = 1, g_ = 0;
     EmissionDesc emissionDesc_;
+    std::shared_ptr<const BlackbodyTable> blackbody_;
     Box3 bounds_;
     double voxelSize_ = 1, voxelVolume_ = 1;
 };

@@ -5,7 +5,7 @@
 
 namespace vdbp {
 
-std::unique_ptr<Scene> Scene::load(const SceneDesc &desc) {
+std::unique_ptr<Scene> Scene::load(const SceneDesc &desc, const Mat3 &xyzToRendering) {
     std::unique_ptr<Scene> scene(new Scene(desc));
 
     // Volumes: read only the grids the scene names.
@@ -35,7 +35,16 @@ std::unique_ptr<Scene> Scene::load(const SceneDesc &desc) {
         }
         if (density.grid->activeVoxelCount() == 0)
             warn(v.file, ": grid '", v.densityGrid, "' is empty");
-        volumes.push_back(std::make_unique<GridMedium>(v, density.grid, emission, mask));
+        std::shared_ptr<const BlackbodyTable> table;
+        if (v.emission.mode == EmissionDesc::Mode::Blackbody) {
+            BlackbodyTable::Options bo;
+            bo.xyzToRgb = xyzToRendering;
+            bo.intensity = v.emission.physicalIntensity ? BlackbodyIntensity::Physical
+                                                        : BlackbodyIntensity::Normalized;
+            bo.cutoffK = v.emission.cutoffK;
+            table = std::make_shared<const BlackbodyTable>(bo);
+        }
+        volumes.push_back(std::make_unique<GridMedium>(v, density.grid, emission, mask, table));
     }
     scene->media_ = Media(std::move(volumes));
 

@@ -4,6 +4,7 @@
 // majorant grid, the lights (prepared with the media bounds) and the volume emitter.
 #pragma once
 
+#include "color/mat3.h"
 #include "film/camera.h"
 #include "lights/light.h"
 #include "media/media.h"
@@ -20,8 +21,10 @@ namespace vdbp {
 
 class Scene {
 public:
+    /// `xyzToRendering` takes CIE XYZ (D65) to the rendering space (blackbody emission).
     /// @throw vdbp::Error naming the file, grid or key on bad input.
-    static std::unique_ptr<Scene> load(const SceneDesc &desc);
+    static std::unique_ptr<Scene> load(const SceneDesc &desc,
+                                       const Mat3 &xyzToRendering = kXyzD65ToAcescg);
 
     const SceneDesc &desc() const { return desc_; }
     const Camera &camera() const { return camera_; }

@@ -255,7 +255,7 @@ EmissionDesc parseEmission(ParamDict d) {
         e.temperatureOffset = d.getDouble("temperature_offset", e.temperatureOffset);
         e.physicalIntensity =
             d.getEnum("intensity", "normalized", {"normalized", "physical"}) == "physical";
-        e.cutoffK = d.getDouble("cutoff", e.cutoffK, ParamRange::atLeast(0));
+        e.cutoffK = d.getDouble("cutoff", e.cutoffK, ParamRange::open(0, 40000));
     }
     e.densityMask = d.getString("density_mask", "");
     return e;
