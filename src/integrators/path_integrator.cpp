@@ -14,25 +14,17 @@ RadianceSample PathIntegrator::Li(const Ray &cameraRay, Rng &rng, ThreadState &t
     RGB beta(1.0);
     for (int depth = 0; depth < scene_.settings.maxBounces; ++depth) {
         // Free flight to the next real collision, collecting emission on the way.
-        bool scattered = false;
-        Vec3 pos;
-        PhaseMix phase;
         const double tMax = depth == 0 ? tBackground : kInfinity;
         RGB emitted(0.0);
-        const bool escaped = sampleFreeFlight(
-            media, ts.acc, ray, 0.0, tMax, rng, media.hasEmission(),
+        const RealCollision rc = trackToCollision(
+            media, ts.acc, ray, tMax, rng, media.hasEmission(), beta,
             [&](double t, const MediumPoint &mp, double maj) {
                 if (depth == 0 && out.depth == kInfinity) out.depth = t;
                 if (!mp.emission.isBlack()) emitted += beta * mp.emission / maj;
-                const Collision c = chooseCollision(mp, maj, beta, rng.uniform());
-                if (c == Collision::Null) return true;
-                if (c == Collision::Scatter) {
-                    scattered = true;
-                    pos = ray.at(t);
-                    phase = mp.phase;
-                }
-                return false;
             });
+        const bool scattered = rc.scattered, escaped = rc.escaped;
+        const Vec3 &pos = rc.position;
+        const PhaseMix &phase = rc.phase;
         if (depth == 0) out.emission += emitted; else out.indirect += emitted;
 
         if (!scattered) {

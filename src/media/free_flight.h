@@ -73,4 +73,35 @@ inline Collision chooseCollision(const MediumPoint &mp, double maj, RGB &beta, d
     return Collision::Null;
 }
 
+/// @brief Where spectral tracking ended: a scattering (with the phase function there), an
+/// absorption, or the end of the ray (`escaped`).
+struct RealCollision {
+    bool scattered = false, escaped = false;
+    Vec3 position;
+    PhaseMix phase;
+};
+
+/// Spectral tracking along `ray` in [0, tMax] to the next real collision, updating `beta`.
+/// `onTentative(t, mp, maj)` sees every tentative collision first (the path tracer collects
+/// emission there); the photon tracer and the path tracer share this walk.
+template <class OnTentative>
+RealCollision trackToCollision(const Media &media, Media::Accessor &acc, const Ray &ray,
+                               double tMax, Rng &rng, bool withEmission, RGB &beta,
+                               OnTentative &&onTentative) {
+    RealCollision rc;
+    rc.escaped = sampleFreeFlight(media, acc, ray, 0.0, tMax, rng, withEmission,
+                                  [&](double t, const MediumPoint &mp, double maj) {
+                                      onTentative(t, mp, maj);
+                                      const Collision c = chooseCollision(mp, maj, beta, rng.uniform());
+                                      if (c == Collision::Null) return true;
+                                      if (c == Collision::Scatter) {
+                                          rc.scattered = true;
+                                          rc.position = ray.at(t);
+                                          rc.phase = mp.phase;
+                                      }
+                                      return false;
+                                  });
+    return rc;
+}
+
 }  // namespace vdbp

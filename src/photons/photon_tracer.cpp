@@ -53,20 +53,11 @@ void PhotonTracer::traceOne(uint64_t index, uint64_t count, uint64_t seed, Media
     Ray ray = em.ray;
     for (int bounce = 0; bounce < maxBounces_; ++bounce) {
         // Free flight to the next real collision (spectral tracking).
-        bool scattered = false;
-        Vec3 pos;
-        PhaseMix phase;
-        sampleFreeFlight(media_, acc, ray, 0.0, kInfinity, rng, false,
-                         [&](double t, const MediumPoint &mp, double maj) {
-                             const Collision c = chooseCollision(mp, maj, beta, rng.uniform());
-                             if (c == Collision::Null) return true;
-                             if (c == Collision::Scatter) {
-                                 scattered = true;
-                                 pos = ray.at(t);
-                                 phase = mp.phase;
-                             }
-                             return false;
-                         });
+        const RealCollision rc = trackToCollision(media_, acc, ray, kInfinity, rng, false, beta,
+                                                  [](double, const MediumPoint &, double) {});
+        const bool scattered = rc.scattered;
+        const Vec3 &pos = rc.position;
+        const PhaseMix &phase = rc.phase;
         if (!scattered || !beta.isFinite() || beta.isBlack()) return;
         // Store all but the first scattering of a light's photon (pass 2 does direct light).
         if (bounce > 0 || storeFirst) {
