@@ -24,7 +24,7 @@ struct RadianceSample {
     RGB L, direct, indirect, emission, background;
     RGB transmittance;     ///< of the camera ray through the media (0 if it ended inside)
     double alpha = 0;      ///< 1 − transmittance of the camera ray
-    double depth = kInfinity; ///< distance to the first significant density
+    double depth = kInfinity; ///< distance to the first significant density (see significant())
 };
 
 /// @brief Per-thread state: lookup accessors and query scratch (made once per tile).
@@ -50,6 +50,11 @@ protected:
     /// Where a camera ray ends: the nearest visible light surface before tMax (its radiance in
     /// L, its distance returned), or kInfinity with L = environment radiance.
     double backgroundHit(const Ray &ray, RGB &L) const;
+    /// The depth AOV's "significant density": extinction above 1e-3 per voxel of the finest
+    /// volume (optical depth 0.001 over one voxel).
+    bool significant(const MediumPoint &mp) const {
+        return mp.sigmaT().maxComponent() * scene_.media.finestVoxel() > 1e-3;
+    }
 
     SceneView scene_;  ///< by value: it only holds references, and callers may pass a temporary
 };

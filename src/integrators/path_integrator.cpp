@@ -19,7 +19,7 @@ RadianceSample PathIntegrator::Li(const Ray &cameraRay, Rng &rng, ThreadState &t
         const RealCollision rc = trackToCollision(
             media, ts.acc, ray, tMax, rng, media.hasEmission(), beta,
             [&](double t, const MediumPoint &mp, double maj) {
-                if (depth == 0 && out.depth == kInfinity) out.depth = t;
+                if (depth == 0 && out.depth == kInfinity && significant(mp)) out.depth = t;
                 if (!mp.emission.isBlack()) emitted += beta * mp.emission / maj;
             });
         const bool scattered = rc.scattered, escaped = rc.escaped;

@@ -154,7 +154,7 @@ void PhotonIntegrator::marchStep(March &m, double a, double len, int depth) cons
     for (int c = 0; c < 3; ++c) w[c] = m.T[c] * len * oneMinusExpOverX(sigmaT[c] * len);
     m.direct += w * direct;
     m.emission += w * mp.emission;
-    if (m.depth == kInfinity && sigma * len > 1e-3) m.depth = t;
+    if (m.depth == kInfinity && significant(mp)) m.depth = t;
     m.T *= exp(sigmaT * -len);
     if (m.T.maxComponent() < st.minTransmittance) m.done = true;
 }
