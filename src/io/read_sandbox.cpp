@@ -13,11 +13,14 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+extern char **environ;
+
 #include <algorithm>
 #include <cctype>
 #include <cerrno>
 #include <chrono>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <mutex>
 #include <new>
@@ -65,12 +68,10 @@ uint64_t statmBytes(const char *pidText, int index) {
     return uint64_t(fields[index]) * uint64_t(::sysconf(_SC_PAGESIZE));
 }
 
-/// The child: set up the process, run the work single-threaded, report, and _exit (no atexit
-/// handlers, no static destructors, no flushing of stdio buffers copied from the parent).
-[[noreturn]] void childMain(int resultFd, int errFd, const std::function<std::string()> &work,
-                            const SandboxLimits &limits) {
-    // Step 1: default signal dispositions (the parent's may be libFuzzer's or our cancel
-    // handler), no core files, stdout to /dev/null, stderr into the parent's pipe.
+/// Child set-up: default signal dispositions (the parent's may be libFuzzer's or our cancel
+/// handler), no core files, the memory limit, stdout to /dev/null, stderr into the parent's pipe
+/// (@p errFd < 0: already there, as in an exec'd child).
+void childSetup(int errFd, uint64_t memoryBytes) {
     for (int sig : {SIGABRT, SIGSEGV, SIGBUS, SIGFPE, SIGILL, SIGINT, SIGTERM, SIGPIPE})
         ::signal(sig, SIG_DFL);
     if (__sanitizer_set_death_callback) __sanitizer_set_death_callback(nullptr);
@@ -79,14 +80,18 @@ uint64_t statmBytes(const char *pidText, int index) {
     if (!builtWithAddressSanitizer()) {
         const uint64_t base = statmBytes("self", 0);
         struct rlimit as {};
-        as.rlim_cur = as.rlim_max = rlim_t(base + limits.memoryBytes);
+        as.rlim_cur = as.rlim_max = rlim_t(base + memoryBytes);
         ::setrlimit(RLIMIT_AS, &as);
     }
     const int devNull = ::open("/dev/null", O_WRONLY);
     if (devNull >= 0) ::dup2(devNull, STDOUT_FILENO);
-    ::dup2(errFd, STDERR_FILENO);
+    if (errFd >= 0) ::dup2(errFd, STDERR_FILENO);
+}
 
-    // Step 2: the work, on this thread only (the parent's TBB workers do not exist here).
+/// The child's work, on this thread only (in a forked child the parent's TBB workers do not
+/// exist), then the report: tag, code, body; then _exit (no atexit handlers, no static
+/// destructors, no flushing of stdio buffers copied from the parent).
+[[noreturn]] void childRun(int resultFd, const std::function<std::string()> &work) {
     char tag = kTagOk;
     int32_t code = 0;
     std::string body;
@@ -108,14 +113,41 @@ uint64_t statmBytes(const char *pidText, int index) {
         code = kExitBadInput;
         body = "unknown exception";
     }
-
-    // Step 3: the report: tag, code, body.
     char header[5];
     header[0] = tag;
     std::memcpy(header + 1, &code, sizeof(code));
     const bool ok = writeAll(resultFd, header, sizeof(header)) &&
                     writeAll(resultFd, body.data(), body.size());
     ::_exit(ok ? 0 : 1);
+}
+
+// The request of an exec'd child travels in its environment, each argument hex-encoded.
+constexpr const char *kEnvRequest = "VDBP_SANDBOX_REQUEST";
+constexpr const char *kEnvFd = "VDBP_SANDBOX_FD";
+constexpr const char *kEnvMemory = "VDBP_SANDBOX_MEMORY";
+
+std::string hexEncode(const std::vector<std::string> &args) {
+    static const char *digits = "0123456789abcdef";
+    std::string out;
+    for (const std::string &a : args) {
+        if (!out.empty()) out += ',';
+        for (unsigned char c : a) out += {digits[c >> 4], digits[c & 15]};
+    }
+    return out;
+}
+
+std::vector<std::string> hexDecode(const std::string &text) {
+    std::vector<std::string> args(1);
+    auto value = [](char c) { return c <= '9' ? c - '0' : c - 'a' + 10; };
+    for (size_t i = 0; i < text.size(); ++i) {
+        if (text[i] == ',') {
+            args.emplace_back();
+        } else if (i + 1 < text.size()) {
+            args.back() += char(value(text[i]) * 16 + value(text[i + 1]));
+            ++i;
+        }
+    }
+    return args;
 }
 
 /// The first informative line of the child's stderr ("prog: File.cc:12: f: Assertion `x'
@@ -143,6 +175,21 @@ double secondsSince(std::chrono::steady_clock::time_point t) {
 }
 
 }  // namespace
+
+bool sandboxChildRequest(std::vector<std::string> &request) {
+    const char *text = std::getenv(kEnvRequest);
+    if (!text || !std::getenv(kEnvFd)) return false;
+    request = hexDecode(text);
+    return true;
+}
+
+void runSandboxChild(const std::function<std::string()> &work) {
+    inSandboxChild() = true;
+    const int fd = std::atoi(std::getenv(kEnvFd));
+    const char *memory = std::getenv(kEnvMemory);
+    childSetup(-1, memory ? std::strtoull(memory, nullptr, 10) : (uint64_t(4) << 30));
+    childRun(fd, work);
+}
 
 bool builtWithAddressSanitizer() {
 #ifdef VDBP_ASAN
@@ -184,7 +231,8 @@ std::string oneLine(const std::string &text, size_t maxChars) {
     return out;
 }
 
-SandboxOutcome runSandboxed(const std::function<std::string()> &work, const SandboxLimits &limits) {
+SandboxOutcome runSandboxed(const std::function<std::string()> &work, const SandboxLimits &limits,
+                            const std::vector<std::string> &execRequest) {
     // Step 1: the pipes and the child. The fork happens under an exclusive forkGuard(), so no
     // thread of ours is inside OpenVDB (holding one of its locks) at that moment.
     int resultPipe[2], errPipe[2];
@@ -198,16 +246,41 @@ SandboxOutcome runSandboxed(const std::function<std::string()> &work, const Sand
     }
     // Under ASan the child's resident memory is watched instead of RLIMIT_AS; it starts out
     // sharing this process's pages, so the limit counts from what this process holds now.
-    const uint64_t residentBase = builtWithAddressSanitizer() ? statmBytes("self", 1) : 0;
+    const uint64_t residentBase =
+        builtWithAddressSanitizer() && execRequest.empty() ? statmBytes("self", 1) : 0;
+    // Exec mode: the environment of the new image, built before fork() (only async-signal-safe
+    // calls may follow it in the child of a multi-threaded process).
+    const bool execMode = !execRequest.empty();
+    std::vector<std::string> envText;
+    std::vector<char *> envp;
+    if (execMode) {
+        for (char **e = environ; *e; ++e)
+            if (std::strncmp(*e, "VDBP_SANDBOX_", 13) != 0) envText.emplace_back(*e);
+        envText.push_back(std::string(kEnvRequest) + "=" + hexEncode(execRequest));
+        envText.push_back(std::string(kEnvFd) + "=" + std::to_string(resultPipe[1]));
+        envText.push_back(std::string(kEnvMemory) + "=" + std::to_string(limits.memoryBytes));
+        for (std::string &e : envText) envp.push_back(e.data());
+        envp.push_back(nullptr);
+    }
+    char exe[] = "/proc/self/exe";
+    char *argv[] = {exe, nullptr};
     pid_t pid;
     {
         std::unique_lock<std::shared_mutex> lock(forkGuard());
         pid = ::fork();
+        if (pid == 0 && execMode) {
+            // The result pipe must survive exec; stderr goes to the parent's pipe.
+            ::dup2(errPipe[1], STDERR_FILENO);
+            ::fcntl(resultPipe[1], F_SETFD, 0);
+            ::execve(exe, argv, envp.data());
+            ::_exit(127);
+        }
         if (pid == 0) {
             inSandboxChild() = true;
             ::close(resultPipe[0]);
             ::close(errPipe[0]);
-            childMain(resultPipe[1], errPipe[1], work, limits);
+            childSetup(errPipe[1], limits.memoryBytes);
+            childRun(resultPipe[1], work);
         }
     }
     const int forkErrno = errno;

@@ -11,6 +11,7 @@
 #include <functional>
 #include <shared_mutex>
 #include <string>
+#include <vector>
 
 namespace vdbp {
 
@@ -51,8 +52,21 @@ struct SandboxOutcome {
 /// @warning Only code that is safe after fork() in a multi-threaded process may run in @p work:
 /// here, OpenVDB's readers and this project's own code. The caller must make sure no other thread
 /// holds a lock that @p work needs (vdb_reader.cpp serialises forks against its own reads).
+///
+/// With a non-empty @p execRequest the child does not run @p work but execs this program afresh
+/// (/proc/self/exe) with the request in its environment; a constructor of the program (see
+/// vdb_reader.cpp) sees sandboxChildRequest() and calls runSandboxChild() before main. Used in
+/// AddressSanitizer builds, whose allocator (gcc 12, clang 14) does not survive a fork() while
+/// another thread allocates: the forked child can deadlock on its lock.
 /// @throw vdbp::Error(kExitRenderFailure) when the pipe or the child cannot be created.
-SandboxOutcome runSandboxed(const std::function<std::string()> &work, const SandboxLimits &limits);
+SandboxOutcome runSandboxed(const std::function<std::string()> &work, const SandboxLimits &limits,
+                            const std::vector<std::string> &execRequest = {});
+
+/// In a child exec'd by runSandboxed(): true, with the request it was given.
+bool sandboxChildRequest(std::vector<std::string> &request);
+
+/// In a child exec'd by runSandboxed(): set up the process, run @p work, report it; never returns.
+[[noreturn]] void runSandboxChild(const std::function<std::string()> &work);
 
 /// @brief Held shared by code that runs library code a sandboxed child may also run (the VDB
 /// readers); runSandboxed() holds it exclusively across fork(), so that no thread of ours is

@@ -374,11 +374,15 @@ std::string gibText(uint64_t bytes) {
 
 /// Runs @p work for @p file in a sandbox child; returns its payload when it succeeded, else
 /// throws the one-line error for what happened. @p what names the grid(s) ("grid 'density'").
+/// @p request names the same work for a child that is exec'd afresh (ASan builds, see
+/// runSandboxed); sandboxChildEntry() below runs it.
 std::string readInSandbox(const std::string &file, const std::string &what,
-                          const std::function<std::string()> &work) {
+                          const std::function<std::string()> &work,
+                          const std::vector<std::string> &request) {
     const uint64_t bytes = checkFile(file);  // cheap refusals need no child
     const SandboxLimits limits = limitsFor(vdbReadPolicy(), bytes);
-    const SandboxOutcome r = runSandboxed(work, limits);
+    const SandboxOutcome r =
+        runSandboxed(work, limits, builtWithAddressSanitizer() ? request : std::vector<std::string>());
     const std::string prefix = what.empty() ? std::string() : what + ": ";
     const std::string corrupt = prefix + "corrupt VDB file (the OpenVDB reader ";
     using S = SandboxOutcome::Status;
@@ -455,6 +459,23 @@ std::vector<GridInfo> decodeInfos(const std::string &in) {
     return infos;
 }
 
+/// The entry of a sandbox child exec'd afresh (ASan builds): runs before main in any program
+/// that links this file, does the request's read, reports it and exits; elsewhere a no-op.
+__attribute__((constructor)) void sandboxChildEntry() {
+    std::vector<std::string> request;
+    if (!sandboxChildRequest(request)) return;
+    runSandboxChild([&]() -> std::string {
+        initializeOpenVdb();
+        if (request.size() == 2 && request[0] == "info")
+            return encodeInfos(readGridInfoDirect(request[1]));
+        if (request.size() == 4 && request[0] == "scalar") {
+            readScalarGridDirect(request[1], request[2], request[3], /*fixValues=*/false);
+            return std::string();
+        }
+        throw Error(kExitRenderFailure, "unknown sandbox request");
+    });
+}
+
 }  // namespace
 
 // ---------------------------------------------------------------------------------------------
@@ -479,17 +500,21 @@ std::vector<GridInfo> readGridInfo(const std::string &file) {
         return readGridInfoDirect(file);
     }
     // The child's summaries are all the parent needs: the file is read once, in the child.
-    return decodeInfos(readInSandbox(file, "", [&] { return encodeInfos(readGridInfoDirect(file)); }));
+    return decodeInfos(readInSandbox(
+        file, "", [&] { return encodeInfos(readGridInfoDirect(file)); }, {"info", file}));
 }
 
 ScalarGrid readScalarGrid(const std::string &file, const std::string &gridName,
                           const std::string &keyPath) {
     initializeOpenVdb();
     if (!inSandboxChild() && vdbReadPolicy().sandbox)
-        readInSandbox(file, "grid '" + gridName + "'", [&] {
-            readScalarGridDirect(file, gridName, keyPath, /*fixValues=*/false);
-            return std::string();
-        });
+        readInSandbox(
+            file, "grid '" + gridName + "'",
+            [&] {
+                readScalarGridDirect(file, gridName, keyPath, /*fixValues=*/false);
+                return std::string();
+            },
+            {"scalar", file, gridName, keyPath});
     std::shared_lock<std::shared_mutex> lock(forkGuard(), std::defer_lock);
     if (!inSandboxChild()) lock.lock();
     return readScalarGridDirect(file, gridName, keyPath, /*fixValues=*/true);

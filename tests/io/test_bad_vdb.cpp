@@ -145,6 +145,8 @@ CaseResult checkCase(const std::string &path, const std::string &grid, const std
 /// byte changes with fixed seeds, which must be refused or read into sound values (a flip in a
 /// voxel value is harmless).
 void runCorpus(const std::string &source, const std::string &grid, int flips) {
+    // Under ASan every sandboxed read starts a fresh process (see runSandboxed): fewer flips.
+    if (builtWithAddressSanitizer()) flips /= 8;
     PolicyScope policy(corpusPolicy());
     TempDir dir;
     const std::vector<char> bytes = readBytes(source);
