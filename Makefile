@@ -1,7 +1,7 @@
 # vdb_photon — convenience targets around CMake (the build itself lives in CMakeLists.txt).
 #
 #   make demo      install deps, build (Release) and render the cloud sample to out/demo.exr + .png
-#   make test      everything CI runs: deps, build, ctest (sanitize and fuzz: see below)
+#   make test      everything CI runs: deps, build, ctest, then `sanitize` and `fuzz`
 #   make ctest     deps, build and the test suite with ctest (the quick part of `make test`)
 #   make sanitize  the whole test suite built with AddressSanitizer + UBSan (gcc, build-asan/)
 #   make fuzz      libFuzzer targets built with clang + ASan + UBSan (build-fuzz/), each run for
@@ -50,11 +50,11 @@ demo: build
 ctest: build
 	ctest --test-dir $(BUILD_DIR) --output-on-failure -j$(JOBS)
 
-# The sanitizer and fuzzing stages are not part of `test` for now: under ASan the sandboxed VDB
-# reader's forked child intermittently deadlocks (Transmittance.SceneTransformScalesAndMovesTheMedium
-# hangs to the 60 s deadline in 2 of 3 runs). Run them by hand with `make sanitize` / `make fuzz`
-# until that is fixed (see docs/robustness.md).
+# Under ASan the read sandbox execs a fresh child instead of forking (see docs/robustness.md):
+# the forked child used to deadlock on ASan's allocator lock.
 test: ctest
+	$(MAKE) sanitize
+	$(MAKE) fuzz
 
 # The whole suite under ASan + UBSan. Debug (assertions on) at -O1; tools are not needed.
 # Configured on every run (a no-op when nothing changed) so flag changes here take effect.
