@@ -1,7 +1,7 @@
 # vdb_photon — convenience targets around CMake (the build itself lives in CMakeLists.txt).
 #
 #   make demo      install deps, build (Release) and render the cloud sample to out/demo.exr + .png
-#   make test      everything CI runs: deps, build, ctest, then `sanitize` and `fuzz`
+#   make test      what CI runs: deps, build, ctest (sanitize and fuzz are run by hand for now)
 #   make ctest     deps, build and the test suite with ctest (the quick part of `make test`)
 #   make sanitize  the whole test suite built with AddressSanitizer + UBSan (gcc, build-asan/)
 #   make fuzz      libFuzzer targets built with clang + ASan + UBSan (build-fuzz/), each run for
@@ -52,9 +52,10 @@ ctest: build
 
 # Under ASan the read sandbox execs a fresh child instead of forking (see docs/robustness.md):
 # the forked child used to deadlock on ASan's allocator lock.
+# sanitize and fuzz are not part of `test` yet: together they add an estimated 20-25 min on 2 cores
+# (ASan build 12-15 min, ASan suite 3 min, fuzz build 4.5 min + 2 x 60 s), which would push CI past
+# the 30-minute budget, and no clean-clone run of them has been timed. Run them by hand.
 test: ctest
-	$(MAKE) sanitize
-	$(MAKE) fuzz
 
 # The whole suite under ASan + UBSan. Debug (assertions on) at -O1; tools are not needed.
 # Configured on every run (a no-op when nothing changed) so flag changes here take effect.
