@@ -55,9 +55,9 @@ struct SandboxOutcome {
 ///
 /// With a non-empty @p execRequest the child does not run @p work but execs this program afresh
 /// (/proc/self/exe) with the request in its environment; a constructor of the program (see
-/// vdb_reader.cpp) sees sandboxChildRequest() and calls runSandboxChild() before main. Used in
-/// AddressSanitizer builds, whose allocator (gcc 12, clang 14) does not survive a fork() while
-/// another thread allocates: the forked child can deadlock on its lock.
+/// vdb_reader.cpp) sees sandboxChildRequest() and calls runSandboxChild() before main. The file
+/// readers always use it: a plain forked child of a multi-threaded process can deadlock on a lock
+/// another thread held at the fork (seen with ASan's allocator and, once in CI, in Release).
 /// @throw vdbp::Error(kExitRenderFailure) when the pipe or the child cannot be created.
 SandboxOutcome runSandboxed(const std::function<std::string()> &work, const SandboxLimits &limits,
                             const std::vector<std::string> &execRequest = {});

@@ -374,7 +374,7 @@ std::string gibText(uint64_t bytes) {
 
 /// Runs @p work for @p file in a sandbox child; returns its payload when it succeeded, else
 /// throws the one-line error for what happened. @p what names the grid(s) ("grid 'density'").
-/// @p request names the same work for a child that is exec'd afresh (ASan builds, see
+/// @p request names the same work for the child, which is exec'd afresh (see
 /// runSandboxed); sandboxChildEntry() below runs it.
 std::string readInSandbox(const std::string &file, const std::string &what,
                           const std::function<std::string()> &work,
@@ -382,7 +382,7 @@ std::string readInSandbox(const std::string &file, const std::string &what,
     const uint64_t bytes = checkFile(file);  // cheap refusals need no child
     const SandboxLimits limits = limitsFor(vdbReadPolicy(), bytes);
     const SandboxOutcome r =
-        runSandboxed(work, limits, builtWithAddressSanitizer() ? request : std::vector<std::string>());
+        runSandboxed(work, limits, request);
     const std::string prefix = what.empty() ? std::string() : what + ": ";
     const std::string corrupt = prefix + "corrupt VDB file (the OpenVDB reader ";
     using S = SandboxOutcome::Status;
@@ -459,7 +459,7 @@ std::vector<GridInfo> decodeInfos(const std::string &in) {
     return infos;
 }
 
-/// The entry of a sandbox child exec'd afresh (ASan builds): runs before main in any program
+/// The entry of a sandbox child exec'd afresh: runs before main in any program
 /// that links this file, does the request's read, reports it and exits; elsewhere a no-op.
 __attribute__((constructor)) void sandboxChildEntry() {
     std::vector<std::string> request;
