@@ -5,6 +5,8 @@
 
 #include <openvdb/tools/Interpolation.h>
 
+#include <limits>
+
 namespace vdbp {
 
 Affine GridMedium::gridIndexToWorld(const openvdb::GridBase &grid, const std::string &where) {
@@ -87,6 +89,37 @@ GridMedium::Accessor GridMedium::accessor() const {
 double GridMedium::density(const Vec3 &pWorld, Accessor &acc) const {
     const Vec3 idx = worldToIndex_.apply(pWorld);
     return double(openvdb::tools::BoxSampler::sample(acc.density, idx)) * densityScale_;
+}
+
+double GridMedium::minDensityIn(const Box3 &world, Accessor &acc, long maxVoxels) const {
+    if (world.empty()) return 0.0;
+    Vec3 lo(kInfinity, kInfinity, kInfinity), hi(-kInfinity, -kInfinity, -kInfinity);
+    for (int i = 0; i < 8; ++i) {
+        const Vec3 c = worldToIndex_.apply(Vec3(i & 1 ? world.hi.x() : world.lo.x(),
+                                                i & 2 ? world.hi.y() : world.lo.y(),
+                                                i & 4 ? world.hi.z() : world.lo.z()));
+        for (int a = 0; a < 3; ++a) { lo[a] = std::min(lo[a], c[a]); hi[a] = std::max(hi[a], c[a]); }
+    }
+    // A trilinear lookup at index position q reads voxels floor(q) .. floor(q) + 1.
+    int64_t a[3], b[3];
+    long count = 1;
+    for (int k = 0; k < 3; ++k) {
+        if (!(std::abs(lo[k]) < 1e9 && std::abs(hi[k]) < 1e9)) return 0.0;
+        a[k] = int64_t(std::floor(lo[k]));
+        b[k] = int64_t(std::floor(hi[k])) + 1;
+        count *= long(b[k] - a[k] + 1);
+        if (count > maxVoxels) return 0.0;
+    }
+    float m = std::numeric_limits<float>::max();
+    for (int64_t z = a[2]; z <= b[2]; ++z)
+        for (int64_t y = a[1]; y <= b[1]; ++y)
+            for (int64_t x = a[0]; x <= b[0]; ++x) {
+                const openvdb::Coord ijk{int(x), int(y), int(z)};
+                const float v = acc.density.getValue(ijk);
+                if (!(v > 0.0f)) return 0.0;
+                m = std::min(m, v);
+            }
+    return double(m) * densityScale_;
 }
 
 RGB GridMedium::emittedRadiance(const Vec3 &pWorld, Accessor &acc) const {

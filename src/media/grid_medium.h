@@ -63,6 +63,10 @@ public:
     /// Calls f(world box, max density in it) for every leaf and active tile of the density
     /// tree, the box grown by one voxel so trilinear lookups are covered.
     void forEachDensityBlock(const std::function<void(const Box3 &, double)> &f) const;
+    /// A lower bound of density() (after density_scale) over a world box: the smallest voxel
+    /// value the trilinear lookups there touch, 0 when one of them is not positive or the box
+    /// spans more than `maxVoxels` voxels (then it is not worth the lookups).
+    double minDensityIn(const Box3 &world, Accessor &acc, long maxVoxels = 4096) const;
     /// Calls f(world box) for every leaf and active tile of the density mask (if any): the
     /// free-flight walk must propose collisions there to collect its emission.
     void forEachMaskBlock(const std::function<void(const Box3 &)> &f) const;

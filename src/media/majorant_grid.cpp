@@ -10,6 +10,7 @@ MajorantGrid::MajorantGrid(const Box3 &bounds, double cellSize, int maxRes) : bo
         cellSize_[a] = ext[a] > 0 ? ext[a] / res_[a] : 1.0;
     }
     data_.assign(size_t(res_[0]) * res_[1] * res_[2], 0.0);
+    min_.assign(data_.size(), 0.0);
 }
 
 void MajorantGrid::splatMax(const Box3 &box, double value) {
@@ -29,7 +30,25 @@ void MajorantGrid::splatMax(const Box3 &box, double value) {
 }
 
 void MajorantGrid::add(const MajorantGrid &o) {
-    for (size_t i = 0; i < data_.size() && i < o.data_.size(); ++i) data_[i] += o.data_[i];
+    for (size_t i = 0; i < data_.size() && i < o.data_.size(); ++i) {
+        data_[i] += o.data_[i];
+        min_[i] += o.min_[i];
+    }
+}
+
+Box3 MajorantGrid::cellBox(int x, int y, int z) const {
+    Box3 b;
+    const int c[3] = {x, y, z};
+    for (int a = 0; a < 3; ++a) {
+        b.lo[a] = bounds_.lo[a] + c[a] * cellSize_[a];
+        b.hi[a] = bounds_.lo[a] + (c[a] + 1) * cellSize_[a];
+    }
+    return b;
+}
+
+void MajorantGrid::setMinorant(int x, int y, int z, double value) {
+    const size_t i = index(x, y, z);
+    min_[i] = std::clamp(std::isfinite(value) ? value : 0.0, 0.0, data_[i]);
 }
 
 double MajorantGrid::maxValue() const {
@@ -67,6 +86,11 @@ MajorantGrid::Iterator::Iterator(const MajorantGrid &g, const Ray &ray, double t
 }
 
 bool MajorantGrid::Iterator::next(double &t0, double &t1, double &majorant) {
+    double minorant;
+    return next(t0, t1, majorant, minorant);
+}
+
+bool MajorantGrid::Iterator::next(double &t0, double &t1, double &majorant, double &minorant) {
     if (done_) return false;
     // Leave the current cell along the axis whose boundary comes first.
     int a = 0;
@@ -74,7 +98,9 @@ bool MajorantGrid::Iterator::next(double &t0, double &t1, double &majorant) {
     if (tNext_[2] < tNext_[a]) a = 2;
     t0 = t_;
     t1 = std::max(t0, std::min(tNext_[a], tEnd_));
-    majorant = g_->data_[g_->index(cell_[0], cell_[1], cell_[2])];
+    const size_t i = g_->index(cell_[0], cell_[1], cell_[2]);
+    majorant = g_->data_[i];
+    minorant = g_->min_[i];
     t_ = t1;
     if (t1 >= tEnd_) {
         done_ = true;

@@ -1,5 +1,7 @@
 #include "media/media.h"
 
+#include <tbb/parallel_for.h>
+
 namespace vdbp {
 
 Media::Media(std::vector<std::unique_ptr<GridMedium>> volumes, double majorantCellVoxels)
@@ -26,6 +28,19 @@ Media::Media(std::vector<std::unique_ptr<GridMedium>> volumes, double majorantCe
         // Emission outside the density (density mask): about one tentative collision per
         // voxel, all of them null collisions, so emission is collected there.
         v->forEachMaskBlock([&](const Box3 &box) { mine.splatMax(box, 1.0 / v->voxelSize()); });
+        // Minorants for residual ratio tracking: min-channel σ_t times the least density over
+        // each non-empty cell (one z-slice of cells per task).
+        const double sigmaTMin = (v->sigmaA() + v->sigmaS()).minComponent();
+        if (sigmaTMin > 0) {
+            tbb::parallel_for(0, mine.res(2), [&](int z) {
+                GridMedium::Accessor acc = v->accessor();
+                for (int y = 0; y < mine.res(1); ++y)
+                    for (int x = 0; x < mine.res(0); ++x)
+                        if (mine.cell(x, y, z) > 0)
+                            mine.setMinorant(x, y, z, v->minDensityIn(mine.cellBox(x, y, z), acc) *
+                                                          sigmaTMin * (1.0 - 1e-6));
+            });
+        }
         majorants_.add(mine);
     }
 }
