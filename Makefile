@@ -1,24 +1,23 @@
 # vdb_photon — convenience targets around CMake (the build itself lives in CMakeLists.txt).
 #
 #   make demo      install deps, build (Release) and render the cloud sample to out/demo.exr + .png
-#   make test      what CI runs: deps, build, ctest (sanitize and fuzz are run by hand for now)
+#   make test      what CI runs: ctest, then sanitize, then fuzz
 #   make ctest     deps, build and the test suite with ctest (the quick part of `make test`)
-#   make sanitize  the whole test suite built with AddressSanitizer + UBSan (gcc, build-asan/)
-#   make fuzz      libFuzzer targets built with clang + ASan + UBSan (build-fuzz/), each run for
-#                  FUZZ_SECONDS (default 60); fails on any crash or sanitizer report
+#   make sanitize  the whole test suite built by clang with AddressSanitizer + UBSan (build-san/)
+#   make fuzz      the libFuzzer targets of the same build, each run for FUZZ_SECONDS
+#                  (default 60); fails on any crash or sanitizer report
 #   make build     configure (once) and build into build/
 #   make deps      install missing Debian packages (fast no-op when all are present)
-#   make clean     remove build/, build-asan/, build-fuzz/ and out/
+#   make clean     remove build/, build-san/ and out/
 # See docs/robustness.md for the sanitizer and fuzzing set-up.
 
 BUILD_DIR    ?= build
 BUILD_TYPE   ?= Release
 JOBS         ?= 2
-ASAN_DIR     ?= build-asan
-FUZZ_DIR     ?= build-fuzz
+SAN_DIR      ?= build-san
 FUZZ_SECONDS ?= 60
-FUZZ_CXX     ?= clang++-14
-FUZZ_CC      ?= clang-14
+SAN_CXX      ?= clang++-14
+SAN_CC       ?= clang-14
 
 # -O1 keeps the sanitizer builds usable. UBSan findings stay recoverable at compile time so that
 # suppressions work; halt_on_error makes every other finding fatal.
@@ -28,7 +27,7 @@ SANITIZE_ENV   := ASAN_OPTIONS=halt_on_error=1:detect_leaks=1 \
                   LSAN_OPTIONS=suppressions=$(CURDIR)/tests/fuzz/lsan.supp \
                   UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1:suppressions=$(CURDIR)/tests/fuzz/ubsan.supp
 
-.PHONY: all deps configure build demo test ctest sanitize fuzz clean
+.PHONY: all deps configure build demo test ctest sanitize-build sanitize fuzz clean
 
 all: build
 
@@ -50,31 +49,26 @@ demo: build
 ctest: build
 	ctest --test-dir $(BUILD_DIR) --output-on-failure -j$(JOBS)
 
-# Under ASan the read sandbox execs a fresh child instead of forking (see docs/robustness.md):
-# the forked child used to deadlock on ASan's allocator lock.
-# sanitize and fuzz are not part of `test` yet: together they add an estimated 20-25 min on 2 cores
-# (ASan build 12-15 min, ASan suite 3 min, fuzz build 4.5 min + 2 x 60 s), which would push CI past
-# the 30-minute budget, and no clean-clone run of them has been timed. Run them by hand.
-test: ctest
+# One sanitizer build serves both the suite and the fuzzers: clang-14 with ASan + UBSan, the code
+# also instrumented for libFuzzer's coverage (fuzzer-no-link; the test binary links ASan's
+# default coverage hooks). Debug (assertions on) at -O1; the tools are not needed.
+test: ctest sanitize fuzz
 
-# The whole suite under ASan + UBSan. Debug (assertions on) at -O1; tools are not needed.
 # Configured on every run (a no-op when nothing changed) so flag changes here take effect.
-sanitize: deps
-	cmake -S . -B $(ASAN_DIR) -DCMAKE_BUILD_TYPE=Debug -DCMAKE_CXX_FLAGS_DEBUG="-g" \
-	    -DCMAKE_CXX_FLAGS="$(SANITIZE_FLAGS)" -DCMAKE_EXE_LINKER_FLAGS="-fsanitize=address,undefined" \
-	    -DVDB_PHOTON_BUILD_TOOLS=OFF
-	cmake --build $(ASAN_DIR) -j$(JOBS)
-	$(SANITIZE_ENV) ctest --test-dir $(ASAN_DIR) --output-on-failure -j$(JOBS)
-
-# libFuzzer targets: the core library with coverage + ASan + UBSan, then tests/fuzz/run.sh.
-fuzz: deps
-	CXX=$(FUZZ_CXX) CC=$(FUZZ_CC) cmake -S . -B $(FUZZ_DIR) -DCMAKE_BUILD_TYPE=Debug \
-	    -DCMAKE_CXX_FLAGS_DEBUG="-g" \
-	    -DCMAKE_CXX_FLAGS="$(SANITIZE_FLAGS) -fsanitize=fuzzer-no-link" \
+sanitize-build: deps
+	CXX=$(SAN_CXX) CC=$(SAN_CC) cmake -S . -B $(SAN_DIR) -DCMAKE_BUILD_TYPE=Debug \
+	    -DCMAKE_CXX_FLAGS_DEBUG="-g" -DCMAKE_CXX_FLAGS="$(SANITIZE_FLAGS) -fsanitize=fuzzer-no-link" \
 	    -DCMAKE_EXE_LINKER_FLAGS="-fsanitize=address,undefined" \
-	    -DVDB_PHOTON_BUILD_TESTS=OFF -DVDB_PHOTON_BUILD_TOOLS=OFF -DVDB_PHOTON_BUILD_FUZZERS=ON
-	cmake --build $(FUZZ_DIR) -j$(JOBS) --target fuzz_scene fuzz_vdb
-	$(SANITIZE_ENV) tests/fuzz/run.sh $(FUZZ_DIR) $(FUZZ_SECONDS)
+	    -DVDB_PHOTON_BUILD_TOOLS=OFF -DVDB_PHOTON_BUILD_FUZZERS=ON
+	cmake --build $(SAN_DIR) -j$(JOBS)
+
+# The whole suite under ASan + UBSan.
+sanitize: sanitize-build
+	$(SANITIZE_ENV) ctest --test-dir $(SAN_DIR) --output-on-failure -j$(JOBS)
+
+# libFuzzer targets, each for FUZZ_SECONDS (tests/fuzz/run.sh).
+fuzz: sanitize-build
+	$(SANITIZE_ENV) tests/fuzz/run.sh $(SAN_DIR) $(FUZZ_SECONDS)
 
 clean:
-	rm -rf $(BUILD_DIR) $(ASAN_DIR) $(FUZZ_DIR) out
+	rm -rf $(BUILD_DIR) $(SAN_DIR) out
