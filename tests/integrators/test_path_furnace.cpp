@@ -1,0 +1,171 @@
+// White furnace for the path tracer across phase functions and optical depths: a non-absorbing
+// cube (albedo 1) inside a visible environment of radiance 1 must look like the environment,
+// L = 1, for every g and every density. g ∈ {−0.9, 0, 0.9}, optical depth across the cube
+// τ ∈ {1e-3, 1e-2, 0.1, 1, 10, 100, 1000}. (test_furnace.cpp checks both integrators at τ 1
+// and 4; this file is the path tracer's sweep.)
+//
+// The camera is close enough that every pixel sees the cube, so the image mean is the mean over
+// the cube. Checks: image mean within 1% of 1 (the issue's bound), and within 5 standard errors
+// of 1 (the stderr from the spread of the pixel values, each pixel an independent estimate); the
+// scattered part (direct + indirect AOVs) equals 1 − transmittance within 5 standard errors
+// where enough paths scatter for that to mean something (τ ≥ 0.1); no pixel is NaN or negative.
+//
+// Cost: a camera path that enters a cube of optical depth τ makes ~τ scattering events before it
+// leaves (a 1D random walk from the face, absorbed only at the faces), each with a next-event
+// ratio-tracking shadow ray, so spp falls with τ to keep each case near a second.
+// Measured (Release, seed 0, 8×8 pixels, on a loaded 2-core machine; mean ± stderr, wall time):
+//   τ        g = −0.9               g = 0                  g = 0.9                 time
+//   1e-3     1.00000                1.00000                1.00000                 < 0.1 s
+//   1e-2     1.00006                0.99991                1.00000                 < 0.1 s
+//   0.1      0.99997 ± 0.00025      1.00033 ± 0.00021      1.00007 ± 0.00028       0.1 s
+//   1        0.9981 ± 0.0012        0.9997 ± 0.0014        1.0006 ± 0.0013         0.3 s
+//   10       1.0010 ± 0.0033        1.0051 ± 0.0029        0.9998 ± 0.0023         0.8–1.0 s
+//   100      0.9917 ± 0.0065        0.9999 ± 0.0079        1.0019 ± 0.0063         1.1–1.6 s
+//   1000     1.011 ± 0.017          1.009 ± 0.025          0.9998 ± 0.017          1.1–1.8 s
+// At 64× the spp, τ = 1: 0.9991 ± 0.0006, 0.9996 ± 0.0007, 0.9995 ± 0.0006 (no bias at 0.1%).
+#include "support/test_scenes.h"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <chrono>
+#include <ctime>
+#include <iostream>
+#include <sstream>
+
+using namespace vdbp;
+using namespace vdbp::test;
+
+namespace {
+
+constexpr int kN = 16;
+constexpr double kVoxel = 1.0 / 16;  // side 1 world unit
+constexpr int kRes = 8;
+
+struct FurnaceCase {
+    double g, tau;
+    int spp;
+    double tolerance;  ///< on |image mean − 1|: the issue's 1% where it is affordable
+};
+void PrintTo(const FurnaceCase &c, std::ostream *os) { *os << "g=" << c.g << " tau=" << c.tau; }
+
+std::string caseName(const testing::TestParamInfo<FurnaceCase> &info) {
+    auto fmt = [](double x) {  // 0.9 -> "0p9", -0.9 -> "m0p9", 0.001 -> "0p001"
+        std::ostringstream os;
+        os << x;
+        std::string s = os.str();
+        std::replace(s.begin(), s.end(), '.', 'p');
+        std::replace(s.begin(), s.end(), '-', 'm');
+        std::replace(s.begin(), s.end(), '+', '_');
+        return s;
+    };
+    return "g" + fmt(info.param.g) + "_tau" + fmt(info.param.tau);
+}
+
+class PathFurnace : public testing::TestWithParam<FurnaceCase> {
+protected:
+    static void SetUpTestSuite() {
+        dir_ = new TempDir();
+        vdb_ = dir_->file("cube.vdb");
+        writeVdb(vdb_, {makeCubeGrid("density", kN, kVoxel, 1.0f)});
+    }
+    static void TearDownTestSuite() {
+        delete dir_;
+        dir_ = nullptr;
+    }
+
+    /// The albedo-1 cube seen from +z, slightly off-axis; the view (14°) stays inside the cube.
+    static SceneDesc scene(const FurnaceCase &c) {
+        SceneDesc d;
+        d.camera = camera(Vec3(0.3, 0.2, 3), Vec3(0, 0, 0), 14.0, kRes, kRes);
+        d.volumes.push_back(volumeDesc(vdb_, RGB(0.0), RGB(c.tau / cubeThickness(kN, kVoxel)), c.g));
+        d.lights.push_back(environmentLight(RGB(1.0), /*visible=*/true));
+        d.render.integrator = RenderSettings::Integrator::Path;
+        d.render.spp = c.spp;
+        return d;
+    }
+
+    static TempDir *dir_;
+    static std::string vdb_;
+};
+TempDir *PathFurnace::dir_ = nullptr;
+std::string PathFurnace::vdb_;
+
+/// Mean and standard error of per-pixel values (R, G, B averaged per pixel).
+struct PixelStats {
+    double mean = 0, stdError = 0, min = kInfinity, max = -kInfinity;
+    bool finite = true;
+};
+template <class F>
+PixelStats pixelStats(const Image &img, F &&value) {
+    PixelStats s;
+    double sum = 0, sum2 = 0;
+    const int n = img.width * img.height;
+    for (int y = 0; y < img.height; ++y)
+        for (int x = 0; x < img.width; ++x) {
+            const double v = value(x, y);
+            s.finite = s.finite && std::isfinite(v);
+            sum += v;
+            sum2 += v * v;
+            s.min = std::min(s.min, v);
+            s.max = std::max(s.max, v);
+        }
+    s.mean = sum / n;
+    s.stdError = std::sqrt(std::max(0.0, sum2 / n - s.mean * s.mean) / (n - 1));
+    return s;
+}
+
+double aov(const Image &img, const char *layer, int x, int y) {
+    const size_t i = size_t(y) * img.width + x;
+    return (double(img.aovs.at(std::string(layer) + ".R")[i]) + img.aovs.at(std::string(layer) + ".G")[i] +
+            img.aovs.at(std::string(layer) + ".B")[i]) / 3.0;
+}
+
+}  // namespace
+
+TEST_P(PathFurnace, ImageMeanIsOne) {
+    const FurnaceCase c = GetParam();
+    const auto start = std::chrono::steady_clock::now();
+    const std::clock_t cpuStart = std::clock();
+    TestRenderer r(scene(c));
+    const Image img = r.render();
+    const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    const double cpu = double(std::clock() - cpuStart) / CLOCKS_PER_SEC;
+
+    const PixelStats L = pixelStats(img, [&](int x, int y) { return pixelValue(img, x, y); });
+    // Scattered light against what the cube took out of the background, per pixel.
+    const PixelStats diff = pixelStats(img, [&](int x, int y) {
+        return aov(img, "direct", x, y) + aov(img, "indirect", x, y) - (1.0 - aov(img, "transmittance", x, y));
+    });
+    const PixelStats T = pixelStats(img, [&](int x, int y) { return aov(img, "transmittance", x, y); });
+    std::cout << "[ furnace  ] path g=" << c.g << " tau=" << c.tau << " spp " << c.spp << ": mean "
+              << L.mean << " +- " << L.stdError << " (min " << L.min << ", max " << L.max
+              << "), transmittance " << T.mean << ", scattered − (1 − T) " << diff.mean << " +- "
+              << diff.stdError << ", " << seconds << " s (cpu " << cpu << " s)" << std::endl;
+
+    EXPECT_TRUE(L.finite);
+    EXPECT_GE(L.min, 0.0);
+    EXPECT_NEAR(L.mean, 1.0, c.tolerance);
+    // The cube is really there: its transmittance is e^{−τ·(path length)} ≤ e^{−τ}.
+    EXPECT_LT(T.mean, std::exp(-c.tau) + 0.01);
+    // Below τ = 0.1 few paths scatter and the rare second scatterings make the pixel values so
+    // skewed that their spread underestimates the error: no σ-based checks there.
+    if (c.tau >= 0.1) {
+        EXPECT_NEAR(L.mean, 1.0, 5 * L.stdError);
+        EXPECT_NEAR(diff.mean, 0.0, 5 * diff.stdError);
+    }
+}
+
+// spp per optical depth: ≲ 2 s a case on 2 cores. The issue's 1% is asserted up to τ = 10; at
+// τ = 100 and 1000 a path costs ~0.1 ms and ~0.7 ms and carries a per-sample standard deviation
+// of ~1, so 1% at 4σ would take ~15 s and ~110 s a case: there the bound is the 5σ one.
+constexpr FurnaceCase kCases[] = {
+    {-0.9, 1e-3, 64, 0.01},  {0.0, 1e-3, 64, 0.01},  {0.9, 1e-3, 64, 0.01},
+    {-0.9, 1e-2, 256, 0.01}, {0.0, 1e-2, 256, 0.01}, {0.9, 1e-2, 256, 0.01},
+    {-0.9, 0.1, 2048, 0.01}, {0.0, 0.1, 2048, 0.01}, {0.9, 0.1, 2048, 0.01},
+    {-0.9, 1.0, 4096, 0.01}, {0.0, 1.0, 4096, 0.01}, {0.9, 1.0, 4096, 0.01},
+    {-0.9, 10.0, 2048, 0.01}, {0.0, 10.0, 2048, 0.01}, {0.9, 10.0, 2048, 0.01},
+    {-0.9, 100.0, 320, 0.04}, {0.0, 100.0, 320, 0.04}, {0.9, 100.0, 320, 0.04},
+    {-0.9, 1000.0, 40, 0.10}, {0.0, 1000.0, 40, 0.10}, {0.9, 1000.0, 40, 0.10},
+};
+INSTANTIATE_TEST_SUITE_P(AlbedoOne, PathFurnace, testing::ValuesIn(kCases), caseName);
