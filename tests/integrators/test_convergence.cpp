@@ -1,0 +1,123 @@
+// The photon integrator converges to the path-traced reference as the photon count grows.
+//
+// Scene: the multiple-scattering blob of test_photon_vs_path.cpp (density 1 − r²/R², optical
+// depth 5 through the centre, albedo 0.9, HG g = 0.3; directional light + dim visible sky),
+// 16×16 pixels. Reference: the path tracer at 2 × kRefSpp spp with two seeds, averaged; the two
+// halves also measure the reference's own noise, which is taken out of every error:
+//     e(N) = relMSE(photon_N, ref) − relMSE(ref₀, ref₁)/4      (relMSE as in test_scenes.h)
+// (var(ref) = var(ref_i)/2 and relMSE(ref₀, ref₁) ≈ 2·var(ref_i)). The photon images use
+// kPhotonSpp spp and gather_k 32 with the default settings otherwise; the photon map changes with
+// N (same seed), so e(N) is one realisation of the map's error per N plus the pass-2 noise at
+// kPhotonSpp, which is the floor this converges to.
+//
+// Checks: e(N) falls with N over four sizes ×4 apart (each at most 1.1× the previous, i.e.
+// monotone within 10%), the least-squares slope of log √e against log N is below −0.25, the
+// largest N is within relMSE 0.002 of the reference and its image mean within 3%.
+// Measured (Release, seed 0; reference 2 × 1024 spp, its own relMSE 1.9e-4; photons at 32 spp):
+//   N (emitted)       2500     10000    40000    160000
+//   photons stored    729      2698     10414    42701
+//   relMSE (raw)      0.0152   0.00435  0.00135  0.00071
+//   √e                0.1225   0.0645   0.0341   0.0227
+//   mean / reference  1.073    1.024    1.012    1.008
+// slope of log √e against log N: −0.41 (relMSE ∝ N^−0.82). With a fifth size (640000 photons,
+// 64 spp) √e = 0.0137 and the slope over all five −0.39: the kernel's bias (∝ r² ∝ N^{−2/3} for
+// fixed k) dominates at small N, frozen photon noise and the pass-2 noise floor at large N.
+// Run time ~3 s (the reference ~0.9 s, each photon size 0.4–0.7 s).
+#include "support/test_scenes.h"
+
+#include <gtest/gtest.h>
+
+#include <chrono>
+#include <cmath>
+#include <iostream>
+
+using namespace vdbp;
+using namespace vdbp::test;
+
+namespace {
+
+constexpr int kN = 24;
+constexpr double kVoxel = 1.0 / 24;
+constexpr double kRadius = 0.5;
+constexpr double kTau = 5.0, kAlbedo = 0.9;
+constexpr int kRes = 16;
+constexpr int kRefSpp = 1024;   // per reference half
+constexpr int kPhotonSpp = 32;
+
+SceneDesc blobScene(const std::string &vdb) {
+    const double sigmaT = kTau * 3.0 / (4.0 * kRadius);  // ∫(1 − x²/R²)dx over the diameter = 4R/3
+    SceneDesc d;
+    d.camera = camera(Vec3(0.2, 0.3, 3), Vec3(0, 0, 0), 25.0, kRes, kRes);
+    d.volumes.push_back(volumeDesc(vdb, RGB(sigmaT * (1 - kAlbedo)), RGB(sigmaT * kAlbedo), 0.3));
+    d.lights.push_back(directionalLight(Vec3(-0.5, -1.0, -0.3), RGB(3.0, 2.8, 2.5)));
+    d.lights.push_back(environmentLight(RGB(0.1, 0.12, 0.15), /*visible=*/true));
+    return d;
+}
+
+double secondsSince(std::chrono::steady_clock::time_point t) {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count();
+}
+
+}  // namespace
+
+TEST(Convergence, PhotonErrorFallsWithPhotonCount) {
+    TempDir dir;
+    const std::string vdb = dir.file("blob.vdb");
+    writeVdb(vdb, {makeCubeGrid("density", kN, kVoxel, [](int i, int j, int k) {
+                 const Vec3 p = cubeVoxelCenter(kN, kVoxel, Vec3(0, 0, 0), i, j, k);
+                 return float(std::max(0.0, 1.0 - p.lengthSqr() / (kRadius * kRadius)));
+             })});
+
+    // Reference: two independent path-traced halves, averaged.
+    auto start = std::chrono::steady_clock::now();
+    Image half[2];
+    for (int s = 0; s < 2; ++s) {
+        SceneDesc d = withIntegrator(blobScene(vdb), RenderSettings::Integrator::Path);
+        d.render.spp = kRefSpp;
+        d.render.seed = uint64_t(1000 + s);
+        half[s] = TestRenderer(d).render();
+    }
+    Image ref = half[0];
+    for (size_t i = 0; i < ref.rgba.size(); ++i) ref.rgba[i] = 0.5f * (half[0].rgba[i] + half[1].rgba[i]);
+    const double refNoise = relMSE(half[0], half[1]) / 4;
+    std::cout << "[ converge ] reference " << kRes << "x" << kRes << " at 2x" << kRefSpp << " spp: mean "
+              << imageStats(ref).mean << ", own relMSE " << refNoise << ", " << secondsSince(start) << " s"
+              << std::endl;
+
+    const long long counts[] = {2500, 10000, 40000, 160000};
+    std::vector<double> logN, logErr, err;
+    double lastMeanRatio = 0;
+    for (long long n : counts) {
+        start = std::chrono::steady_clock::now();
+        SceneDesc d = withIntegrator(blobScene(vdb), RenderSettings::Integrator::Photon);
+        d.render.spp = kPhotonSpp;
+        d.render.photons = n;
+        TestRenderer r(d);
+        ASSERT_NE(r.photonMap(), nullptr);
+        const Image img = r.render();
+        const double raw = relMSE(img, ref), e = raw - refNoise;
+        std::cout << "[ converge ] photons " << n << " (stored " << r.photonMap()->size() << "): relMSE "
+                  << raw << ", minus the reference's noise " << e << ", rms " << std::sqrt(std::max(e, 0.0))
+                  << ", mean ratio " << imageStats(img).mean / imageStats(ref).mean << ", "
+                  << secondsSince(start) << " s" << std::endl;
+        ASSERT_GT(e, 0.0) << "the error should stay above the reference's noise";
+        lastMeanRatio = imageStats(img).mean / imageStats(ref).mean;
+        err.push_back(e);
+        logN.push_back(std::log(double(n)));
+        logErr.push_back(0.5 * std::log(e));
+    }
+
+    // Least-squares slope of log √e against log N.
+    const size_t m = logN.size();
+    double mx = 0, my = 0;
+    for (size_t i = 0; i < m; ++i) { mx += logN[i] / m; my += logErr[i] / m; }
+    double sxy = 0, sxx = 0;
+    for (size_t i = 0; i < m; ++i) { sxy += (logN[i] - mx) * (logErr[i] - my); sxx += sqr(logN[i] - mx); }
+    const double slope = sxy / sxx;
+    std::cout << "[ converge ] slope of log rms error against log N: " << slope << std::endl;
+
+    for (size_t i = 1; i < m; ++i) EXPECT_LT(err[i], 1.1 * err[i - 1]) << "N = " << counts[i];
+    EXPECT_LT(slope, -0.25);
+    EXPECT_LT(err.back(), 0.002);
+    EXPECT_NEAR(lastMeanRatio, 1.0, 0.03);
+}
