@@ -121,7 +121,8 @@ TEST_F(Invariance, PathTracerScale) {
 
 TEST_F(Invariance, PhotonIntegratorScale) {
     // Measured: float-identical for s = 8; max relative pixel difference 1.1e-7 (s = 0.3) and
-    // 1.3e-7 (s = 1000), relMSE 6e-16 against a seed-to-seed noise of 2.7e-3.
+    // 1.3e-7 (s = 1000), relMSE 6e-16 against a seed-to-seed noise of 2.7e-3. (With the
+    // trapezoid-σ_t marcher being written at the time, s = 0.3 gave 1.9e-5: still far below.)
     const auto photon = RenderSettings::Integrator::Photon;
     const Image ref = render(photon, 1.0, kNoOffset), other = render(photon, 1.0, kNoOffset, 1);
     for (double s : {8.0, 0.3, 1000.0}) {
