@@ -43,6 +43,7 @@ struct RGB {
     double maxComponent() const { return std::max(r, std::max(g, b)); }
     double minComponent() const { return std::min(r, std::min(g, b)); }
     double average() const { return (r + g + b) / 3.0; }
+    double maxAbs() const { return std::max(std::abs(r), std::max(std::abs(g), std::abs(b))); }
     bool isBlack() const { return r == 0 && g == 0 && b == 0; }
     bool isFinite() const { return std::isfinite(r) && std::isfinite(g) && std::isfinite(b); }
 };

@@ -26,12 +26,12 @@ struct PhotonIntegrator::March {
     double stepLen;
     RGB T{1.0};                 ///< camera transmittance so far
     RGB direct{0.0}, indirect{0.0}, emission{0.0};
-    double prevSigma = -1, prevE = 0; ///< previous step's σ_t (−1: none yet) and T·σ_a·Le
+    double prevSigma = -1, prevE = -1; ///< previous step's max-channel σ_t, T·σ_a·Le (−1: none yet)
     // The current stratum of the photon-gather sampling, [indA, indA + indH), and the estimate
     // gathered at a uniformly chosen point of it.
     bool indStarted = false;
     double indA = 0, indH = 0;
-    RGB indE{0.0};
+    RGB indE{0.0};              ///< its in-scattered radiance per unit extinction, ω·L_in
     double lastRadius = 0;      ///< gather radius of the last estimate
     double depth = kInfinity;
     bool done = false;
@@ -78,7 +78,11 @@ RGB PhotonIntegrator::gatherAt(March &m, double t, double weight) const {
         m.lastRadius = r;
         if (st.densityNormalizedGather) E *= densityRatio(x, r, mp.sigmaS, m.ts.acc);
     }
-    return E / p;
+    // E estimates σ_s(x)·L_in; per unit of extinction that is ω(x)·L_in.
+    const RGB sigmaT = mp.sigmaT();
+    RGB perExtinction;
+    for (int c = 0; c < 3; ++c) perExtinction[c] = sigmaT[c] > 0 ? E[c] / sigmaT[c] : 0.0;
+    return perExtinction / p;
 }
 
 void PhotonIntegrator::gatherInStep(March &m, double a, double len, const RGB &tStart,
@@ -96,14 +100,13 @@ void PhotonIntegrator::gatherInStep(March &m, double a, double len, const RGB &t
             for (int c = 0; c < 3; ++c) w = std::max(w, tStart[c] * -std::expm1(-sigmaT[c] * m.indH));
             m.indE = gatherAt(m, m.indA + m.rng.uniform() * m.indH, w);
         }
-        // Weight the stratum's estimate by the exact ∫T over its overlap with this step.
+        // Weight the stratum's ω·L_in by the exact ∫T·σ_t over its overlap with this step: the
+        // light the step scatters there, consistent with what its transmittance takes away.
         const double t1 = std::min(b, m.indA + m.indH);
         if (!m.indE.isBlack()) {
             RGB w;
-            for (int c = 0; c < 3; ++c) {
-                const double e0 = std::exp(-sigmaT[c] * (t - a)), e1 = std::exp(-sigmaT[c] * (t1 - a));
-                w[c] = tStart[c] * (sigmaT[c] > 1e-12 ? (e0 - e1) / sigmaT[c] : (t1 - t) * e0);
-            }
+            for (int c = 0; c < 3; ++c)
+                w[c] = tStart[c] * (std::exp(-sigmaT[c] * (t - a)) - std::exp(-sigmaT[c] * (t1 - a)));
             m.indirect += w * m.indE;
         }
         t = t1;
@@ -112,19 +115,32 @@ void PhotonIntegrator::gatherInStep(March &m, double a, double len, const RGB &t
 
 void PhotonIntegrator::marchStep(March &m, double a, double len, int depth) const {
     const RenderSettings &st = scene_.settings;
-    const double t = a + m.rng.uniform() * len;
+    // Two antithetic samples, at a + u·Δ and a + (1 − u)·Δ: their mean σ_t is an unbiased
+    // estimate of the step's optical depth that is exact wherever σ_t is linear across the step
+    // (a single jittered sample would make the camera transmittance behind a density edge
+    // noisy). The first is also the step's sample of the source term.
+    const double u = m.rng.uniform();
+    const double t = a + u * len;
     const Vec3 x = m.ray.at(t);
     const MediumPoint mp = scene_.media.sample(x, m.ts.acc, scene_.media.hasEmission());
-    const RGB sigmaT = mp.sigmaT();
+    const MediumPoint mq = scene_.media.sample(m.ray.at(a + (1.0 - u) * len), m.ts.acc,
+                                               scene_.media.hasEmission());
+    const RGB sigmaT = (mp.sigmaT() + mq.sigmaT()) * 0.5;  // the step's mean σ_t
 
-    // Halve the step where the medium changes too fast: by optical depth over the step, or by
-    // the emitted radiance this step would add relative to the previous one. (The lighting
-    // estimates are noisy, so they do not drive the subdivision; the medium does.)
-    const double sigma = sigmaT.average();
-    const double e = (m.T * mp.emission).average();  // emitted radiance per unit length here
-    if (depth < st.maxSubdivisions && m.prevSigma >= 0) {
-        const bool opticalJump = std::abs(sigma - m.prevSigma) * len > st.adaptiveThreshold;
-        const bool emissionJump = std::abs(e - m.prevE) > st.adaptiveThreshold * std::max(e, m.prevE) &&
+    // Halve the step where the medium changes too fast: by optical depth across the step or
+    // from the previous step, or by the emitted radiance this step would add relative to the
+    // previous one. (The lighting estimates are noisy, so they do not drive the subdivision;
+    // the medium does.)
+    // The emission source σ_a·Le, like σ_t, as the mean of both samples (exact for a linear
+    // ramp, and for a pure absorber of uniform Le it gives exactly Le·(1 − e^{−τ}) per step).
+    const RGB emission = (mp.emission + mq.emission) * 0.5;
+    const double e = (m.T * emission).average();  // emitted radiance per unit length here
+    if (depth < st.maxSubdivisions) {
+        const double across = (mp.sigmaT() - mq.sigmaT()).maxAbs();
+        const double fromPrev = m.prevSigma >= 0 ? std::abs(sigmaT.maxComponent() - m.prevSigma) : 0.0;
+        const bool opticalJump = std::max(across, fromPrev) * len > st.adaptiveThreshold;
+        const bool emissionJump = m.prevE >= 0 &&
+                                  std::abs(e - m.prevE) > st.adaptiveThreshold * std::max(e, m.prevE) &&
                                   std::max(e, m.prevE) * len > 1e-4 * (m.emission.average() + 1e-3);
         if (opticalJump || emissionJump) {
             marchStep(m, a, 0.5 * len, depth + 1);
@@ -132,28 +148,45 @@ void PhotonIntegrator::marchStep(March &m, double a, double len, int depth) cons
             return;
         }
     }
-    m.prevSigma = sigma;
+    m.prevSigma = sigmaT.maxComponent();
     m.prevE = e;
+    // The step's single-scattering albedo ω, from both samples.
+    const RGB sumT = mp.sigmaT() + mq.sigmaT(), sumS = mp.sigmaS + mq.sigmaS;
+    RGB albedo;
+    for (int c = 0; c < 3; ++c) albedo[c] = sumT[c] > 0 ? std::min(1.0, sumS[c] / sumT[c]) : 0.0;
 
     // Photon gathers sample the ray on their own, coarser strata (the estimate is smooth at the
     // scale of its radius).
     if (scene_.photons && scene_.photons->size()) gatherInStep(m, a, len, m.T, sigmaT);
-    if (sigmaT.isBlack() && mp.emission.isBlack()) return;
+    if (sigmaT.isBlack() && emission.isBlack()) return;
 
-    // Direct light: one shadow ray per light, Russian-rouletted where little can be seen.
+    // Direct light: shadow_rays shadow rays per light, Russian-rouletted where little can be seen.
+    // The source is taken per unit of extinction (ω·L_direct) times the step's σ_t, so what the
+    // step scatters matches what its transmittance removes. A sample point in a part of the step
+    // with no scattering medium (past a density edge) takes its shadow rays from the other
+    // sample instead.
     RGB direct(0.0);
-    if (!mp.sigmaS.isBlack()) {
+    if (!albedo.isBlack()) {
         const double p = roulette(m.T, sigmaT, len);
-        if (p > 0 && m.rng.uniform() < p)
-            direct = mp.sigmaS * directLight(x, -m.ray.dir, mp.phase, m.rng, m.ts.acc,
-                                             environmentByPhotons()) / p;
+        if (p > 0 && m.rng.uniform() < p) {
+            Vec3 xs = x;
+            PhaseMix phase = mp.phase;
+            if (mp.sigmaS.isBlack()) {
+                xs = m.ray.at(a + (1.0 - u) * len);
+                phase = mq.phase;
+            }
+            const int n = std::max(1, st.shadowRays);
+            for (int i = 0; i < n; ++i)
+                direct += directLight(xs, -m.ray.dir, phase, m.rng, m.ts.acc, environmentByPhotons());
+            direct *= albedo * sigmaT / (p * n);
+        }
     }
 
     // Exact integral of a constant source over the step, then attenuate.
     RGB w;
     for (int c = 0; c < 3; ++c) w[c] = m.T[c] * len * oneMinusExpOverX(sigmaT[c] * len);
     m.direct += w * direct;
-    m.emission += w * mp.emission;
+    m.emission += w * emission;
     if (m.depth == kInfinity && significant(mp)) m.depth = t;
     m.T *= exp(sigmaT * -len);
     if (m.T.maxComponent() < st.minTransmittance) m.done = true;

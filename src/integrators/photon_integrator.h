@@ -11,13 +11,18 @@
 // | density_normalized_gather | bool | true | estimate × σ_s(x) / mean σ_s over the gather ball |
 // | gather_phase_order | int    | -1      | −1 exact HG in the gather; 0..3 band-limited       |
 // | environment_direct | string | shadow_rays | or "photons": the sky through the photon map |
+// | shadow_rays        | int    | 1       | shadow rays per light at each step               |
 //
 // Along each camera ray, inside the media bounds and skipping empty majorant cells, a step of
-// length Δ takes one jittered sample x of the source term
+// length Δ gets its optical depth from two antithetic samples of σ_t (at a + uΔ and a + (1−u)Δ:
+// unbiased, and exact where σ_t is linear across the step, so a density edge adds little noise to
+// the camera transmittance behind it); the first, x, is also the step's sample of the source term
 //     S(x) = σ_s(x)·L_direct(x) + L_photons(x) + σ_a(x)·Le(x)
-// (direct: one shadow ray per light with ratio-tracking transmittance; photons: the k-nearest
+// (direct: shadow_rays shadow rays per light with residual ratio tracking; photons: the k-nearest
 // estimate, which already contains σ_s), and adds T·S·(1 − e^{−σ_t Δ})/σ_t, the exact integral
-// of a constant source over the step. The photon term is smooth at the scale of its gather
+// of a constant source over the step (σ_t: the mean of the two samples). The scattered terms are
+// taken per unit of extinction, ω·L, times that σ_t (ω from both samples), so that what a step
+// scatters is exactly what its transmittance removes. The photon term is smooth at the scale of its gather
 // radius r, so it is sampled on its own strata along the ray: about r/2 long (between 1/4 and
 // 16 steps, and at most 0.1 optical depth), one gather at a uniform point of each, weighted by the
 // exact ∫T over the stratum (no noise from where in the stratum the gather fell).
@@ -28,9 +33,9 @@
 // Density-normalised gather (default on): the kernel estimate blurs σ_s·L over the gather ball,
 // which brightens thin smoke next to dense smoke; multiplying by σ_s(x)/σ̄_s (σ̄_s: mean over 9
 // fixed points of the ball) turns it into σ_s(x)·(σ_s-weighted mean of L), exact for uniform L
-// whatever the density gradient. The ratio is capped at 8; with σ̄_s = 0 the estimate is kept. A step whose source differs from the previous one by more
-// than the threshold (optical depth over the step, or the relative change of the emission it adds)
-// is halved recursively.
+// whatever the density gradient. The ratio is capped at 8; with σ̄_s = 0 the estimate is kept. A step is halved recursively where σ_t changes (between its
+// two samples, or from the previous step) by more than the threshold in optical depth, or the
+// emission it adds differs from the previous step's by more than that fraction.
 #pragma once
 
 #include "integrators/integrator.h"

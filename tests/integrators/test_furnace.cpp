@@ -3,26 +3,33 @@
 // function: every path eventually leaves and sees radiance 1. Checked for both integrators at
 // optical depths 1 and 4 across the box, isotropic and strongly forward scattering.
 //
-// Tolerances: path tracer, image mean within 1% (the issue's bound). Photon integrator: image
-// mean within 2.5%, and every pixel within 10% (g = 0) or 35% (g = 0.9). The issue asks for
-// every pixel within 2%; the photon integrator does NOT meet that yet, and these bounds record
-// where it stands so a regression shows.
+// Tolerances: path tracer, image mean within 1% (the issue's bound; tests/integrators/
+// test_path_furnace.cpp sweeps g and optical depths 1e-3 … 1e3). Photon integrator, every pixel:
+// within 2% (the issue's bound) for g = 0 at optical depths 0.01, 1 and 4; within 5% for
+// g = ±0.9 at depth 1 and 20% for g = 0.9 at depth 4, which do NOT meet the 2% yet.
 //
-// Measured (Release, seed 0; 64 spp, 1e6 photons, k = 64, step 1 voxel, density-normalised
-// gather, gather strata weighted by the exact ∫T, roulette weight 0.01; 8×8 photon image):
-//   path   g=0   tau=1: mean 1.003   g=0   tau=4: mean 0.996
-//   path   g=0.9 tau=1: mean 0.995   g=0.9 tau=4: mean 1.001
-//   photon g=0   tau=1: mean 1.001, min 0.984, max 1.022
-//   photon g=0   tau=4: mean 1.009, min 0.965, max 1.068
-//   photon g=0.9 tau=1: mean 1.001, min 0.917, max 1.069
-//   photon g=0.9 tau=4: mean 0.982, min 0.811, max 1.259
-// What is left is mostly frozen photon-map noise: photons are stored along random walks, so a
-// map is correlated at the scale of a walk; more spp no longer helps, 4× the photons helps
-// little. For g = 0.9 the estimate weighs its k photons by p(ω_i → ω), whose effective sample
-// size is ~2% of k for isotropic incident light. `gather_phase_order` 2 (band-limited phase in
-// the gather) together with `environment_direct: photons` brings g = 0.9 to about ±8% here;
-// next steps are noted in the issue.
+// Measured (Release, seed 0, 8×8 photon image, 4e6 photons, k = 64, 16 shadow rays per step,
+// step 1 voxel, antithetic step optical depth, per-extinction source; g = 0 at 128 spp, else 64):
+//   photon g=0    tau=0.01: mean 1.000, min 0.998, max 1.003
+//   photon g=0    tau=1:    mean 1.001, min 0.995, max 1.011
+//   photon g=0    tau=4:    mean 0.999, min 0.986, max 1.011  (64 spp: min 0.978; 256: 0.988)
+//   photon g=-0.9 tau=1:    mean 1.000, min 0.966, max 1.028
+//   photon g=0.9  tau=1:    mean 1.005, min 0.953, max 1.041
+//   photon g=0.9  tau=4:    mean 0.993, min 0.923, max 1.107
+//   (g=0 tau=16, not run here: mean 0.991, min 0.966, max 1.019, a 24 s photon pass)
+// What made g = 0 fit (it was 0.965 … 1.068 at depth 4 with 1e6 photons): per camera sample the
+// noise was mostly (1) the camera transmittance behind the cube's one-voxel density ramp, from a
+// single jittered σ_t sample per step — now two antithetic samples, unbiased and exact for a
+// linear ramp (indirect noise per sample 0.062 → 0.021) — and (2) one phase-sampled shadow ray
+// to the sky per step (direct noise per sample 0.10 → 0.025 with 16 rays, at no measurable cost:
+// the photon gathers are ~70% of the time). Taking the scattered source per unit of extinction
+// keeps the estimate energy-conserving however the step's optical depth is estimated.
+// What is left for g = 0.9 is the gather: its k photons are weighted by p(ω_i → ω), whose
+// effective sample size is ~2% of k for nearly isotropic incident light. `gather_phase_order` 2
+// with `environment_direct: photons` gives 0.951 … 1.070 here (mean 1.003); next steps are a
+// larger k for anisotropic media or a phase-weighted kNN.
 
+#include "io/read_sandbox.h"
 #include "support/test_scenes.h"
 
 #include <gtest/gtest.h>
@@ -109,22 +116,29 @@ TEST_P(Furnace, PhotonIntegratorEveryPixelIsOne) {
     const FurnaceCase c = GetParam();
     SceneDesc d = scene(c, RenderSettings::Integrator::Photon);
     d.camera = camera(Vec3(0.3, 0.2, 3), Vec3(0, 0, 0), 20.0, 8, 8);
-    d.render.spp = 64;
-    d.render.photons = 1000000;
+    // Under AddressSanitizer (several times slower) a smaller run, checked for its mean only.
+    const bool full = !builtWithAddressSanitizer();
+    d.render.spp = !full ? 8 : (c.g == 0.0 ? 128 : 64);  // 64 spp: one g = 0 pixel at 0.978
+    d.render.photons = full ? 4000000 : 200000;
     d.render.gatherK = 64;
+    d.render.shadowRays = 16;
     TestRenderer r(d);
-    ASSERT_NE(r.photonMap(), nullptr);
-    EXPECT_GT(r.photonMap()->size(), 100000u);
+    if (c.tau >= 1) {
+        ASSERT_NE(r.photonMap(), nullptr);
+        EXPECT_GT(r.photonMap()->size(), size_t(d.render.photons / 20));
+    }
     const Image img = r.render();
     const ImageStats s = imageStats(img);
     report("photon", c, s);
-    EXPECT_NEAR(s.mean, 1.0, 0.025);
-    const double perPixel = c.g == 0.0 ? 0.10 : 0.35;
+    EXPECT_NEAR(s.mean, 1.0, full ? 0.015 : 0.05);
+    if (!full) return;
+    const double perPixel = c.g == 0.0 ? 0.02 : (c.tau <= 1 ? 0.05 : 0.20);
     EXPECT_GT(s.min, 1.0 - perPixel);
     EXPECT_LT(s.max, 1.0 + perPixel);
 }
 
 INSTANTIATE_TEST_SUITE_P(AlbedoOne, Furnace,
-                         testing::Values(FurnaceCase{0.0, 1.0}, FurnaceCase{0.0, 4.0},
+                         testing::Values(FurnaceCase{0.0, 0.01}, FurnaceCase{0.0, 1.0},
+                                         FurnaceCase{0.0, 4.0}, FurnaceCase{-0.9, 1.0},
                                          FurnaceCase{0.9, 1.0}, FurnaceCase{0.9, 4.0}),
                          caseName);
