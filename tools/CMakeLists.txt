@@ -14,3 +14,31 @@ add_custom_target(samples
   DEPENDS vdb_photon_make_samples
   COMMENT "Regenerating vdb_samples/cloud.vdb and vdb_samples/fireball.vdb"
   VERBATIM)
+
+# vdb_photon_bench_micro: Google Benchmark micro-benchmarks of the hot pieces (density lookups,
+# transmittance, free flight, photon tracing, the FLANN kd-tree, k-NN and the radiance estimate,
+# Li per camera ray); docs/performance.md has a run and how to read it. Google Benchmark comes
+# from Debian's libbenchmark-dev (scripts/install-deps.sh). It reuses the test scenes' helpers.
+find_package(benchmark CONFIG QUIET)
+if(benchmark_FOUND)
+  add_executable(vdb_photon_bench_micro bench_micro.cpp
+                 ${PROJECT_SOURCE_DIR}/tests/support/test_scenes.cpp)
+  target_include_directories(vdb_photon_bench_micro PRIVATE ${PROJECT_SOURCE_DIR}/tests)
+  target_link_libraries(vdb_photon_bench_micro PRIVATE vdbphoton_core benchmark::benchmark)
+  target_compile_definitions(vdb_photon_bench_micro PRIVATE VDBP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+  # CTest runs every benchmark once, briefly, on the small sizes, so the binary cannot rot. It
+  # checks that they run, never how fast. (This directory is added before the top level calls
+  # enable_testing(), so enable it here too.)
+  if(VDB_PHOTON_BUILD_TESTS)
+    enable_testing()
+    add_test(NAME bench_micro_smoke
+             COMMAND vdb_photon_bench_micro --benchmark_min_time=0.001
+                     --benchmark_filter=-photons:1000000
+             WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+    set_tests_properties(bench_micro_smoke PROPERTIES TIMEOUT 300 LABELS bench)
+  endif()
+else()
+  message(STATUS "Google Benchmark not found (Debian: libbenchmark-dev): "
+                 "vdb_photon_bench_micro is not built")
+endif()
