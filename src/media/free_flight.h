@@ -5,32 +5,64 @@
 // each one with the medium there and decides what happens (null collision, scattering,
 // absorption) by returning whether to keep walking. Delta tracking, spectral tracking, ratio
 // tracking and the photon tracer are all written as callbacks on top of it.
+//
+// Bounded work. The number of tentative collisions along a flight is the majorant's optical
+// depth, which a single absurd voxel (1e32 from one flipped exponent bit) makes astronomical in
+// its majorant cell. A flight therefore gives up (FlightEnd::GaveUp) after
+// kMaxTentativePerCell tentative collisions in one majorant cell or kMaxTentativeCollisions in
+// all; the callers count that as absorption (zero transmittance, an absorbed photon or path).
+// Real media stay far below both: a cell spans ~4 voxels and its majorant is the densest voxel of
+// the 8³ leaves it overlaps, so 4096 collisions in one cell need that voxel to be ~500 mean free
+// paths thick; and a flight survives each null collision only with probability 1 − σ_t/σ̄. Only extreme densities (density scale 1e8 on a unit cube:
+// rays that leave through the outermost 1e-4 of a voxel) reach them. A flight also gives up when
+// a SIGINT/SIGTERM arrived (core/cancel.h), checked at its start and every 4096 tentative
+// collisions, so both passes stop promptly.
 #pragma once
 
+#include "core/cancel.h"
 #include "core/rng.h"
 #include "media/media.h"
 
+#include <cstdint>
+
 namespace vdbp {
+
+/// Tentative collisions one free flight may propose in one majorant cell, and in all, before it
+/// gives up (see the file comment).
+constexpr uint32_t kMaxTentativePerCell = 1u << 12;
+constexpr uint32_t kMaxTentativeCollisions = 1u << 16;
+
+/// @brief How a free flight ended.
+enum class FlightEnd {
+    Reached,  ///< it reached tMax (or left the media) without being stopped
+    Stopped,  ///< the callback returned false
+    GaveUp,   ///< too many tentative collisions (kMaxTentative*), or cancelled
+};
 
 /// Proposes tentative collisions along `ray` (unit direction) in [tMin, tMax].
 /// `cb(double t, const MediumPoint &mp, double sigmaMaj) -> bool` returns false to stop.
-/// Returns true when the ray reached tMax (or left the media) without being stopped.
 template <class Callback>
-bool sampleFreeFlight(const Media &media, Media::Accessor &acc, const Ray &ray, double tMin,
-                      double tMax, Rng &rng, bool withEmission, Callback &&cb) {
+FlightEnd sampleFreeFlight(const Media &media, Media::Accessor &acc, const Ray &ray, double tMin,
+                           double tMax, Rng &rng, bool withEmission, Callback &&cb) {
+    if (cancelled()) return FlightEnd::GaveUp;
     MajorantGrid::Iterator it(media.majorants(), ray, tMin, tMax);
     double t0, t1, maj;
+    uint32_t total = 0;
     while (it.next(t0, t1, maj)) {
         if (!(maj > 0)) continue;  // empty cell: skip it whole
         double t = t0;
+        uint32_t inCell = 0;
         for (;;) {
             t -= std::log1p(-rng.uniform()) / maj;
             if (t >= t1) break;  // memoryless: restart in the next cell from its entry
+            if (++inCell > kMaxTentativePerCell || ++total > kMaxTentativeCollisions)
+                return FlightEnd::GaveUp;
+            if (total % 4096 == 0 && cancelled()) return FlightEnd::GaveUp;
             const MediumPoint mp = media.sample(ray.at(t), acc, withEmission);
-            if (!cb(t, mp, maj)) return false;
+            if (!cb(t, mp, maj)) return FlightEnd::Stopped;
         }
     }
-    return true;
+    return FlightEnd::Reached;
 }
 
 /// Ratio-tracking transmittance along `ray` over [tMin, tMax] (unbiased), with Russian roulette
@@ -38,17 +70,18 @@ bool sampleFreeFlight(const Media &media, Media::Accessor &acc, const Ray &ray, 
 inline RGB transmittance(const Media &media, Media::Accessor &acc, const Ray &ray, double tMin,
                          double tMax, Rng &rng) {
     RGB T(1.0);
-    sampleFreeFlight(media, acc, ray, tMin, tMax, rng, false,
-                     [&](double, const MediumPoint &mp, double maj) {
-                         const RGB st = mp.sigmaT();
-                         T *= RGB(1.0 - st.r / maj, 1.0 - st.g / maj, 1.0 - st.b / maj);
-                         const double m = T.maxComponent();
-                         if (m < 0.1) {
-                             if (!(m > 0) || rng.uniform() >= m) { T = RGB(0.0); return false; }
-                             T /= m;
-                         }
-                         return true;
-                     });
+    const auto ratio = [&](double, const MediumPoint &mp, double maj) {
+        const RGB st = mp.sigmaT();
+        T *= RGB(1.0 - st.r / maj, 1.0 - st.g / maj, 1.0 - st.b / maj);
+        const double m = T.maxComponent();
+        if (m < 0.1) {
+            if (!(m > 0) || rng.uniform() >= m) { T = RGB(0.0); return false; }
+            T /= m;
+        }
+        return true;
+    };
+    const FlightEnd end = sampleFreeFlight(media, acc, ray, tMin, tMax, rng, false, ratio);
+    if (end == FlightEnd::GaveUp) return RGB(0.0);
     return max(T, RGB(0.0));
 }
 
@@ -74,7 +107,8 @@ inline Collision chooseCollision(const MediumPoint &mp, double maj, RGB &beta, d
 }
 
 /// @brief Where spectral tracking ended: a scattering (with the phase function there), an
-/// absorption, or the end of the ray (`escaped`).
+/// absorption, or the end of the ray (`escaped`). A flight that gave up (FlightEnd::GaveUp) is an
+/// absorption: `beta` is 0.
 struct RealCollision {
     bool scattered = false, escaped = false;
     Vec3 position;
@@ -89,18 +123,20 @@ RealCollision trackToCollision(const Media &media, Media::Accessor &acc, const R
                                double tMax, Rng &rng, bool withEmission, RGB &beta,
                                OnTentative &&onTentative) {
     RealCollision rc;
-    rc.escaped = sampleFreeFlight(media, acc, ray, 0.0, tMax, rng, withEmission,
-                                  [&](double t, const MediumPoint &mp, double maj) {
-                                      onTentative(t, mp, maj);
-                                      const Collision c = chooseCollision(mp, maj, beta, rng.uniform());
-                                      if (c == Collision::Null) return true;
-                                      if (c == Collision::Scatter) {
-                                          rc.scattered = true;
-                                          rc.position = ray.at(t);
-                                          rc.phase = mp.phase;
-                                      }
-                                      return false;
-                                  });
+    const auto spectral = [&](double t, const MediumPoint &mp, double maj) {
+        onTentative(t, mp, maj);
+        const Collision c = chooseCollision(mp, maj, beta, rng.uniform());
+        if (c == Collision::Null) return true;
+        if (c == Collision::Scatter) {
+            rc.scattered = true;
+            rc.position = ray.at(t);
+            rc.phase = mp.phase;
+        }
+        return false;
+    };
+    const FlightEnd end = sampleFreeFlight(media, acc, ray, 0.0, tMax, rng, withEmission, spectral);
+    rc.escaped = end == FlightEnd::Reached;
+    if (end == FlightEnd::GaveUp) beta = RGB(0.0);
     return rc;
 }
 

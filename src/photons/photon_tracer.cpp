@@ -1,6 +1,8 @@
 #include "photons/photon_tracer.h"
 
 #include "core/cancel.h"
+#include "core/error.h"
+#include "core/memory.h"
 #include "media/free_flight.h"
 
 #include <tbb/blocked_range.h>
@@ -49,9 +51,16 @@ void PhotonTracer::traceOne(uint64_t index, uint64_t count, uint64_t seed, Media
     const PhotonEmission em = fromVolume ? emitter_->emitPhoton(rng, acc) : lights_[src]->emitPhoton(rng);
     RGB beta = em.power / (pSrc * double(count));
     if (!beta.isFinite() || beta.isBlack()) return;
+    const double beta0 = beta.maxComponent();
 
     Ray ray = em.ray;
     for (int bounce = 0; bounce < maxBounces_; ++bounce) {
+        // Russian roulette once the power has become small next to what the photon left with.
+        const double m = beta.maxComponent() / beta0;
+        if (m < 0.1) {
+            if (rng.uniform() >= m) return;
+            beta /= m;
+        }
         // Free flight to the next real collision (spectral tracking).
         const RealCollision rc = trackToCollision(media_, acc, ray, kInfinity, rng, false, beta,
                                                   [](double, const MediumPoint &, double) {});
@@ -85,17 +94,31 @@ std::vector<Photon> PhotonTracer::trace(uint64_t count, uint64_t seed, PhotonPas
     constexpr uint64_t kBlock = 4096;
     const uint64_t blocks = (count + kBlock - 1) / kBlock;
     std::vector<std::vector<Photon>> perBlock(blocks);
-    std::atomic<uint64_t> done{0};
+    std::atomic<uint64_t> done{0}, stored{0}, traced{0};
+    std::atomic<bool> overBudget{false};
+    const uint64_t available = availableMemoryBytes();
+    const uint64_t maxStored = available / kBytesPerStoredPhoton;
     tbb::parallel_for(tbb::blocked_range<uint64_t>(0, blocks, 1), [&](const tbb::blocked_range<uint64_t> &r) {
         Media::Accessor acc = media_.accessor();
         for (uint64_t b = r.begin(); b != r.end(); ++b) {
-            if (cancelled()) return;
             const uint64_t i0 = b * kBlock, i1 = std::min(count, i0 + kBlock);
-            for (uint64_t i = i0; i < i1; ++i) traceOne(i, count, seed, acc, perBlock[b]);
+            std::vector<Photon> &out = perBlock[b];
+            for (uint64_t i = i0; i < i1; ++i) {
+                if (cancelled() || overBudget.load(std::memory_order_relaxed)) return;
+                const size_t before = out.size();
+                traceOne(i, count, seed, acc, out);
+                traced.fetch_add(1, std::memory_order_relaxed);
+                if (stored.fetch_add(out.size() - before) + (out.size() - before) > maxStored)
+                    overBudget.store(true);
+            }
+            out.shrink_to_fit();  // no growth slack left over while the next blocks run
             const uint64_t d = done.fetch_add(i1 - i0) + (i1 - i0);
             if (progress) progress(d, count);
         }
     });
+    if (overBudget)
+        throw Error(kExitOutOfMemory,
+                    outOfMemoryMessage(stored, traced, count, available, maxBounces_));
 
     // Step 2: concatenate in block order, so the map does not depend on the thread count.
     size_t total = 0;
@@ -105,10 +128,25 @@ std::vector<Photon> PhotonTracer::trace(uint64_t count, uint64_t seed, PhotonPas
         all.insert(all.end(), v.begin(), v.end());
         std::vector<Photon>().swap(v);
     }
-    stats.emitted = count;
+    stats.emitted = traced;
     stats.stored = all.size();
     stats.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     return all;
+}
+
+std::string PhotonTracer::outOfMemoryMessage(uint64_t stored, uint64_t traced, uint64_t count,
+                                             uint64_t available, int maxBounces) {
+    std::string msg = "photon pass: " + std::to_string(stored) + " photons stored after " +
+                      std::to_string(traced) + " of " + std::to_string(count) +
+                      " traced would need " + formatBytes(memoryForPhotons(stored)) +
+                      ", more than the " + formatBytes(available) + " left within " +
+                      memoryLimitText();
+    const double perPhoton = traced ? double(stored) / double(traced) : 0;
+    if (perPhoton > 100)
+        msg += " (each photon scatters ~" + std::to_string(uint64_t(perPhoton)) +
+               " times: a dense, barely absorbing medium; render.max_bounces is " +
+               std::to_string(maxBounces) + ")";
+    return msg + "; lower --photons or raise --max-memory";
 }
 
 }  // namespace vdbp
