@@ -7,6 +7,7 @@
 
 #include <openvdb/io/File.h>
 #include <openvdb/io/GridDescriptor.h>
+#include <openvdb/tools/LevelSetUtil.h>
 #include <openvdb/tree/LeafManager.h>
 
 #include <tbb/parallel_reduce.h>
@@ -292,10 +293,11 @@ std::vector<GridInfo> readGridInfoDirect(const std::string &file) {
     return infos;
 }
 
-/// readScalarGrid() without the sandbox; @p fixValues false skips Step 3 (for the sandbox
-/// child, which only proves that the read succeeds).
+/// readScalarGrid() without the sandbox; @p fixValues false skips Step 4 (for the sandbox
+/// child, which only proves that the read succeeds). @p levelSetAsFog converts a level set
+/// (VdbReadPolicy::levelSetAsFog) instead of refusing it.
 ScalarGrid readScalarGridDirect(const std::string &file, const std::string &gridName,
-                                const std::string &keyPath, bool fixValues) {
+                                const std::string &keyPath, bool fixValues, bool levelSetAsFog) {
     auto vdb = openVdbFile(file);
     const std::string shown = "'" + gridName + "'";
 
@@ -309,10 +311,12 @@ ScalarGrid readScalarGridDirect(const std::string &file, const std::string &grid
         throw inputError(file, "grid " + shown + " holds " + type +
                                    " values, not a float or double scalar field" +
                                    keyHint(keyPath));
-    if (meta->getGridClass() == openvdb::GRID_LEVEL_SET)
+    const bool levelSet = meta->getGridClass() == openvdb::GRID_LEVEL_SET;
+    if (levelSet && !levelSetAsFog)
         throw inputError(file, "grid " + shown +
                                    " is a level set (signed distance to a surface), not a fog "
-                                   "volume of densities; convert it to a fog volume first" +
+                                   "volume of densities; convert it to a fog volume first, or "
+                                   "render it as one with --levelset-as-fog" +
                                    keyHint(keyPath));
 
     // Step 2: the voxels, as floats.
@@ -330,7 +334,19 @@ ScalarGrid readScalarGridDirect(const std::string &file, const std::string &grid
                                    keyHint(keyPath));
     }
 
-    // Step 3: values a density can not be.
+    // Step 3: a level set becomes a fog volume: 0 outside, 1 inside (before Step 4, which would
+    // zero its negative interior distances). The child converts too, so that a damaged level
+    // set that upsets the conversion does so inside the sandbox.
+    if (levelSet) {
+        try {
+            openvdb::tools::sdfToFogVolume(*result.grid);
+        } catch (const std::exception &e) {
+            throw inputError(file, "grid " + shown + ": level set cannot be converted to a fog "
+                                   "volume (OpenVDB: " + libraryText(e) + ")" + keyHint(keyPath));
+        }
+    }
+
+    // Step 4: values a density can not be.
     if (fixValues) result.invalidValues = sanitizeValues(*result.grid);
     return result;
 }
@@ -468,8 +484,9 @@ __attribute__((constructor)) void sandboxChildEntry() {
         initializeOpenVdb();
         if (request.size() == 2 && request[0] == "info")
             return encodeInfos(readGridInfoDirect(request[1]));
-        if (request.size() == 4 && request[0] == "scalar") {
-            readScalarGridDirect(request[1], request[2], request[3], /*fixValues=*/false);
+        if (request.size() == 5 && request[0] == "scalar") {
+            readScalarGridDirect(request[1], request[2], request[3], /*fixValues=*/false,
+                                 /*levelSetAsFog=*/request[4] == "levelset-as-fog");
             return std::string();
         }
         throw Error(kExitRenderFailure, "unknown sandbox request");
@@ -507,17 +524,19 @@ std::vector<GridInfo> readGridInfo(const std::string &file) {
 ScalarGrid readScalarGrid(const std::string &file, const std::string &gridName,
                           const std::string &keyPath) {
     initializeOpenVdb();
-    if (!inSandboxChild() && vdbReadPolicy().sandbox)
+    const VdbReadPolicy policy = vdbReadPolicy();
+    const bool asFog = policy.levelSetAsFog;
+    if (!inSandboxChild() && policy.sandbox)
         readInSandbox(
             file, "grid '" + gridName + "'",
             [&] {
-                readScalarGridDirect(file, gridName, keyPath, /*fixValues=*/false);
+                readScalarGridDirect(file, gridName, keyPath, /*fixValues=*/false, asFog);
                 return std::string();
             },
-            {"scalar", file, gridName, keyPath});
+            {"scalar", file, gridName, keyPath, asFog ? "levelset-as-fog" : ""});
     std::shared_lock<std::shared_mutex> lock(forkGuard(), std::defer_lock);
     if (!inSandboxChild()) lock.lock();
-    return readScalarGridDirect(file, gridName, keyPath, /*fixValues=*/true);
+    return readScalarGridDirect(file, gridName, keyPath, /*fixValues=*/true, asFog);
 }
 
 void printVdbInfo(const std::string &file, std::ostream &out) {

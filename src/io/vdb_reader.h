@@ -51,6 +51,10 @@ struct VdbReadPolicy {
     uint64_t memoryBytes = 0;
     /// The child's time limit in seconds; 0 = automatic: 60 s + 1 s per 20 MB of file.
     double seconds = 0;
+    /// Read a level set asked for as a density as a fog volume (openvdb::tools::sdfToFogVolume:
+    /// 0 outside, rising to 1 over the inner half of the narrow band, 1 inside) instead of
+    /// refusing it (`--levelset-as-fog`).
+    bool levelSetAsFog = false;
 };
 
 /// The policy in force (thread-safe).
@@ -88,7 +92,8 @@ struct ScalarGrid {
 /// @throw vdbp::Error(kExitBadInput), one line, when the file is missing, unreadable, not a VDB
 ///        file, corrupt or truncated (with OpenVDB's reason); when no grid has that name (the
 ///        message lists the grids); when the grid is not a float/double scalar grid (names its
-///        type) or is a level set rather than a fog volume; when the OpenVDB reader crashed,
+///        type) or is a level set rather than a fog volume (unless VdbReadPolicy::levelSetAsFog,
+///        which converts it); when the OpenVDB reader crashed,
 ///        exceeded the memory or the time limit on the file ("corrupt VDB file (...)").
 /// @throw vdbp::Error(kExitInterrupted or 143) on SIGINT/SIGTERM while the child reads.
 ScalarGrid readScalarGrid(const std::string &file, const std::string &gridName,

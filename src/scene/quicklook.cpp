@@ -1,27 +1,73 @@
 #include "scene/quicklook.h"
 
 #include "core/error.h"
+#include "core/log.h"
 #include "io/vdb_reader.h"
+
+#include <cmath>
 
 namespace vdbp {
 
+namespace {
+
+bool isScalar(const GridInfo &g) { return g.type == "float" || g.type == "double"; }
+bool isLevelSet(const GridInfo &g) { return g.gridClass == "level set"; }
+
+/// The grid to render as density: a scalar fog volume named `density`, else the first scalar
+/// fog volume; with `levelSetAsFog`, then a level set named `density`, else the first one.
+const GridInfo *chooseDensity(const std::vector<GridInfo> &grids, bool levelSetAsFog) {
+    for (bool levelSets : {false, true}) {
+        if (levelSets && !levelSetAsFog) break;
+        const GridInfo *first = nullptr;
+        for (const GridInfo &g : grids) {
+            if (!isScalar(g) || isLevelSet(g) != levelSets) continue;
+            if (g.name == "density") return &g;
+            if (!first) first = &g;
+        }
+        if (first) return first;
+    }
+    return nullptr;
+}
+
+/// The world box to frame: the grid's active voxels, or a unit cube at the origin when the grid
+/// has none (or its box is degenerate or not finite, as on a damaged transform).
+void frameBox(const std::string &vdbFile, const GridInfo &g, Vec3 &lo, Vec3 &hi) {
+    lo = g.worldMin;
+    hi = g.worldMax;
+    bool usable = !g.empty();
+    for (int c = 0; c < 3; ++c)
+        usable = usable && std::isfinite(lo[c]) && std::isfinite(hi[c]) && hi[c] - lo[c] > 0 &&
+                 std::isfinite(hi[c] - lo[c]);
+    if (usable) return;
+    warn(vdbFile, ": grid '", g.name, "' ",
+         g.empty() ? "has no active voxels" : "has an unusable bounding box",
+         "; the quick look frames a unit cube at the origin");
+    lo = Vec3(-0.5, -0.5, -0.5);
+    hi = Vec3(0.5, 0.5, 0.5);
+}
+
+}  // namespace
+
 SceneDesc quickLookScene(const std::string &vdbFile, char up, int width, int height) {
     const std::vector<GridInfo> grids = readGridInfo(vdbFile);
-    const GridInfo *density = nullptr, *flame = nullptr, *temperature = nullptr;
-    for (const GridInfo &g : grids) {
-        const bool scalar = g.type == "float" || g.type == "double";
-        if (!scalar || g.gridClass == "level set") continue;
-        if (g.name == "density") density = &g;
-        if (g.name == "flame" && !g.empty()) flame = &g;
-        if (g.name == "temperature" && !g.empty()) temperature = &g;
-    }
-    if (!density)
-        for (const GridInfo &g : grids)
-            if ((g.type == "float" || g.type == "double") && g.gridClass != "level set") { density = &g; break; }
+    const GridInfo *density = chooseDensity(grids, vdbReadPolicy().levelSetAsFog);
+    const GridInfo *flame = nullptr;
+    for (const GridInfo &g : grids)
+        if (isScalar(g) && !isLevelSet(g) && g.name == "flame" && !g.empty()) flame = &g;
     if (!density) {
-        std::string names;
-        for (const GridInfo &g : grids) names += (names.empty() ? "'" : ", '") + g.name + "' (" + g.type + ", " + g.gridClass + ")";
-        throw inputError(vdbFile, "no float fog-volume grid to render (grids: " + names + ")");
+        std::string names, levelSet;
+        for (const GridInfo &g : grids) {
+            const std::string shown = "'" + g.name + "'";
+            names += (names.empty() ? "" : ", ") + shown + " (" + g.type + ", " + g.gridClass + ")";
+            if (isScalar(g) && isLevelSet(g) && levelSet.empty()) levelSet = shown;
+        }
+        throw inputError(vdbFile, "no float fog-volume grid to render (" +
+                                      (grids.empty() ? "the file holds no grids" : "grids: " + names) +
+                                      ")" +
+                                      (levelSet.empty() ? std::string()
+                                                        : "; grid " + levelSet +
+                                                              " is a level set: render it as a "
+                                                              "fog volume with --levelset-as-fog"));
     }
 
     SceneDesc d;
@@ -40,13 +86,12 @@ SceneDesc quickLookScene(const std::string &vdbFile, char up, int width, int hei
         v.emission.scale = 8.0;
     }
     // Scale extinction so the densest voxel gives ~10 mean free paths over the box's size.
-    Vec3 lo = density->worldMin, hi = density->worldMax;
-    if (!(lo.x() <= hi.x())) { lo = Vec3(-1, -1, -1); hi = Vec3(1, 1, 1); }
+    Vec3 lo, hi;
+    frameBox(vdbFile, *density, lo, hi);
     const Vec3 ext = hi - lo;
     const double size = std::max({ext.x(), ext.y(), ext.z(), 1e-6});
     v.densityScale = 2.0 / size;
     d.volumes.push_back(v);
-    (void)temperature;
 
     // Camera: in front of the box, vertical fov 40°, far enough to frame the box's diagonal.
     const Vec3 center = (lo + hi) * 0.5;
