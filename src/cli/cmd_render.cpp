@@ -8,6 +8,7 @@
 #include "core/progress.h"
 #include "core/version_config.h"
 #include "integrators/renderer.h"
+#include "io/vdb_reader.h"
 #include "cli/output.h"
 #include "scene/quicklook.h"
 #include "scene/scene.h"
@@ -49,6 +50,56 @@ SceneDesc describeScene(const RenderOptions &o) {
     return d;
 }
 
+// ---------------------------------------------------------------------------------------------
+// The memory check: the big buffers against --max-memory (or the machine's memory)
+// ---------------------------------------------------------------------------------------------
+
+/// Bytes of image buffers a render allocates at its peak: beauty RGBA; with any AOV, the 16 AOV
+/// channels (all are rendered, then the asked ones kept) and the colour conversion's scratch;
+/// the preview (float RGB while converted, 8-bit RGB kept until written); half copies.
+uint64_t imageBufferBytes(const RenderOptions &o, const SceneDesc &d) {
+    const uint64_t pixels = uint64_t(d.camera.width) * uint64_t(d.camera.height);
+    const bool aovs = !d.render.aovs.empty();
+    uint64_t perPixel = 4 * sizeof(float);
+    if (aovs) perPixel += 16 * sizeof(float) + 3 * sizeof(float);
+    if (!o.preview.empty()) perPixel += 3 * sizeof(float) + 3;
+    if (o.half) perPixel += 2 * (4 + (aovs ? 16 : 0));
+    return pixels * perPixel;
+}
+
+/// Refuses (kExitOutOfMemory) a render whose image buffers and photon map, on top of the
+/// `resident` bytes in use after loading the scene (0 before), would exceed the memory limit.
+/// The photon map is estimated from the photons emitted, one stored photon each
+/// (PhotonTracer::memoryForPhotons); the tracer itself stops a map that outgrows what is left.
+void checkMemory(const SceneDesc &d, uint64_t imageBytes, bool photonPass, uint64_t resident) {
+    const uint64_t limit = memoryLimitBytes();
+    const uint64_t photonBytes =
+        photonPass ? PhotonTracer::memoryForPhotons(uint64_t(std::max(0LL, d.render.photons))) : 0;
+    const std::string over = " over " + memoryLimitText();
+    const std::string image = formatBytes(imageBytes) + " of image buffers for " +
+                              std::to_string(d.camera.width) + "x" +
+                              std::to_string(d.camera.height);
+    const std::string photons = std::to_string(d.render.photons) + " photons need about " +
+                                formatBytes(photonBytes) + " for the photon map (" +
+                                std::to_string(PhotonTracer::kBytesPerStoredPhoton) +
+                                " bytes a stored photon)";
+    if (imageBytes + resident > limit)
+        throw Error(kExitOutOfMemory,
+                    resident ? "render: the loaded scene takes " + formatBytes(resident) +
+                                   " (the program and its grids); with " + image +
+                                   " that is" + over + "; raise --max-memory"
+                             : "render: resolution " + std::to_string(d.camera.width) + "x" +
+                                   std::to_string(d.camera.height) + " needs " +
+                                   formatBytes(imageBytes) + " of image buffers," + over +
+                                   "; lower the resolution or raise --max-memory");
+    if (imageBytes + photonBytes + resident > limit)
+        throw Error(kExitOutOfMemory,
+                    "render: " + photons + "; with " +
+                        (resident ? "the " + formatBytes(resident) + " the loaded scene takes and "
+                                  : std::string()) +
+                        image + " that is" + over + "; lower --photons or raise --max-memory");
+}
+
 double secondsSince(std::chrono::steady_clock::time_point t) {
     return std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count();
 }
@@ -61,10 +112,22 @@ int runRender(const RenderOptions &o) {
     installCancelHandlers();
     verbose("command: ", o.commandLine());
 
-    // Parse, and settle the colour pipeline and outputs before any long work.
+    // The memory budget and the VDB reads it bounds (the sandbox child gets the same limit).
+    setMemoryLimit(o.maxMemoryBytes());
+    VdbReadPolicy policy = vdbReadPolicy();
+    if (o.maxMemoryBytes()) policy.memoryBytes = o.maxMemoryBytes();
+    policy.levelSetAsFog = o.levelSetAsFog;
+    setVdbReadPolicy(policy);
+    verbose("memory limit: ", memoryLimitText());
+
+    // Parse; refuse what cannot fit before anything is allocated or created; settle the colour
+    // pipeline and outputs before any long work.
     const SceneDesc desc = describeScene(o);
-    const OutputSetup output = prepareOutput(o, desc);
     const RenderSettings &st = desc.render;
+    const bool photonIntegrator = st.integrator == RenderSettings::Integrator::Photon;
+    const uint64_t imageBytes = imageBufferBytes(o, desc);
+    checkMemory(desc, imageBytes, photonIntegrator, 0);
+    const OutputSetup output = prepareOutput(o, desc);
     const int threads = st.threads > 0 ? st.threads : tbb::info::default_concurrency();
     tbb::global_control threadLimit(tbb::global_control::max_allowed_parallelism, size_t(std::max(1, threads)));
     verbose("threads: ", threads);
@@ -74,12 +137,14 @@ int runRender(const RenderOptions &o) {
     std::unique_ptr<Scene> scene = Scene::load(desc, output.color.xyzD65To(output.renderingSpace));
     const double loadSeconds = secondsSince(tLoad);
     if (scene->media().empty()) warn(o.input, ": the scene has no density to render");
+    const bool photonPass = scene->runsPhotonPass(st);
+    checkMemory(desc, imageBytes, photonPass, residentMemoryBytes());
+    reserveMemory(imageBytes);  // the photon pass leaves room for the image
 
     // Pass 1: photons, unless the integrator or the scene does not need them.
     PhotonPassStats pstats;
     double indexSeconds = 0;
     PhotonMap photonMap;
-    const bool photonPass = scene->runsPhotonPass(st);
     if (photonPass) {
         Progress bar("photons", uint64_t(st.photons), !o.quiet);
         std::vector<Photon> photons =
@@ -91,7 +156,7 @@ int runRender(const RenderOptions &o) {
         indexSeconds = secondsSince(tIndex);
         verbose("photon map: ", photonMap.size(), " photons, ", formatBytes(photonMap.memoryBytes()),
                 ", kd-tree built in ", indexSeconds, " s");
-    } else if (st.integrator == RenderSettings::Integrator::Photon) {
+    } else if (photonIntegrator) {
         verbose("photon pass skipped: ", scene->needsPhotons() ? "--photons 0" : "nothing scatters light into the media");
     }
 
@@ -100,6 +165,7 @@ int runRender(const RenderOptions &o) {
     std::unique_ptr<Integrator> integrator = createIntegrator(view);
     RenderLoopStats rstats;
     Image img;
+    reserveMemory(0);
     {
         Progress bar("render", uint64_t(desc.camera.width) * desc.camera.height, !o.quiet);
         img = renderImage(scene->camera(), *integrator, st, !st.aovs.empty(), rstats,

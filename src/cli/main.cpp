@@ -15,7 +15,8 @@ namespace {
 
 const char *kExitCodes =
     "Exit codes: 0 success, 2 usage error, 3 bad input (file, grid, scene key), 4 render failure,\n"
-    "5 output could not be written, 6 out of memory, 130/143 interrupted.";
+    "5 output could not be written, 6 out of memory (over --max-memory or the machine's memory),\n"
+    "130/143 interrupted.";
 
 void addRenderOptions(CLI::App &cmd, vdbp::RenderOptions &o) {
     const vdbp::RenderSettings defaults;
@@ -33,6 +34,11 @@ void addRenderOptions(CLI::App &cmd, vdbp::RenderOptions &o) {
     cmd.add_option("--aov", o.aovs, "Extra EXR layers: direct,indirect,emission,transmittance,background,depth")->delimiter(',');
     cmd.add_option("--resolution", o.resolution, "Image size W H (overrides the scene)")->expected(2);
     cmd.add_option("--up", o.up, "Quick look: up axis of the .vdb (y, or z for Blender caches)")->capture_default_str();
+    cmd.add_option("--max-memory", o.maxMemory,
+                   "Memory budget, e.g. 8G, 512M or bytes: image buffers and photon map beyond it are refused "
+                   "(exit 6) before they are allocated [the machine's memory]");
+    cmd.add_flag("--levelset-as-fog", o.levelSetAsFog,
+                 "Render a level set given as density as a fog volume (0 outside, 1 inside)");
     cmd.add_option("--ocio", o.ocio, "OpenColorIO config [$OCIO, else the bundled config]");
     cmd.add_option("--rendering-space", o.renderingSpace,
                    "Scene-linear colour space of the scene's RGB values [scene color.rendering_space, else ACEScg]");

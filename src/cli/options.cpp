@@ -1,5 +1,7 @@
 #include "cli/options.h"
 
+#include "core/memory.h"
+
 #include <sstream>
 
 namespace vdbp {
@@ -25,8 +27,14 @@ std::string RenderOptions::validate() const {
         return "render: --integrator must be 'photon' or 'path', not '" + *integrator + "'";
     if (up != "y" && up != "z") return "render: --up must be 'y' or 'z'";
     if (resolution && (resolution->size() != 2 || (*resolution)[0] < 1 || (*resolution)[1] < 1 ||
-                       (*resolution)[0] > 65536 || (*resolution)[1] > 65536))
-        return "render: --resolution takes two integers W H in 1..65536";
+                       (*resolution)[0] > kMaxResolution || (*resolution)[1] > kMaxResolution))
+        return "render: --resolution takes two integers W H in 1.." + std::to_string(kMaxResolution);
+    if (!maxMemory.empty() && !parseByteSize(maxMemory))
+        return "render: --max-memory " + maxMemory +
+               ": not a size (bytes, or a number with K, M, G or T: 8G, 512M, 1.5G)";
+    if (!maxMemory.empty() && maxMemoryBytes() < kMinMaxMemory)
+        return "render: --max-memory " + maxMemory + ": below " + formatBytes(kMinMaxMemory) +
+               ", less than the program itself takes";
     for (const std::string &a : aovs)
         if (a != "direct" && a != "indirect" && a != "emission" && a != "background" &&
             a != "transmittance" && a != "depth")
@@ -39,6 +47,11 @@ std::string RenderOptions::validate() const {
     return "";
 }
 
+uint64_t RenderOptions::maxMemoryBytes() const {
+    if (maxMemory.empty()) return 0;
+    return parseByteSize(maxMemory).value_or(0);
+}
+
 std::string RenderOptions::commandLine() const {
     std::ostringstream os;
     os << "vdb_photon render " << input << " -o " << output << " --frame " << frame;
@@ -48,12 +61,12 @@ std::string RenderOptions::commandLine() const {
     if (threads) os << " --threads " << *threads;
     if (seed) os << " --seed " << *seed;
     if (integrator) os << " --integrator " << *integrator;
-    if (compression != "zip" && compression != "piz" && compression != "dwaa" && compression != "none")
-        return "render: --compression must be zip, piz, dwaa or none, not '" + compression + "'";
     for (const std::string &s : sets) os << " --set '" << s << "'";
     for (const std::string &a : aovs) os << " --aov " << a;
     if (resolution) os << " --resolution " << (*resolution)[0] << ' ' << (*resolution)[1];
     if (up != "y") os << " --up " << up;
+    if (!maxMemory.empty()) os << " --max-memory " << maxMemory;
+    if (levelSetAsFog) os << " --levelset-as-fog";
     if (!ocio.empty()) os << " --ocio " << ocio;
     if (!renderingSpace.empty()) os << " --rendering-space '" << renderingSpace << "'";
     if (!outputColorspace.empty()) os << " --output-colorspace '" << outputColorspace << "'";

@@ -2,6 +2,7 @@
 // the equivalent command line (OpenVDB's vdb_render does the same).
 #pragma once
 
+#include <cstdint>
 #include <optional>
 #include <string>
 #include <vector>
@@ -21,7 +22,9 @@ struct RenderOptions {
     std::vector<std::string> sets;   ///< --set key.path=value
     std::vector<std::string> aovs;   ///< --aov direct,indirect,...
     std::string up = "y";            ///< quick look: the file's up axis
-    std::optional<std::vector<int>> resolution;  ///< --resolution W H
+    std::optional<std::vector<int>> resolution;  ///< --resolution W H (each 1..kMaxResolution)
+    std::string maxMemory;           ///< --max-memory SIZE ("" = the machine's memory)
+    bool levelSetAsFog = false;      ///< --levelset-as-fog
     // Colour and output (docs/color.md).
     std::string ocio;                ///< --ocio PATH ("" = $OCIO, else the bundled config)
     std::string renderingSpace;      ///< --rendering-space ("" = the scene's, default ACEScg)
@@ -31,8 +34,17 @@ struct RenderOptions {
     std::string compression = "zip"; ///< --compression zip|piz|dwaa|none
     bool verbose = false, quiet = false;
 
+    /// Largest --resolution side. Scene files allow 65536 (docs/scene-format.md); the command
+    /// line allows more so that the memory check, not this bound, refuses what does not fit.
+    static constexpr int kMaxResolution = 1 << 20;
+    /// Smallest --max-memory: the program alone takes ~45 MiB, and the VDB read sandbox's child
+    /// (which gets the same limit) cannot start in much less.
+    static constexpr uint64_t kMinMaxMemory = uint64_t(64) << 20;
+
     /// Returns an error message, or "" when the options are usable.
     std::string validate() const;
+    /// --max-memory in bytes, 0 when not given (validate() has checked it parses).
+    uint64_t maxMemoryBytes() const;
     /// The equivalent command line (printed under -v).
     std::string commandLine() const;
 };
