@@ -48,29 +48,8 @@ const std::string &scratchPath() {
     std::abort();
 }
 
-/// Bugs found by this target in code outside the reader, reported and awaiting a fix; each entry
-/// names where the fix belongs. Remove an entry when it is fixed, so that it fails again.
-bool knownIssue(const std::string &msg) {
-    // src/scene/quicklook.cpp: an empty density grid has a zero-size box (GridInfo gives 0..0),
-    // so the camera lands on its look-at point; the quick look should fall back to a unit box.
-    return msg == "camera.look_at: equals camera.position";
-}
-
-/// Known issue, reported: a voxel of ~1e32 (one flipped exponent bit) makes the free-flight
-/// routine (src/media/free_flight.h) take ~1e33 null-collision steps through the majorant cell
-/// around it, so the photon pass never ends. Until it bounds that, only grids whose densest
-/// voxel is below 1e4 are rendered; denser ones are still read and loaded (Scene::load).
-bool tooDenseToRender(const std::string &path, const vdbp::SceneDesc &desc) {
-    for (const vdbp::GridInfo &g : vdbp::readGridInfo(path))
-        if (g.name == desc.volumes.at(0).densityGrid && g.valueMax != "-" &&
-            !(std::strtod(g.valueMax.c_str(), nullptr) < 1e4))
-            return true;
-    return false;
-}
-
 void checkError(const vdbp::Error &e, const std::string &path) {
     const std::string msg = e.what();
-    if (knownIssue(msg)) return;
     if (e.code() != vdbp::kExitBadInput) fail("wrong exit code", msg);
     if (msg.find('\n') != std::string::npos) fail("message is not one line", msg);
     if (msg.size() >= 400) fail("message longer than 400 characters", msg.substr(0, 400));
@@ -104,11 +83,9 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size) {
         vdbp::printVdbInfo(path, table);
 
         // Step 2: the quick-look scene, loaded and rendered at 4x4.
+        // Every grid is rendered, however dense: free flights give up after a bounded number of
+        // tentative collisions (media/free_flight.h), so one voxel of 1e32 no longer hangs it.
         vdbp::SceneDesc desc = vdbp::quickLookScene(path, 'y', 4, 4);
-        if (tooDenseToRender(path, desc)) {
-            vdbp::Scene::load(desc);  // the reads and the media set-up, without the passes
-            return 0;
-        }
         desc.render.photons = 64;
         desc.render.spp = 1;
         desc.render.threads = 1;
