@@ -16,6 +16,7 @@
 // | PhotonTrace          | one photon emitted by PhotonTracer::trace (its whole random walk) |
 // | PhotonMapBuild       | one photon put into the FLANN kd-tree (PhotonMap constructor)    |
 // | FlannKnn             | one bare k-NN query on the same kd-tree (FLANN alone)            |
+// | FlannKnnVariant      | the same with FLANN's other options (leaf-order points, simple result set) |
 // | PhotonEstimate       | one PhotonMap::estimate() (k-NN + phase-weighted sum)             |
 // | Li                   | one camera ray through Integrator::Li (photon or path)           |
 //
@@ -144,12 +145,18 @@ void drawSets(BenchScene &s) {
         const Vec3 org = c + 2 * radius * Vec3(sz * std::cos(phi), sz * std::sin(phi), u);
         s.rays.push_back({org, (inBox() - org).unit()});
     }
+    // Half-voxel steps along the rays, inside the media bounds only (slab test).
     const double step = 0.5 * media.finestVoxel();
-    for (size_t r = 0; s.rayPoints.size() < kSetSize; ++r) {
+    for (size_t r = 0; s.rayPoints.size() < kSetSize; r = (r + 1) % s.rays.size()) {
         const Ray &ray = s.rays[r];
-        const double t0 = (c - ray.org).dot(ray.dir) - radius;  // bounding sphere entry
-        for (int i = 0; i < 256 && s.rayPoints.size() < kSetSize; ++i)
-            s.rayPoints.push_back(ray.at(t0 + i * step));
+        double t0 = 0, t1 = kInfinity;
+        for (int a = 0; a < 3; ++a) {
+            const double ta = (b.lo[a] - ray.org[a]) / ray.dir[a], tb = (b.hi[a] - ray.org[a]) / ray.dir[a];
+            t0 = std::max(t0, std::min(ta, tb));
+            t1 = std::min(t1, std::max(ta, tb));
+        }
+        for (double t = t0; t < t1 && s.rayPoints.size() < kSetSize; t += step)
+            s.rayPoints.push_back(ray.at(t));
     }
     const Camera &cam = s.scene->camera();
     while (s.cameraRays.size() < kSetSize)
@@ -343,19 +350,34 @@ void BM_PhotonMapBuild(benchmark::State &state) {
     state.SetItemsProcessed(int64_t(state.iterations()) * state.range(0));
 }
 
-/// FLANN alone, with PhotonMap's parameters (single kd-tree, leaf 12, exact search), so that
-/// PhotonEstimate minus FlannKnn is the estimate's own work.
-void BM_FlannKnn(benchmark::State &state) {
-    const int k = int(state.range(0));
-    const size_t n = size_t(state.range(1));
+/// Bare FLANN k-NN queries: k nearest of n synthetic photons at density-weighted points.
+/// `reorder` copies the points into the tree's leaf order (PhotonMap does not: reorder=false
+/// keeps photon indices); `Result` is the result set (PhotonMap uses flann::KNNResultSet).
+using KdTree = flann::KDTreeSingleIndex<flann::L2_Simple<float>>;
+
+/// The bare kd-tree over syntheticPhotons(n), built once per (n, reorder).
+const KdTree &flannTree(size_t n, bool reorder) {
+    struct Tree {
+        std::vector<float> pts;  // the tree points into it (reorder=false)
+        std::unique_ptr<KdTree> tree;
+    };
+    static std::map<std::pair<size_t, bool>, Tree> trees;
+    Tree &t = trees[{n, reorder}];
+    if (t.tree) return *t.tree;
     const std::vector<Photon> &photons = syntheticPhotons(n);
-    std::vector<float> pts(n * 3);
+    t.pts.resize(n * 3);
     for (size_t i = 0; i < n; ++i)
-        for (int c = 0; c < 3; ++c) pts[i * 3 + c] = photons[i].pos[c];
-    using KdTree = flann::KDTreeSingleIndex<flann::L2_Simple<float>>;
-    KdTree tree(flann::Matrix<float>(pts.data(), n, 3), flann::KDTreeSingleIndexParams(12, false));
-    tree.buildIndex();
-    flann::KNNResultSet<float> result(k);
+        for (int c = 0; c < 3; ++c) t.pts[i * 3 + c] = photons[i].pos[c];
+    t.tree = std::make_unique<KdTree>(flann::Matrix<float>(t.pts.data(), n, 3),
+                                      flann::KDTreeSingleIndexParams(12, reorder));
+    t.tree->buildIndex();
+    return *t.tree;
+}
+
+template <class Result>
+void flannKnnLoop(benchmark::State &state, int k, size_t n, bool reorder) {
+    const KdTree &tree = flannTree(n, reorder);
+    Result result(k);
     const flann::SearchParams params(flann::FLANN_CHECKS_UNLIMITED, 0.0f);
     const std::vector<Vec3> &queries = scene(Which::Procedural).densePoints;
     size_t i = 0;
@@ -367,6 +389,21 @@ void BM_FlannKnn(benchmark::State &state) {
         i = (i + 1) % queries.size();
     }
     state.SetItemsProcessed(int64_t(state.iterations()));
+}
+
+/// FLANN alone, with PhotonMap's parameters (single kd-tree, leaf 12, exact search, no reorder,
+/// KNNResultSet), so that PhotonEstimate minus FlannKnn is the estimate's own work.
+void BM_FlannKnn(benchmark::State &state) {
+    flannKnnLoop<flann::KNNResultSet<float>>(state, int(state.range(0)), size_t(state.range(1)), false);
+}
+
+/// What two changes inside FLANN's own options would give (k = 32; docs/performance.md):
+/// variant 1 = points in leaf order (reorder=true), 2 = that and KNNSimpleResultSet (no
+/// duplicate-index check).
+void BM_FlannKnnVariant(benchmark::State &state) {
+    const size_t n = size_t(state.range(1));
+    if (state.range(0) == 1) flannKnnLoop<flann::KNNResultSet<float>>(state, 32, n, true);
+    else flannKnnLoop<flann::KNNSimpleResultSet<float>>(state, 32, n, true);
 }
 
 void estimateLoop(benchmark::State &state, const PhotonMap &map, const BenchScene &s, int k) {
@@ -451,9 +488,11 @@ BENCHMARK_CAPTURE(BM_PhotonTrace, cloud, Which::Cloud)
     ->ArgName("threads")->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_PhotonMapBuild)->ArgName("photons")->Arg(100000)->Arg(1000000)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_FlannKnn)->ArgNames({"k", "photons"})->ArgsProduct({{32, 64}, {100000, 1000000}});
+BENCHMARK(BM_FlannKnnVariant)->ArgNames({"variant", "photons"})->ArgsProduct({{1, 2}, {100000, 1000000}});
 BENCHMARK(BM_PhotonEstimate)->ArgNames({"k", "photons"})->ArgsProduct({{32, 64}, {100000, 1000000}});
 BENCHMARK_CAPTURE(BM_PhotonEstimateTraced, cloud, Which::Cloud)->ArgName("k")->Arg(32)->Arg(64);
 BENCHMARK_CAPTURE(BM_Li, procedural_photon, Which::Procedural, I::Photon)->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(BM_Li, procedural_path, Which::Procedural, I::Path)->Unit(benchmark::kMicrosecond);
 BENCHMARK_CAPTURE(BM_Li, cloud_photon, Which::Cloud, I::Photon)->Unit(benchmark::kMicrosecond);
 BENCHMARK_CAPTURE(BM_Li, cloud_path, Which::Cloud, I::Path)->Unit(benchmark::kMicrosecond);
 
