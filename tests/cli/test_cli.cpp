@@ -1,6 +1,8 @@
 // End-to-end tests of the vdb_photon binary (VDBP_BINARY): version, info on a real cache,
 // the documented exit codes for bad input (3) and bad usage (2) with no output left behind,
-// and images that do not depend on the thread count.
+// level sets (refused, or rendered with --levelset-as-fog), the quick look of an empty grid,
+// --max-memory parsing, and images that do not depend on the thread count.
+#include "core/memory.h"
 #include "support/test_scenes.h"
 
 #include <OpenEXR/ImfChannelList.h>
@@ -205,4 +207,78 @@ TEST(Cli, UnwritableOutputIsOutputError) {
     EXPECT_EQ(r.exitCode, 5) << r.err;
     EXPECT_EQ(lineCount(r.err), 1) << r.err;
     EXPECT_CONTAINS(r.err, out);
+}
+
+TEST(Cli, LevelSetNeedsLevelSetAsFog) {
+    const std::string file = std::string(VDBP_SHARED_DIR) + "/vdb/misc/levelset_sphere.vdb";
+    if (!fs::exists(file)) GTEST_SKIP() << "no " << file << " (fresh clone)";
+    TempDir dir;
+    const std::string out = dir.file("out.exr");
+    // A scene naming the level set, and the quick look of the bare file.
+    const std::string scene = dir.file("scene.json");
+    std::ofstream(scene) << R"({
+  "camera": {"position": [0, 0.4, 2], "look_at": [-0.04, 0.4, 0.01], "fov": 20, "resolution": [12, 10]},
+  "volumes": [{"file": ")" << file << R"(", "density_grid": "[0]", "sigma_a": 0.5, "sigma_s": 20}],
+  "lights": [{"type": "directional", "direction": [-1, -1, -0.5], "irradiance": 2}],
+  "render": {"photons": 5000, "spp": 1}
+})";
+    for (const std::string &input : {scene, file}) {
+        const RunResult r = run(dir, "render " + quote(input) + " -o " + quote(out) + " -q");
+        EXPECT_EQ(r.exitCode, 3) << r.err;
+        EXPECT_EQ(lineCount(r.err), 1) << r.err;
+        EXPECT_CONTAINS(r.err, file);
+        EXPECT_CONTAINS(r.err, "is a level set");
+        EXPECT_CONTAINS(r.err, "--levelset-as-fog");
+        EXPECT_FALSE(fs::exists(out));
+        EXPECT_EQ(entries(dir), std::vector<std::string>{"scene.json"});
+    }
+    for (const std::string &input : {scene, file}) {
+        const RunResult r = run(dir, "render " + quote(input) + " -o " + quote(out) +
+                                         " -q --levelset-as-fog --resolution 12 10 --spp 1 --photons 5000");
+        ASSERT_EQ(r.exitCode, 0) << r.err;
+        int w = 0, h = 0;
+        const std::vector<float> px = readRgba(out, w, h);
+        EXPECT_EQ(w, 12);
+        double alpha = 0;
+        for (size_t i = 3; i < px.size(); i += 4) alpha += px[i];
+        EXPECT_GT(alpha, 1.0) << input << ": the sphere covers some pixels";
+        fs::remove(out);
+    }
+}
+
+TEST(Cli, QuickLookOfAnEmptyGridRendersTheSky) {
+    TempDir dir;
+    const std::string vdb = dir.file("empty.vdb"), out = dir.file("out.exr");
+    auto empty = openvdb::FloatGrid::create(0.0f);
+    empty->setName("density");
+    writeVdb(vdb, {empty});
+    const RunResult r = run(dir, "render " + quote(vdb) + " -o " + quote(out) +
+                                     " --resolution 8 6 --spp 1 --photons 100");
+    ASSERT_EQ(r.exitCode, 0) << r.err;
+    EXPECT_CONTAINS(r.err, "has no active voxels; the quick look frames a unit cube at the origin");
+    EXPECT_TRUE(fs::exists(out));
+}
+
+TEST(Cli, BadMaxMemoryIsUsageError) {
+    TempDir dir;
+    const std::string out = dir.file("out.exr");
+    for (const char *size : {"8X", "-1G", "0", "G", "1e9", "32M"}) {
+        const RunResult r = run(dir, std::string("render x.json -o ") + quote(out) + " --max-memory " + size);
+        EXPECT_EQ(r.exitCode, 2) << size << "\n" << r.err;
+        EXPECT_CONTAINS(r.err, "--max-memory");
+        EXPECT_EQ(lineCount(r.err), 1) << r.err;
+    }
+    EXPECT_TRUE(entries(dir).empty());
+}
+
+TEST(Cli, ParseByteSize) {
+    EXPECT_EQ(parseByteSize("8G"), uint64_t(8) << 30);
+    EXPECT_EQ(parseByteSize("512M"), uint64_t(512) << 20);
+    EXPECT_EQ(parseByteSize("512mib"), uint64_t(512) << 20);
+    EXPECT_EQ(parseByteSize("1.5g"), uint64_t(3) << 29);
+    EXPECT_EQ(parseByteSize("2TB"), uint64_t(2) << 40);
+    EXPECT_EQ(parseByteSize("1000000"), uint64_t(1000000));
+    EXPECT_EQ(parseByteSize("64k"), uint64_t(64) << 10);
+    for (const char *bad : {"", "G", "8X", "-1G", "0", "1e9", "8 G", "1..5G", "99999999999T"})
+        EXPECT_FALSE(parseByteSize(bad)) << bad;
 }
