@@ -1,7 +1,7 @@
 // vdb_photon_bench_micro — Google Benchmark micro-benchmarks of the hot pieces (issue 5).
 //
-//   build/vdb_photon_bench_micro                          all of them, ~1 minute on 2 cores
-//   build/vdb_photon_bench_micro --benchmark_filter=Knn   one family (a regex)
+//   build/tools/vdb_photon_bench_micro                        all of them, ~35 s on 2 cores
+//   build/tools/vdb_photon_bench_micro --benchmark_filter=Knn  one family (a regex)
 //
 // Figures are reported (items/s: lookups, rays, flights, photons, queries), never asserted; CTest
 // runs the binary once in a tiny configuration only so that it cannot rot (tools/CMakeLists.txt).
@@ -10,13 +10,13 @@
 // | benchmark            | what one item is                                                 |
 // |----------------------|------------------------------------------------------------------|
 // | GridDensity          | GridMedium::density() at one point (random or along a ray)       |
-// | MediaSample          | Media::sample() without emission (what each tentative collision costs) |
-// | Transmittance        | transmittance() (ratio tracking) along one random ray            |
+// | MediaSample          | Media::sample() without emission (a tentative collision's lookup) |
+// | Transmittance        | transmittance() (media/free_flight.h) along one random ray       |
 // | FreeFlight           | trackToCollision() (spectral tracking) along one random ray      |
 // | PhotonTrace          | one photon emitted by PhotonTracer::trace (its whole random walk) |
 // | PhotonMapBuild       | one photon put into the FLANN kd-tree (PhotonMap constructor)    |
 // | FlannKnn             | one bare k-NN query on the same kd-tree (FLANN alone)            |
-// | FlannKnnVariant      | the same with FLANN's other options (leaf-order points, simple result set) |
+// | FlannKnnVariant      | the same with FLANN's other options (leaf order, simple result)  |
 // | PhotonEstimate       | one PhotonMap::estimate() (k-NN + phase-weighted sum)             |
 // | Li                   | one camera ray through Integrator::Li (photon or path)           |
 //
@@ -53,7 +53,7 @@
 namespace vdbp::bench {
 namespace {
 
-constexpr size_t kSetSize = 4096;        ///< points / rays per set (cycled through)
+constexpr size_t kSetSize = 4096;  ///< points / rays per set (cycled through)
 constexpr uint64_t kSetSeed = 0xbe4c'0001ULL;
 constexpr long long kScenePhotons = 200000;  ///< photons of each scene's own map (Li, estimate)
 
@@ -67,18 +67,24 @@ enum class Which { Procedural, Cloud };
 /// displaced by a few octaves of sines (a cheap stand-in for noise), densities in (0, 1].
 float cloudVoxel(int n, int i, int j, int k) {
     const double x = (i + 0.5) / n - 0.5, y = (j + 0.5) / n - 0.5, z = (k + 0.5) / n - 0.5;
-    struct Blob { double x, y, z, r; };
-    static const Blob kBlobs[] = {{0.0, -0.05, 0.0, 0.30},  {0.18, 0.05, 0.05, 0.22},
-                                  {-0.17, 0.02, -0.06, 0.22}, {0.02, 0.18, 0.02, 0.18},
+    struct Blob {
+        double x, y, z, r;
+    };
+    static const Blob kBlobs[] = {{0.0, -0.05, 0.0, 0.30},
+                                  {0.18, 0.05, 0.05, 0.22},
+                                  {-0.17, 0.02, -0.06, 0.22},
+                                  {0.02, 0.18, 0.02, 0.18},
                                   {0.05, -0.12, 0.2, 0.15}};
     double f = -1.0;  // > 0 inside
     for (const Blob &b : kBlobs) {
-        const double d = std::sqrt((x - b.x) * (x - b.x) + (y - b.y) * (y - b.y) + (z - b.z) * (z - b.z));
+        const double d =
+            std::sqrt((x - b.x) * (x - b.x) + (y - b.y) * (y - b.y) + (z - b.z) * (z - b.z));
         f = std::max(f, 1.0 - d / b.r);
     }
     double detail = 0, amp = 0.25, freq = 9.0;
     for (int o = 0; o < 3; ++o, amp *= 0.5, freq *= 2.1)
-        detail += amp * std::sin(freq * x + 1.3 * o) * std::sin(freq * y + 0.7) * std::sin(freq * z + 2.1 * o);
+        detail += amp * std::sin(freq * x + 1.3 * o) * std::sin(freq * y + 0.7) *
+                  std::sin(freq * z + 2.1 * o);
     const double v = std::min(1.0, 2.5 * (f + detail));
     return v > 0.02 ? float(v) : 0.0f;
 }
@@ -107,11 +113,11 @@ struct BenchScene {
     PhotonMap photons;
     std::unique_ptr<SceneView> photonView, pathView;
     std::unique_ptr<Integrator> photonLi, pathLi;
-    std::vector<Vec3> randomPoints;    ///< uniform in the media bounds
-    std::vector<Vec3> densePoints;     ///< density-weighted (where collisions and gathers happen)
-    std::vector<Vec3> rayPoints;       ///< consecutive half-voxel steps along rays (coherent)
-    std::vector<Ray> rays;             ///< from a sphere around the bounds towards points inside
-    std::vector<Ray> cameraRays;       ///< through random image positions
+    std::vector<Vec3> randomPoints;  ///< uniform in the media bounds
+    std::vector<Vec3> densePoints;   ///< density-weighted (where collisions and gathers happen)
+    std::vector<Vec3> rayPoints;     ///< consecutive half-voxel steps along rays (coherent)
+    std::vector<Ray> rays;           ///< from a sphere around the bounds towards points inside
+    std::vector<Ray> cameraRays;     ///< through random image positions
 };
 
 double maxDensity(const GridMedium &g) {
@@ -151,7 +157,8 @@ void drawSets(BenchScene &s) {
         const Ray &ray = s.rays[r];
         double t0 = 0, t1 = kInfinity;
         for (int a = 0; a < 3; ++a) {
-            const double ta = (b.lo[a] - ray.org[a]) / ray.dir[a], tb = (b.hi[a] - ray.org[a]) / ray.dir[a];
+            const double ta = (b.lo[a] - ray.org[a]) / ray.dir[a],
+                         tb = (b.hi[a] - ray.org[a]) / ray.dir[a];
             t0 = std::max(t0, std::min(ta, tb));
             t1 = std::min(t1, std::max(ta, tb));
         }
@@ -160,7 +167,8 @@ void drawSets(BenchScene &s) {
     }
     const Camera &cam = s.scene->camera();
     while (s.cameraRays.size() < kSetSize)
-        s.cameraRays.push_back(cam.generateRay(rng.uniform() * cam.width(), rng.uniform() * cam.height()));
+        s.cameraRays.push_back(
+            cam.generateRay(rng.uniform() * cam.width(), rng.uniform() * cam.height()));
 }
 
 std::unique_ptr<BenchScene> makeScene(Which which) {
@@ -169,11 +177,13 @@ std::unique_ptr<BenchScene> makeScene(Which which) {
         s->dir = std::make_unique<test::TempDir>();
         const std::string file = s->dir->file("procedural_cloud.vdb");
         constexpr int n = 64;
-        test::writeVdb(file, {test::makeCubeGrid("density", n, 1.0 / n,
-                                                 [](int i, int j, int k) { return cloudVoxel(n, i, j, k); })});
+        test::writeVdb(file, {test::makeCubeGrid("density", n, 1.0 / n, [](int i, int j, int k) {
+                           return cloudVoxel(n, i, j, k);
+                       })});
         s->scene = Scene::load(proceduralDesc(file));
     } else {
-        SceneDesc desc = loadSceneFile(std::string(VDBP_SOURCE_DIR) + "/vdb_samples/cloud.json", 0, {});
+        SceneDesc desc =
+            loadSceneFile(std::string(VDBP_SOURCE_DIR) + "/vdb_samples/cloud.json", 0, {});
         desc.render.photons = kScenePhotons;
         s->scene = Scene::load(desc);
     }
@@ -223,7 +233,8 @@ const std::vector<Photon> &syntheticPhotons(size_t n) {
         const double sz = std::sqrt(std::max(0.0, 1 - u * u));
         Photon ph;
         for (int c = 0; c < 3; ++c) ph.pos[c] = float(p[c]), ph.power[c] = float(1.0 / double(n));
-        ph.dir[0] = float(sz * std::cos(phi)), ph.dir[1] = float(sz * std::sin(phi)), ph.dir[2] = float(u);
+        ph.dir[0] = float(sz * std::cos(phi)), ph.dir[1] = float(sz * std::sin(phi)),
+        ph.dir[2] = float(u);
         v.push_back(ph);
     }
     return v;
@@ -243,8 +254,9 @@ const PhotonMap &syntheticMap(size_t n) {
 enum class Points { Random, Dense, AlongRay };
 
 const std::vector<Vec3> &pointSet(const BenchScene &s, Points which) {
-    return which == Points::Random ? s.randomPoints
-                                   : which == Points::Dense ? s.densePoints : s.rayPoints;
+    return which == Points::Random  ? s.randomPoints
+           : which == Points::Dense ? s.densePoints
+                                    : s.rayPoints;
 }
 
 void BM_GridDensity(benchmark::State &state, Which which, Points points) {
@@ -299,15 +311,18 @@ void BM_FreeFlight(benchmark::State &state, Which which) {
     uint64_t tentative = 0, scattered = 0;
     for (auto _ : state) {
         RGB beta(1.0);
-        const RealCollision rc = trackToCollision(media, acc, s.rays[i], kInfinity, rng, false, beta,
-                                                  [&](double, const MediumPoint &, double) { ++tentative; });
+        const RealCollision rc =
+            trackToCollision(media, acc, s.rays[i], kInfinity, rng, false, beta,
+                             [&](double, const MediumPoint &, double) { ++tentative; });
         scattered += rc.scattered;
         benchmark::DoNotOptimize(beta);
         i = (i + 1) % s.rays.size();
     }
     state.SetItemsProcessed(int64_t(state.iterations()));
-    state.counters["tentative/s"] = benchmark::Counter(double(tentative), benchmark::Counter::kIsRate);
-    state.counters["scattered"] = double(scattered) / double(std::max<int64_t>(1, int64_t(state.iterations())));
+    state.counters["tentative/s"] =
+        benchmark::Counter(double(tentative), benchmark::Counter::kIsRate);
+    state.counters["scattered"] =
+        double(scattered) / double(std::max<int64_t>(1, int64_t(state.iterations())));
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -319,7 +334,8 @@ constexpr uint64_t kTracePerIteration = 16384;
 
 void BM_PhotonTrace(benchmark::State &state, Which which) {
     const BenchScene &s = scene(which);
-    tbb::global_control threads(tbb::global_control::max_allowed_parallelism, size_t(state.range(0)));
+    tbb::global_control threads(tbb::global_control::max_allowed_parallelism,
+                                size_t(state.range(0)));
     const Scene &sc = *s.scene;
     std::vector<const Light *> lights;
     for (const auto &l : sc.lights()) lights.push_back(l.get());
@@ -394,7 +410,8 @@ void flannKnnLoop(benchmark::State &state, int k, size_t n, bool reorder) {
 /// FLANN alone, with PhotonMap's parameters (single kd-tree, leaf 12, exact search, no reorder,
 /// KNNResultSet), so that PhotonEstimate minus FlannKnn is the estimate's own work.
 void BM_FlannKnn(benchmark::State &state) {
-    flannKnnLoop<flann::KNNResultSet<float>>(state, int(state.range(0)), size_t(state.range(1)), false);
+    flannKnnLoop<flann::KNNResultSet<float>>(state, int(state.range(0)), size_t(state.range(1)),
+                                             false);
 }
 
 /// What two changes inside FLANN's own options would give (k = 32; docs/performance.md):
@@ -402,8 +419,10 @@ void BM_FlannKnn(benchmark::State &state) {
 /// duplicate-index check).
 void BM_FlannKnnVariant(benchmark::State &state) {
     const size_t n = size_t(state.range(1));
-    if (state.range(0) == 1) flannKnnLoop<flann::KNNResultSet<float>>(state, 32, n, true);
-    else flannKnnLoop<flann::KNNSimpleResultSet<float>>(state, 32, n, true);
+    if (state.range(0) == 1)
+        flannKnnLoop<flann::KNNResultSet<float>>(state, 32, n, true);
+    else
+        flannKnnLoop<flann::KNNSimpleResultSet<float>>(state, 32, n, true);
 }
 
 void estimateLoop(benchmark::State &state, const PhotonMap &map, const BenchScene &s, int k) {
@@ -422,7 +441,8 @@ void estimateLoop(benchmark::State &state, const PhotonMap &map, const BenchScen
     size_t i = 0;
     double radius = 0, rSum = 0;
     for (auto _ : state) {
-        benchmark::DoNotOptimize(map.estimate(s.densePoints[i], dirs[i], phases[i], k, 0.0, scratch, &radius));
+        benchmark::DoNotOptimize(
+            map.estimate(s.densePoints[i], dirs[i], phases[i], k, 0.0, scratch, &radius));
         rSum += radius;
         i = (i + 1) % s.densePoints.size();
     }
@@ -433,7 +453,8 @@ void estimateLoop(benchmark::State &state, const PhotonMap &map, const BenchScen
 
 /// PhotonMap::estimate on a synthetic map of range(1) photons, k = range(0).
 void BM_PhotonEstimate(benchmark::State &state) {
-    estimateLoop(state, syntheticMap(size_t(state.range(1))), scene(Which::Procedural), int(state.range(0)));
+    estimateLoop(state, syntheticMap(size_t(state.range(1))), scene(Which::Procedural),
+                 int(state.range(0)));
 }
 
 /// PhotonMap::estimate on a scene's own traced map (kScenePhotons emitted), k = range(0).
@@ -449,7 +470,8 @@ void BM_PhotonEstimateTraced(benchmark::State &state, Which which) {
 
 void BM_Li(benchmark::State &state, Which which, RenderSettings::Integrator integrator) {
     const BenchScene &s = scene(which);
-    const Integrator &li = integrator == RenderSettings::Integrator::Photon ? *s.photonLi : *s.pathLi;
+    const Integrator &li =
+        integrator == RenderSettings::Integrator::Photon ? *s.photonLi : *s.pathLi;
     ThreadState ts = li.makeThreadState();
     uint64_t n = 0;
     double sum = 0;
@@ -483,16 +505,34 @@ BENCHMARK_CAPTURE(BM_Transmittance, cloud, Which::Cloud);
 BENCHMARK_CAPTURE(BM_FreeFlight, procedural, Which::Procedural);
 BENCHMARK_CAPTURE(BM_FreeFlight, cloud, Which::Cloud);
 BENCHMARK_CAPTURE(BM_PhotonTrace, procedural, Which::Procedural)
-    ->ArgName("threads")->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
+    ->ArgName("threads")
+    ->Arg(1)
+    ->Arg(2)
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
 BENCHMARK_CAPTURE(BM_PhotonTrace, cloud, Which::Cloud)
-    ->ArgName("threads")->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
-BENCHMARK(BM_PhotonMapBuild)->ArgName("photons")->Arg(100000)->Arg(1000000)->Unit(benchmark::kMillisecond);
+    ->ArgName("threads")
+    ->Arg(1)
+    ->Arg(2)
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
+BENCHMARK(BM_PhotonMapBuild)
+    ->ArgName("photons")
+    ->Arg(100000)
+    ->Arg(1000000)
+    ->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_FlannKnn)->ArgNames({"k", "photons"})->ArgsProduct({{32, 64}, {100000, 1000000}});
-BENCHMARK(BM_FlannKnnVariant)->ArgNames({"variant", "photons"})->ArgsProduct({{1, 2}, {100000, 1000000}});
-BENCHMARK(BM_PhotonEstimate)->ArgNames({"k", "photons"})->ArgsProduct({{32, 64}, {100000, 1000000}});
+BENCHMARK(BM_FlannKnnVariant)
+    ->ArgNames({"variant", "photons"})
+    ->ArgsProduct({{1, 2}, {100000, 1000000}});
+BENCHMARK(BM_PhotonEstimate)
+    ->ArgNames({"k", "photons"})
+    ->ArgsProduct({{32, 64}, {100000, 1000000}});
 BENCHMARK_CAPTURE(BM_PhotonEstimateTraced, cloud, Which::Cloud)->ArgName("k")->Arg(32)->Arg(64);
-BENCHMARK_CAPTURE(BM_Li, procedural_photon, Which::Procedural, I::Photon)->Unit(benchmark::kMicrosecond);
-BENCHMARK_CAPTURE(BM_Li, procedural_path, Which::Procedural, I::Path)->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(BM_Li, procedural_photon, Which::Procedural, I::Photon)
+    ->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(BM_Li, procedural_path, Which::Procedural, I::Path)
+    ->Unit(benchmark::kMicrosecond);
 BENCHMARK_CAPTURE(BM_Li, cloud_photon, Which::Cloud, I::Photon)->Unit(benchmark::kMicrosecond);
 BENCHMARK_CAPTURE(BM_Li, cloud_path, Which::Cloud, I::Path)->Unit(benchmark::kMicrosecond);
 
