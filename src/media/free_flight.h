@@ -3,8 +3,8 @@
 // sampleFreeFlight() walks the majorant grid along a ray and proposes tentative collisions with
 // density σ̄ (the cell's majorant), exactly as pbrt-v4's SampleT_maj: the caller's callback sees
 // each one with the medium there and decides what happens (null collision, scattering,
-// absorption) by returning whether to keep walking. Delta tracking, spectral tracking, ratio
-// tracking and the photon tracer are all written as callbacks on top of it.
+// absorption) by returning whether to keep walking. Delta tracking, spectral tracking, residual
+// ratio tracking and the photon tracer are all written as callbacks on top of the same walk.
 //
 // Bounded work. The number of tentative collisions along a flight is the majorant's optical
 // depth, which a single absurd voxel (1e32 from one flipped exponent bit) makes astronomical in
@@ -39,40 +39,59 @@ enum class FlightEnd {
     GaveUp,   ///< too many tentative collisions (kMaxTentative*), or cancelled
 };
 
-/// Proposes tentative collisions along `ray` (unit direction) in [tMin, tMax].
-/// `cb(double t, const MediumPoint &mp, double sigmaMaj) -> bool` returns false to stop.
-template <class Callback>
-FlightEnd sampleFreeFlight(const Media &media, Media::Accessor &acc, const Ray &ray, double tMin,
-                           double tMax, Rng &rng, bool withEmission, Callback &&cb) {
+namespace detail {
+/// The walk behind sampleFreeFlight() and residualTransmittance(): per non-empty majorant cell,
+/// `onCell(t0, t1, control) -> bool` first (false stops), then tentative collisions at rate
+/// σ̄ − control, each given to `cb(t, mp, rate, control) -> bool`. The control is the cell's
+/// minorant when kResidual, else 0.
+template <bool kResidual, class OnCell, class Callback>
+FlightEnd walkFlight(const Media &media, Media::Accessor &acc, const Ray &ray, double tMin,
+                     double tMax, Rng &rng, bool withEmission, OnCell &&onCell, Callback &&cb) {
     if (cancelled()) return FlightEnd::GaveUp;
     MajorantGrid::Iterator it(media.majorants(), ray, tMin, tMax);
-    double t0, t1, maj;
+    double t0, t1, maj, minorant;
     uint32_t total = 0;
-    while (it.next(t0, t1, maj)) {
+    while (it.next(t0, t1, maj, minorant)) {
         if (!(maj > 0)) continue;  // empty cell: skip it whole
+        const double control = kResidual ? minorant : 0.0;
+        if (!onCell(t0, t1, control)) return FlightEnd::Stopped;
+        const double rate = maj - control;
+        if (!(rate > 1e-9 * maj)) continue;  // homogeneous cell: the control is all of it
         double t = t0;
         uint32_t inCell = 0;
         for (;;) {
-            t -= std::log1p(-rng.uniform()) / maj;
+            t -= std::log1p(-rng.uniform()) / rate;
             if (t >= t1) break;  // memoryless: restart in the next cell from its entry
             if (++inCell > kMaxTentativePerCell || ++total > kMaxTentativeCollisions)
                 return FlightEnd::GaveUp;
             if (total % 4096 == 0 && cancelled()) return FlightEnd::GaveUp;
             const MediumPoint mp = media.sample(ray.at(t), acc, withEmission);
-            if (!cb(t, mp, maj)) return FlightEnd::Stopped;
+            if (!cb(t, mp, rate, control)) return FlightEnd::Stopped;
         }
     }
     return FlightEnd::Reached;
 }
+}  // namespace detail
 
-/// Ratio-tracking transmittance along `ray` over [tMin, tMax] (unbiased), with Russian roulette
-/// once the estimate falls below 0.1.
+/// Proposes tentative collisions along `ray` (unit direction) in [tMin, tMax].
+/// `cb(double t, const MediumPoint &mp, double sigmaMaj) -> bool` returns false to stop.
+template <class Callback>
+FlightEnd sampleFreeFlight(const Media &media, Media::Accessor &acc, const Ray &ray, double tMin,
+                           double tMax, Rng &rng, bool withEmission, Callback &&cb) {
+    return detail::walkFlight<false>(
+        media, acc, ray, tMin, tMax, rng, withEmission, [](double, double, double) { return true; },
+        [&](double t, const MediumPoint &mp, double maj, double) { return cb(t, mp, maj); });
+}
+
+/// Transmittance along `ray` over [tMin, tMax] by residual ratio tracking (Novák et al. 2014),
+/// unbiased: in each majorant cell the minorant σ_c (majorant_grid.h) is taken out in closed
+/// form, e^{−σ_c·Δt}, and only the rest is ratio-tracked, at rate σ̄ − σ_c with weights
+/// 1 − (σ_t − σ_c)/(σ̄ − σ_c) — so a homogeneous cell costs no lookups and adds no noise. Russian
+/// roulette once the estimate falls below 0.1.
 inline RGB transmittance(const Media &media, Media::Accessor &acc, const Ray &ray, double tMin,
                          double tMax, Rng &rng) {
     RGB T(1.0);
-    const auto ratio = [&](double, const MediumPoint &mp, double maj) {
-        const RGB st = mp.sigmaT();
-        T *= RGB(1.0 - st.r / maj, 1.0 - st.g / maj, 1.0 - st.b / maj);
+    const auto roulette = [&] {
         const double m = T.maxComponent();
         if (m < 0.1) {
             if (!(m > 0) || rng.uniform() >= m) { T = RGB(0.0); return false; }
@@ -80,7 +99,18 @@ inline RGB transmittance(const Media &media, Media::Accessor &acc, const Ray &ra
         }
         return true;
     };
-    const FlightEnd end = sampleFreeFlight(media, acc, ray, tMin, tMax, rng, false, ratio);
+    const auto onCell = [&](double t0, double t1, double control) {
+        if (control > 0) T *= std::exp(-control * (t1 - t0));
+        return roulette();
+    };
+    const auto ratio = [&](double, const MediumPoint &mp, double rate, double control) {
+        const RGB st = mp.sigmaT();
+        T *= RGB(1.0 - (st.r - control) / rate, 1.0 - (st.g - control) / rate,
+                 1.0 - (st.b - control) / rate);
+        return roulette();
+    };
+    const FlightEnd end =
+        detail::walkFlight<true>(media, acc, ray, tMin, tMax, rng, false, onCell, ratio);
     if (end == FlightEnd::GaveUp) return RGB(0.0);
     return max(T, RGB(0.0));
 }

@@ -303,6 +303,36 @@ TEST(MajorantGrid, BoundsSigmaTAtRandomPoints) {
     EXPECT_GT(inside, 30000) << "the points should mostly see density";
 }
 
+TEST(MajorantGrid, MinorantsBoundSigmaTFromBelow) {
+    // Residual ratio tracking (free_flight.h) needs σ_t ≥ the cell's minorant everywhere in the
+    // cell (its weights stay in [0, 1]); and the minorants must be worth having: positive over
+    // the dense tile and the coarse volume, whose voxels are all ≥ 0.2.
+    const Media media = heterogeneousMedia();
+    const MajorantGrid &g = media.majorants();
+    Media::Accessor acc = media.accessor();
+    const Box3 &b = media.bounds();
+    Rng rng(9, 10);
+    int violations = 0, positive = 0;
+    for (int i = 0; i < 300000; ++i) {
+        const Vec3 p(b.lo.x() + rng.uniform() * (b.hi.x() - b.lo.x()),
+                     b.lo.y() + rng.uniform() * (b.hi.y() - b.lo.y()),
+                     b.lo.z() + rng.uniform() * (b.hi.z() - b.lo.z()));
+        int c[3];
+        for (int a = 0; a < 3; ++a) {
+            const double size = (g.bounds().hi[a] - g.bounds().lo[a]) / g.res(a);
+            c[a] = std::clamp(int(std::floor((p[a] - g.bounds().lo[a]) / size)), 0, g.res(a) - 1);
+        }
+        const double minorant = g.minorant(c[0], c[1], c[2]);
+        EXPECT_LE(minorant, g.cell(c[0], c[1], c[2]));
+        positive += minorant > 0;
+        const double st = media.sample(p, acc, false).sigmaT().minComponent();
+        if (st < minorant && ++violations <= 5)
+            ADD_FAILURE() << "sigma_t " << st << " < minorant " << minorant << " at " << p;
+    }
+    EXPECT_EQ(violations, 0);
+    EXPECT_GT(positive, 3000) << "the minorants should be positive in the dense parts";
+}
+
 TEST(MajorantGrid, BoundsSigmaTAlongTheRayWalk) {
     // What the free-flight routine relies on: every segment the DDA iterator reports bounds
     // σ_t on that segment. Rays from outside and from inside the grid, in all directions.
