@@ -193,7 +193,8 @@ std::unique_ptr<BenchScene> makeScene(Which which) {
     s->pathSettings = s->photonSettings;
     s->pathSettings.integrator = RenderSettings::Integrator::Path;
     PhotonPassStats stats;
-    s->photons = PhotonMap(s->scene->tracePhotons(s->photonSettings, stats, nullptr));
+    s->photons = PhotonMap(s->scene->tracePhotons(s->photonSettings, stats, nullptr),
+                           s->scene->photonOrigin());
     const Scene &sc = *s->scene;
     s->photonView.reset(new SceneView{sc.media(), sc.lights(), &s->photons, s->photonSettings});
     s->pathView.reset(new SceneView{sc.media(), sc.lights(), nullptr, s->pathSettings});
@@ -357,7 +358,7 @@ void BM_PhotonMapBuild(benchmark::State &state) {
         state.PauseTiming();
         std::vector<Photon> copy = photons;
         state.ResumeTiming();
-        PhotonMap map(std::move(copy));
+        PhotonMap map(std::move(copy), Vec3(0, 0, 0));
         benchmark::DoNotOptimize(map.size());
         state.PauseTiming();
         { PhotonMap gone(std::move(map)); }  // free outside the timing

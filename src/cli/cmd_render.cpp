@@ -152,7 +152,7 @@ int runRender(const RenderOptions &o) {
         throwIfCancelled();
         bar.finish();
         const auto tIndex = std::chrono::steady_clock::now();
-        photonMap = PhotonMap(std::move(photons));
+        photonMap = PhotonMap(std::move(photons), scene->photonOrigin());
         indexSeconds = secondsSince(tIndex);
         verbose("photon map: ", photonMap.size(), " photons, ", formatBytes(photonMap.memoryBytes()),
                 ", kd-tree built in ", indexSeconds, " s");

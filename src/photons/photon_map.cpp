@@ -27,7 +27,8 @@ PhotonMap::~PhotonMap() = default;
 PhotonMap::PhotonMap(PhotonMap &&) noexcept = default;
 PhotonMap &PhotonMap::operator=(PhotonMap &&) noexcept = default;
 
-PhotonMap::PhotonMap(std::vector<Photon> photons) : photons_(std::move(photons)) {
+PhotonMap::PhotonMap(std::vector<Photon> photons, const Vec3 &origin)
+    : photons_(std::move(photons)), origin_(origin) {
     if (photons_.empty()) return;
     points_.resize(photons_.size() * 3);
     for (size_t i = 0; i < photons_.size(); ++i)
@@ -54,7 +55,8 @@ RGB PhotonMap::estimate(const Vec3 &x, const Vec3 &dOut, const PhaseMix &phase, 
     Scratch::Impl &s = *scratch.impl;
     if (s.k != k) s = Scratch::Impl(k);
     s.result.clear();
-    const float q[3] = {float(x.x()), float(x.y()), float(x.z())};
+    const Vec3 rel = x - origin_;  // in double, then to the photons' float frame
+    const float q[3] = {float(rel.x()), float(rel.y()), float(rel.z())};
     index_->tree->findNeighbors(s.result, q, flann::SearchParams(flann::FLANN_CHECKS_UNLIMITED, 0.0f));
     const size_t n = s.result.size();
     if (n < 2) return RGB(0.0);

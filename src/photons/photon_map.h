@@ -31,8 +31,9 @@ public:
 
     PhotonMap();
     ~PhotonMap();
-    /// Takes the photons and builds the kd-tree.
-    explicit PhotonMap(std::vector<Photon> photons);
+    /// Takes the photons, whose positions are relative to `origin` (photonOrigin()), and
+    /// builds the kd-tree.
+    PhotonMap(std::vector<Photon> photons, const Vec3 &origin);
     PhotonMap(PhotonMap &&) noexcept;
     PhotonMap &operator=(PhotonMap &&) noexcept;
 
@@ -51,6 +52,7 @@ public:
 private:
     struct Index;
     std::vector<Photon> photons_;
+    Vec3 origin_{0, 0, 0};
     std::vector<float> points_;
     std::unique_ptr<Index> index_;
 };

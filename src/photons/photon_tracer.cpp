@@ -18,7 +18,8 @@ PhotonTracer::PhotonTracer(const Media &media, const std::vector<const Light *> 
                            const VolumeEmitter *emitter, int maxBounces,
                            std::vector<bool> storeFirstScatter)
     : media_(media), lights_(lights), emitter_(emitter && !emitter->empty() ? emitter : nullptr),
-      maxBounces_(maxBounces), storeFirst_(std::move(storeFirstScatter)) {
+      maxBounces_(maxBounces), storeFirst_(std::move(storeFirstScatter)),
+      origin_(photonOrigin(media.bounds())) {
     storeFirst_.resize(lights_.size(), false);
     for (const Light *l : lights_) {
         totalWeight_ += std::max(0.0, l->power().average());
@@ -72,7 +73,7 @@ void PhotonTracer::traceOne(uint64_t index, uint64_t count, uint64_t seed, Media
         if (bounce > 0 || storeFirst) {
             Photon p;
             for (int c = 0; c < 3; ++c) {
-                p.pos[c] = float(pos[c]);
+                p.pos[c] = float(pos[c] - origin_[c]);
                 p.dir[c] = float(ray.dir[c]);
                 p.power[c] = float(beta[c]);
             }

@@ -46,10 +46,11 @@ class PhotonTracer {
 public:
     /// Bytes one stored photon costs at the peak of the pass and of the map built from it, with
     /// a margin: 36 in the concatenated array while the per-block copies (36, trimmed) are still
-    /// alive; then 36 + 12 (the kd-tree's point array) + ~21 (FLANN's index, point pointers and
-    /// nodes). Measured: 73 bytes a photon at the peak for 1e6 photons
-    /// (tests/stress/test_stress.cpp, PhotonMapMemoryMatchesTheEstimate).
-    static constexpr uint64_t kBytesPerStoredPhoton = 80;
+    /// alive; then 36 + 12 (the kd-tree's point array) + 12 (FLANN's copy of the points in tree
+    /// order, reorder=true) + ~21 (FLANN's index, point pointers and nodes). Measured: 84 bytes a
+    /// photon at the peak for 1e6 photons (tests/stress/test_stress.cpp,
+    /// PhotonMapMemoryMatchesTheEstimate).
+    static constexpr uint64_t kBytesPerStoredPhoton = 92;
     /// What a map of `stored` photons needs (the estimate `render` checks before the pass).
     static uint64_t memoryForPhotons(uint64_t stored) { return stored * kBytesPerStoredPhoton; }
 
@@ -80,6 +81,7 @@ private:
     const VolumeEmitter *emitter_;
     int maxBounces_;
     std::vector<bool> storeFirst_;
+    Vec3 origin_;  ///< stored positions are relative to it (photonOrigin())
     std::vector<double> sourceCdf_;  ///< lights first, then the emitter
     double totalWeight_ = 0;
 };

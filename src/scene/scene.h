@@ -35,6 +35,8 @@ public:
     bool needsPhotons() const;
     /// Whether these settings run pass 1 (photon integrator, photons > 0, needsPhotons()).
     bool runsPhotonPass(const RenderSettings &st) const;
+    /// What the stored photons' positions are relative to (pass it to PhotonMap).
+    Vec3 photonOrigin() const { return vdbp::photonOrigin(media_.bounds()); }
     /// Pass 1: traces st.photons photons and stores them (without the index: see PhotonMap).
     /// Lights that pass 2 leaves to the photons (the environment when
     /// st.environmentByPhotons) have their photons stored from the first scattering.

@@ -143,11 +143,10 @@ TEST_F(Invariance, PathTracerFarFromOrigin) {
 }
 
 TEST_F(Invariance, PhotonIntegratorFarFromOrigin) {
-    // Not identical: photons are stored as float world positions, which at 1e5 are 2^-7 ≈ 0.008
-    // apart (the blob's voxels are 0.042, its gather radii ~0.05; see the known bug below).
-    // Tolerance: relMSE to the original below 5% of the seed-to-seed noise, mean within 0.2%.
-    // Measured: relMSE 5.2e-5 and 3.3e-5 (1.9% and 1.2% of the noise 2.7e-3), max relative
-    // pixel difference 4.5% and 5.2%, mean ratio 1.0010 and 1.0005.
+    // Photons are stored relative to the media's centre (photonOrigin()), so moving the scene
+    // changes only rounding. Tolerance: relMSE to the original below 5% of the seed-to-seed
+    // noise, mean within 0.2%. Measured: relMSE 7e-18 (max relative pixel difference 8e-8); it was
+    // 5.2e-5 with float world positions (pixels up to 5% off).
     const auto photon = RenderSettings::Integrator::Photon;
     const Image ref = render(photon, 1.0, kNoOffset), other = render(photon, 1.0, kNoOffset, 1);
     for (const Vec3 &o : {Vec3(1e5, -1e5, 1e5), Vec3(1e5, 0, 0)}) {
@@ -174,17 +173,12 @@ TEST_F(Invariance, PhotonMarcherWithoutPhotonsFarFromOriginSmallScene) {
 }
 
 TEST_F(Invariance, PhotonIntegratorFarFromOriginSmallScene) {
-    // known bug: photon positions are float world coordinates (src/photons/photon.h Photon::pos,
-    // written by PhotonTracer::traceOne as float(pos[c]); PhotonMap indexes them and queries with
-    // float(x) in photon_map.cpp). At |x| ≈ 1e5 floats are 2^-7 ≈ 0.0078 apart, so every photon
-    // and every gather point snaps to a 7.8 mm lattice: at the blob's size (s = 1, voxel 0.042)
-    // the images still agree within the tolerance above, but the same blob 5 cm across
-    // (s = 0.05: voxels of 2 mm, smaller than the lattice) renders 19% too dark at 1e5, pixels
-    // off by up to 65% (relMSE 0.054, 20× the seed-to-seed noise); at s = 0.2: relMSE 5.3e-4
-    // (19% of the noise), pixels up to 14%, mean +0.34%. Fix: store photon positions relative to
-    // an origin near the photons (e.g. the media bounds' centre, kept by the PhotonMap) and
-    // subtract it, in double, from every query point before converting to float.
-    GTEST_SKIP() << "known bug: float photon positions lose precision far from the origin";
+    // Was a bug: photon positions were float world coordinates, and at |x| ≈ 1e5 floats are
+    // 2^-7 ≈ 0.0078 apart, so every photon and every gather point snapped to a 7.8 mm lattice:
+    // this blob 5 cm across (s = 0.05: voxels of 2 mm) rendered 19% too dark at 1e5, pixels off
+    // by up to 65% (relMSE 0.054, 20× the seed-to-seed noise). Photons are now stored relative
+    // to the centre of the media bounds (photonOrigin(), src/photons/photon.h), and query points
+    // are made relative in double before the conversion to float.
     const auto photon = RenderSettings::Integrator::Photon;
     const double s = 0.05;
     const Image ref = render(photon, s, kNoOffset), other = render(photon, s, kNoOffset, 1);

@@ -305,7 +305,7 @@ TEST(Stress, EveryPhotonAtOnePoint) {
     Photon p{};
     p.dir[2] = 1.0f;
     for (float &c : p.power) c = 1e-3f;
-    const PhotonMap map(std::vector<Photon>(500, p));
+    const PhotonMap map(std::vector<Photon>(500, p), Vec3(0, 0, 0));
     PhotonMap::Scratch scratch(16);
     PhaseMix phase;
     phase.add(0.3, 1.0);
@@ -368,7 +368,8 @@ TEST(Stress, PhotonMapOutgrowingTheBudgetIsRefused) {
 TEST(Stress, PhotonMapMemoryMatchesTheEstimate) {
     // PhotonTracer::kBytesPerStoredPhoton must not underestimate the peak of the pass and the
     // map built from it. Measured in a fresh process (this test alone, Release): 995000 stored
-    // photons, peak growth 69.3 MiB = 73 bytes a photon, 0.91 of the estimate (80 bytes).
+    // photons, peak growth 79.7 MiB = 84 bytes a photon, 0.91 of the estimate (92 bytes; 73 before
+    // FLANN kept its own reordered copy of the points).
     std::ofstream clear("/proc/self/clear_refs");
     if (!(clear << "5" << std::flush)) GTEST_SKIP() << "cannot reset the peak RSS";
     TempDir dir;
@@ -379,7 +380,7 @@ TEST(Stress, PhotonMapMemoryMatchesTheEstimate) {
     const uint64_t before = residentMemoryBytes();
     std::ofstream("/proc/self/clear_refs") << "5";
     PhotonPassStats stats;
-    const PhotonMap map(scene->tracePhotons(d.render, stats, nullptr));
+    const PhotonMap map(scene->tracePhotons(d.render, stats, nullptr), scene->photonOrigin());
     const uint64_t peak = peakMemoryBytes() - before;
     const uint64_t estimate = PhotonTracer::memoryForPhotons(stats.stored);
     std::cout << "stored " << stats.stored << " photons: peak growth " << formatBytes(peak)

@@ -197,7 +197,7 @@ TestRenderer::TestRenderer(const SceneDesc &desc) {
     photonPass_ = scene_->runsPhotonPass(st);
     if (photonPass_) {
         PhotonPassStats stats;
-        photons_ = PhotonMap(scene_->tracePhotons(st, stats, nullptr));
+        photons_ = PhotonMap(scene_->tracePhotons(st, stats, nullptr), scene_->photonOrigin());
     }
 
     // Pass 2 set-up.
