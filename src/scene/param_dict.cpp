@@ -157,12 +157,37 @@ bool ParamDict::has(const std::string &key) const {
     return json_->contains(key);
 }
 
+namespace {
+/// Control characters from the scene's own keys and strings, escaped as in JSON ("\n",
+/// "\u0001"), so that an error stays one line.
+std::string escapeControls(const std::string &text) {
+    std::string out;
+    out.reserve(text.size());
+    for (unsigned char c : text) {
+        if (c >= 0x20 && c != 0x7f) {
+            out += char(c);
+        } else if (c == '\n') {
+            out += "\\n";
+        } else if (c == '\t') {
+            out += "\\t";
+        } else if (c == '\r') {
+            out += "\\r";
+        } else {
+            char buf[8];
+            std::snprintf(buf, sizeof(buf), "\\u%04x", unsigned(c));
+            out += buf;
+        }
+    }
+    return out;
+}
+}  // namespace
+
 Error ParamDict::error(const std::string &key, const std::string &what) const {
     const std::string kp = keyPath(key);
     std::string where = record_->source;
     if (!kp.empty()) where = where.empty() ? kp : where + ": " + kp;
     if (where.empty()) where = "scene";
-    return inputError(where, what);
+    return inputError(escapeControls(where), escapeControls(what));
 }
 
 Error ParamDict::typeError(const std::string &key, const std::string &expected,
@@ -226,7 +251,8 @@ std::string ParamDict::toEnum(const json &v, const std::string &key,
     if (!v.is_string()) throw typeError(key, "a string", v);
     const std::string s = v.get<std::string>();
     if (std::find(allowed.begin(), allowed.end(), s) == allowed.end())
-        throw error(key, "must be one of " + joinList(allowed, true) + ", got \"" + s + "\"");
+        throw error(key, "must be one of " + joinList(allowed, true) + ", got " +
+                             describeJson(json(s)).substr(7));  // the quoted, escaped string
     return s;
 }
 
@@ -433,7 +459,7 @@ Error ParamDict::unknownKey(const std::string &parentPath, const std::string &ke
         what += " (expected one of: " + joinList(asked, false) + ")";
     std::string where = joinKeyPath(parentPath, key);
     if (!record_->source.empty()) where = record_->source + ": " + where;
-    return inputError(where, what);
+    return inputError(escapeControls(where), escapeControls(what));
 }
 
 }  // namespace vdbp

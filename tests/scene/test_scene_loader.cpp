@@ -337,6 +337,17 @@ TEST(SceneLoader, CameraAndTransformGeometry) {
               "[1,0,0]");
 }
 
+TEST(SceneLoader, ControlCharactersInKeysAndValuesStayOnOneLine) {
+    // Found by fuzz_scene: a JSON string with an escaped newline in it came back raw inside the
+    // error message, splitting it over two lines.
+    EXPECT_EQ(parseError(R"({"lights": [{"type": "environm\nt"}]})"),
+              "scene.json: lights[0].type: must be one of \"directional\", \"point\", \"spot\", "
+              "\"quad\", \"environment\", got \"environm\\nt\"");
+    const std::string unknown = parseError(R"({"camera": {"fo\u0001v": 40}})");
+    EXPECT_EQ(unknown.find('\x01'), std::string::npos) << unknown;
+    EXPECT_NE(unknown.find("fo\\u0001v"), std::string::npos) << unknown;
+}
+
 TEST(SceneLoader, NonFiniteNumbersRejected) {
     json j = json::parse(R"({"volumes": [{"file": "f.vdb"}]})");
     j["volumes"][0]["density_scale"] = std::numeric_limits<double>::infinity();
