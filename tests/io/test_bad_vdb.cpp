@@ -145,7 +145,9 @@ CaseResult checkCase(const std::string &path, const std::string &grid, const std
 /// byte changes with fixed seeds, which must be refused or read into sound values (a flip in a
 /// voxel value is harmless).
 void runCorpus(const std::string &source, const std::string &grid, int flips) {
-    // Under ASan every sandboxed read starts a fresh process (see runSandboxed): fewer flips.
+    // Every sandboxed read starts a fresh process (~50 ms in Release; see runSandboxed), so the
+    // flip counts are kept to what fits CI (the fuzzers explore further); under ASan, where a
+    // process start costs 0.1–0.5 s, an eighth of them.
     if (builtWithAddressSanitizer()) flips /= 8;
     PolicyScope policy(corpusPolicy());
     TempDir dir;
@@ -434,26 +436,26 @@ TEST(BadVdb, LibraryMessagesBecomeOnePrintableLine) {
 // ---------------------------------------------------------------------------------------------
 
 TEST(BadVdbCorpus, CloudSample) {
-    runCorpus(std::string(VDBP_SOURCE_DIR) + "/vdb_samples/cloud.vdb", "density", 250);
+    runCorpus(std::string(VDBP_SOURCE_DIR) + "/vdb_samples/cloud.vdb", "density", 120);
 }
 
 TEST(BadVdbCorpus, FireballSample) {
-    runCorpus(std::string(VDBP_SOURCE_DIR) + "/vdb_samples/fireball.vdb", "flame", 150);
+    runCorpus(std::string(VDBP_SOURCE_DIR) + "/vdb_samples/fireball.vdb", "flame", 80);
 }
 
 TEST(BadVdbCorpus, SharedBlenderHalfFloatCache) {
     REQUIRE_SHARED();
-    runCorpus(sharedVdb("misc/blender_halffloat_early_a.vdb"), "density", 400);
+    runCorpus(sharedVdb("misc/blender_halffloat_early_a.vdb"), "density", 200);
 }
 
 TEST(BadVdbCorpus, SharedBlenderFireCache) {
     REQUIRE_SHARED();
-    runCorpus(sharedVdb("blender_fire_a/fluid_data_0010.vdb"), "density", 200);
+    runCorpus(sharedVdb("blender_fire_a/fluid_data_0010.vdb"), "density", 100);
 }
 
 TEST(BadVdbCorpus, SharedHoudiniAndLevelSets) {
     REQUIRE_SHARED();
-    runCorpus(sharedVdb("misc/houdini_vel_vec3.vdb"), "vel", 100);
+    runCorpus(sharedVdb("misc/houdini_vel_vec3.vdb"), "vel", 50);
     runCorpus(sharedVdb("misc/levelset_sphere.vdb"), "", 40);
 }
 
