@@ -2,7 +2,7 @@
 # vdb_photon — run each libFuzzer target for a bounded time (what `make fuzz` does after building).
 #
 # Usage: tests/fuzz/run.sh BUILD_DIR [SECONDS] [TARGET...]
-#   BUILD_DIR  a build configured with VDB_PHOTON_BUILD_FUZZERS=ON (e.g. build-fuzz)
+#   BUILD_DIR  a build configured with VDB_PHOTON_BUILD_FUZZERS=ON (e.g. build-san)
 #   SECONDS    time per target, default 60 (FUZZ_SECONDS in the Makefile)
 #   TARGET     scene, vdb (default: both)
 # Each target starts from the committed seeds (tests/fuzz/corpus/TARGET, never written) plus
