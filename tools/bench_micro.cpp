@@ -244,7 +244,7 @@ const std::vector<Photon> &syntheticPhotons(size_t n) {
 const PhotonMap &syntheticMap(size_t n) {
     static std::map<size_t, std::unique_ptr<PhotonMap>> maps;
     auto &m = maps[n];
-    if (!m) m = std::make_unique<PhotonMap>(syntheticPhotons(n));
+    if (!m) m = std::make_unique<PhotonMap>(syntheticPhotons(n), Vec3(0, 0, 0));
     return *m;
 }
 

@@ -64,20 +64,28 @@ double PhotonIntegrator::densityRatio(const Vec3 &x, double r, const RGB &sigmaS
     return std::min(sigmaS.average() / mean, 8.0);
 }
 
-RGB PhotonIntegrator::gatherAt(March &m, double t, double weight) const {
+RGB PhotonIntegrator::gatherAt(March &m, double a, double h, double weight) const {
     const RenderSettings &st = scene_.settings;
     const double p = std::min(1.0, weight / kRouletteWeight);
     if (!(p > 0) || m.rng.uniform() >= p) return RGB(0.0);
-    const Vec3 x = m.ray.at(t);
-    const MediumPoint mp = scene_.media.sample(x, m.ts.acc, false);
+    // A uniform point of the stratum where the medium scatters: the stratum's weight already
+    // counts only where there is medium (∫T·σ_t), so a point in an empty part of it (in front of a
+    // dense cloud's edge, which may hold all the light the stratum sends) is drawn again; up to 8
+    // draws, then the stratum contributes nothing.
+    Vec3 x;
+    MediumPoint mp;
+    for (int tries = 0; tries < 8; ++tries) {
+        x = m.ray.at(a + m.rng.uniform() * h);
+        mp = scene_.media.sample(x, m.ts.acc, false);
+        if (!mp.sigmaS.isBlack()) break;
+    }
     if (mp.sigmaS.isBlack()) return RGB(0.0);
     double r = 0;
     RGB E = scene_.photons->estimate(x, -m.ray.dir, mp.phase, st.gatherK, st.maxGatherRadius,
                                      m.ts.scratch, &r, st.gatherPhaseOrder);
-    if (r > 0) {
-        m.lastRadius = r;
-        if (st.densityNormalizedGather) E *= densityRatio(x, r, mp.sigmaS, m.ts.acc);
-    }
+    if (r > 0) m.lastRadius = r;
+    if (!st.densityNormalizedGather) return E / p;  // per unit length, σ_s·L blurred over the ball
+    if (r > 0) E *= densityRatio(x, r, mp.sigmaS, m.ts.acc);
     // E estimates σ_s(x)·L_in; per unit of extinction that is ω(x)·L_in.
     const RGB sigmaT = mp.sigmaT();
     RGB perExtinction;
@@ -98,15 +106,21 @@ void PhotonIntegrator::gatherInStep(March &m, double a, double len, const RGB &t
             m.indH = gatherSpacing(m, sigmaT);
             double w = 0;  // share of the ray's radiance the stratum can add (for the roulette)
             for (int c = 0; c < 3; ++c) w = std::max(w, tStart[c] * -std::expm1(-sigmaT[c] * m.indH));
-            m.indE = gatherAt(m, m.indA + m.rng.uniform() * m.indH, w);
+            m.indE = gatherAt(m, m.indA, m.indH, w);
         }
         // Weight the stratum's ω·L_in by the exact ∫T·σ_t over its overlap with this step: the
         // light the step scatters there, consistent with what its transmittance takes away.
+        // (Without density normalisation the estimate is per unit length: weight ∫T.)
         const double t1 = std::min(b, m.indA + m.indH);
         if (!m.indE.isBlack()) {
+            const bool perLength = !scene_.settings.densityNormalizedGather;
             RGB w;
-            for (int c = 0; c < 3; ++c)
-                w[c] = tStart[c] * (std::exp(-sigmaT[c] * (t - a)) - std::exp(-sigmaT[c] * (t1 - a)));
+            for (int c = 0; c < 3; ++c) {
+                const double e0 = std::exp(-sigmaT[c] * (t - a)), e1 = std::exp(-sigmaT[c] * (t1 - a));
+                w[c] = tStart[c] * (!perLength              ? e0 - e1
+                                    : sigmaT[c] > 1e-12 ? (e0 - e1) / sigmaT[c]
+                                                        : (t1 - t) * e0);
+            }
             m.indirect += w * m.indE;
         }
         t = t1;

@@ -53,8 +53,10 @@ private:
     /// Photon estimates at the gather strata that fall inside the step [a, a+len).
     void gatherInStep(March &m, double a, double len, const RGB &tStart, const RGB &sigmaT) const;
     double gatherSpacing(const March &m, const RGB &sigmaT) const;
-    /// One photon estimate at ray distance t (Russian-rouletted by the stratum's weight).
-    RGB gatherAt(March &m, double t, double weight) const;
+    /// One photon estimate at a point of the stratum [a, a + h) where the medium scatters
+    /// (Russian-rouletted by the stratum's weight): ω·L_in, or σ_s·L_in without density
+    /// normalisation.
+    RGB gatherAt(March &m, double a, double h, double weight) const;
     /// Environment light left to the photon map (no shadow rays towards it).
     bool environmentByPhotons() const;
     double densityRatio(const Vec3 &x, double r, const RGB &sigmaS, Media::Accessor &acc) const;

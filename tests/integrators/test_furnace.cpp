@@ -137,6 +137,34 @@ TEST_P(Furnace, PhotonIntegratorEveryPixelIsOne) {
     EXPECT_LT(s.max, 1.0 + perPixel);
 }
 
+// Jensen & Christensen's plain estimate (density_normalized_gather false) is a per-length source
+// σ_s·L blurred over the gather ball; it once went through the per-extinction path, divided by
+// σ_t at the gather point, and blew up at density edges (noise per sample 18× the radiance on a
+// dense cube). Measured here: mean 1.008, min 0.983, max 1.046 (g = 0, depth 4, 1e6 photons).
+TEST(FurnacePlainGather, IsOneWithinFivePercent) {
+    TempDir dir;
+    const std::string vdb = dir.file("cube.vdb");
+    writeVdb(vdb, {makeCubeGrid("density", kN, kVoxel, 1.0f)});
+    SceneDesc d;
+    d.camera = camera(Vec3(0.3, 0.2, 3), Vec3(0, 0, 0), 20.0, 8, 8);
+    d.volumes.push_back(volumeDesc(vdb, RGB(0.0), RGB(4.0 / cubeThickness(kN, kVoxel)), 0.0));
+    d.lights.push_back(environmentLight(RGB(1.0), /*visible=*/true));
+    const bool full = !builtWithAddressSanitizer();
+    d.render.spp = full ? 32 : 4;
+    d.render.photons = full ? 1000000 : 100000;
+    d.render.gatherK = 64;
+    d.render.shadowRays = 16;
+    d.render.densityNormalizedGather = false;
+    TestRenderer r(d);
+    const ImageStats s = imageStats(r.render());
+    std::cout << "[ furnace  ] plain gather g=0 tau=4: mean " << s.mean << " min " << s.min << " max "
+              << s.max << std::endl;
+    EXPECT_NEAR(s.mean, 1.0, full ? 0.02 : 0.1);
+    if (!full) return;
+    EXPECT_GT(s.min, 0.95);
+    EXPECT_LT(s.max, 1.05);
+}
+
 INSTANTIATE_TEST_SUITE_P(AlbedoOne, Furnace,
                          testing::Values(FurnaceCase{0.0, 0.01}, FurnaceCase{0.0, 1.0},
                                          FurnaceCase{0.0, 4.0}, FurnaceCase{-0.9, 1.0},
