@@ -30,7 +30,7 @@
 // larger k for anisotropic media or a phase-weighted kNN.
 
 #include "io/read_sandbox.h"
-#include "support/test_scenes.h"
+#include "support/furnace.h"
 
 #include <gtest/gtest.h>
 
@@ -43,54 +43,16 @@ using namespace vdbp::test;
 
 namespace {
 
-constexpr int kN = 16;
-constexpr double kVoxel = 1.0 / 16;  // side (optical length) 1 world unit
-
 struct FurnaceCase {
     double g, tau;
 };
 void PrintTo(const FurnaceCase &c, std::ostream *os) { *os << "g=" << c.g << " tau=" << c.tau; }
 
 std::string caseName(const testing::TestParamInfo<FurnaceCase> &info) {
-    auto fmt = [](double x) {  // 0.9 -> "0p9", 4 -> "4"
-        std::ostringstream os;
-        os << x;
-        std::string s = os.str();
-        std::replace(s.begin(), s.end(), '.', 'p');
-        std::replace(s.begin(), s.end(), '-', 'm');
-        return s;
-    };
-    return "g" + fmt(info.param.g) + "_tau" + fmt(info.param.tau);
+    return furnaceCaseName(info.param.g, info.param.tau);
 }
 
-class Furnace : public testing::TestWithParam<FurnaceCase> {
-protected:
-    static void SetUpTestSuite() {
-        dir_ = new TempDir();
-        vdb_ = dir_->file("cube.vdb");
-        writeVdb(vdb_, {makeCubeGrid("density", kN, kVoxel, 1.0f)});
-    }
-    static void TearDownTestSuite() {
-        delete dir_;
-        dir_ = nullptr;
-    }
-
-    /// The albedo-1 cube seen from +z, filling the middle of a 16×16 image (with the
-    /// environment around it).
-    static SceneDesc scene(const FurnaceCase &c, RenderSettings::Integrator integrator) {
-        SceneDesc d;
-        d.camera = camera(Vec3(0.3, 0.2, 3), Vec3(0, 0, 0), 30.0, 16, 16);
-        d.volumes.push_back(volumeDesc(vdb_, RGB(0.0), RGB(c.tau / cubeThickness(kN, kVoxel)), c.g));
-        d.lights.push_back(environmentLight(RGB(1.0), /*visible=*/true));
-        d.render.integrator = integrator;
-        return d;
-    }
-
-    static TempDir *dir_;
-    static std::string vdb_;
-};
-TempDir *Furnace::dir_ = nullptr;
-std::string Furnace::vdb_;
+class Furnace : public testing::TestWithParam<FurnaceCase> {};
 
 void report(const char *integrator, const FurnaceCase &c, const ImageStats &s) {
     std::cout << "[ furnace  ] " << integrator << " g=" << c.g << " tau=" << c.tau << ": mean " << s.mean
@@ -101,7 +63,8 @@ void report(const char *integrator, const FurnaceCase &c, const ImageStats &s) {
 
 TEST_P(Furnace, PathTracerImageMeanIsOne) {
     const FurnaceCase c = GetParam();
-    SceneDesc d = scene(c, RenderSettings::Integrator::Path);
+    // The cube fills the middle of a 16×16 image, with the environment around it.
+    SceneDesc d = furnaceScene(c.g, c.tau, RenderSettings::Integrator::Path, 30.0, 16);
     d.render.spp = 64;
     TestRenderer r(d);
     const Image img = r.render();
@@ -114,8 +77,7 @@ TEST_P(Furnace, PathTracerImageMeanIsOne) {
 
 TEST_P(Furnace, PhotonIntegratorEveryPixelIsOne) {
     const FurnaceCase c = GetParam();
-    SceneDesc d = scene(c, RenderSettings::Integrator::Photon);
-    d.camera = camera(Vec3(0.3, 0.2, 3), Vec3(0, 0, 0), 20.0, 8, 8);
+    SceneDesc d = furnaceScene(c.g, c.tau, RenderSettings::Integrator::Photon, 20.0, 8);
     // Under AddressSanitizer (several times slower) a smaller run, checked for its mean only.
     const bool full = !builtWithAddressSanitizer();
     d.render.spp = !full ? 8 : (c.g == 0.0 ? 128 : 64);  // 64 spp: one g = 0 pixel at 0.978
@@ -142,13 +104,7 @@ TEST_P(Furnace, PhotonIntegratorEveryPixelIsOne) {
 // σ_t at the gather point, and blew up at density edges (noise per sample 18× the radiance on a
 // dense cube). Measured here: mean 1.008, min 0.983, max 1.046 (g = 0, depth 4, 1e6 photons).
 TEST(FurnacePlainGather, IsOneWithinFivePercent) {
-    TempDir dir;
-    const std::string vdb = dir.file("cube.vdb");
-    writeVdb(vdb, {makeCubeGrid("density", kN, kVoxel, 1.0f)});
-    SceneDesc d;
-    d.camera = camera(Vec3(0.3, 0.2, 3), Vec3(0, 0, 0), 20.0, 8, 8);
-    d.volumes.push_back(volumeDesc(vdb, RGB(0.0), RGB(4.0 / cubeThickness(kN, kVoxel)), 0.0));
-    d.lights.push_back(environmentLight(RGB(1.0), /*visible=*/true));
+    SceneDesc d = furnaceScene(0.0, 4.0, RenderSettings::Integrator::Photon, 20.0, 8);
     const bool full = !builtWithAddressSanitizer();
     d.render.spp = full ? 32 : 4;
     d.render.photons = full ? 1000000 : 100000;

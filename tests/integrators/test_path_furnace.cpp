@@ -23,7 +23,7 @@
 //   100      0.9917 ± 0.0065        0.9999 ± 0.0079        1.0019 ± 0.0063         1.1–1.6 s
 //   1000     1.011 ± 0.017          1.009 ± 0.025          0.9998 ± 0.017          1.1–1.8 s
 // At 64× the spp, τ = 1: 0.9991 ± 0.0006, 0.9996 ± 0.0007, 0.9995 ± 0.0006 (no bias at 0.1%).
-#include "support/test_scenes.h"
+#include "support/furnace.h"
 
 #include <gtest/gtest.h>
 
@@ -38,8 +38,6 @@ using namespace vdbp::test;
 
 namespace {
 
-constexpr int kN = 16;
-constexpr double kVoxel = 1.0 / 16;  // side 1 world unit
 constexpr int kRes = 8;
 
 struct FurnaceCase {
@@ -50,46 +48,18 @@ struct FurnaceCase {
 void PrintTo(const FurnaceCase &c, std::ostream *os) { *os << "g=" << c.g << " tau=" << c.tau; }
 
 std::string caseName(const testing::TestParamInfo<FurnaceCase> &info) {
-    auto fmt = [](double x) {  // 0.9 -> "0p9", -0.9 -> "m0p9", 0.001 -> "0p001"
-        std::ostringstream os;
-        os << x;
-        std::string s = os.str();
-        std::replace(s.begin(), s.end(), '.', 'p');
-        std::replace(s.begin(), s.end(), '-', 'm');
-        std::replace(s.begin(), s.end(), '+', '_');
-        return s;
-    };
-    return "g" + fmt(info.param.g) + "_tau" + fmt(info.param.tau);
+    return furnaceCaseName(info.param.g, info.param.tau);
 }
 
 class PathFurnace : public testing::TestWithParam<FurnaceCase> {
 protected:
-    static void SetUpTestSuite() {
-        dir_ = new TempDir();
-        vdb_ = dir_->file("cube.vdb");
-        writeVdb(vdb_, {makeCubeGrid("density", kN, kVoxel, 1.0f)});
-    }
-    static void TearDownTestSuite() {
-        delete dir_;
-        dir_ = nullptr;
-    }
-
     /// The albedo-1 cube seen from +z, slightly off-axis; the view (14°) stays inside the cube.
     static SceneDesc scene(const FurnaceCase &c) {
-        SceneDesc d;
-        d.camera = camera(Vec3(0.3, 0.2, 3), Vec3(0, 0, 0), 14.0, kRes, kRes);
-        d.volumes.push_back(volumeDesc(vdb_, RGB(0.0), RGB(c.tau / cubeThickness(kN, kVoxel)), c.g));
-        d.lights.push_back(environmentLight(RGB(1.0), /*visible=*/true));
-        d.render.integrator = RenderSettings::Integrator::Path;
+        SceneDesc d = furnaceScene(c.g, c.tau, RenderSettings::Integrator::Path, 14.0, kRes);
         d.render.spp = c.spp;
         return d;
     }
-
-    static TempDir *dir_;
-    static std::string vdb_;
 };
-TempDir *PathFurnace::dir_ = nullptr;
-std::string PathFurnace::vdb_;
 
 /// Mean and standard error of per-pixel values (R, G, B averaged per pixel).
 struct PixelStats {

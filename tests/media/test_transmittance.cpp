@@ -8,6 +8,8 @@
 
 #include <gtest/gtest.h>
 
+#include <array>
+
 #include <cmath>
 
 using namespace vdbp;
@@ -268,13 +270,26 @@ Media heterogeneousMedia() {
     return makeMedia({{a, noisy}, {b, coarse}});
 }
 
-double cellMajorant(const MajorantGrid &g, const Vec3 &p) {
-    int c[3];
+/// The cell of `g` holding p.
+std::array<int, 3> cellOf(const MajorantGrid &g, const Vec3 &p) {
+    std::array<int, 3> c{};
     for (int a = 0; a < 3; ++a) {
         const double size = (g.bounds().hi[a] - g.bounds().lo[a]) / g.res(a);
         c[a] = std::clamp(int(std::floor((p[a] - g.bounds().lo[a]) / size)), 0, g.res(a) - 1);
     }
+    return c;
+}
+
+double cellMajorant(const MajorantGrid &g, const Vec3 &p) {
+    const auto c = cellOf(g, p);
     return g.cell(c[0], c[1], c[2]);
+}
+
+/// A uniform point of the box.
+Vec3 uniformIn(const Box3 &b, Rng &rng) {
+    return {b.lo.x() + rng.uniform() * (b.hi.x() - b.lo.x()),
+            b.lo.y() + rng.uniform() * (b.hi.y() - b.lo.y()),
+            b.lo.z() + rng.uniform() * (b.hi.z() - b.lo.z())};
 }
 
 }  // namespace
@@ -288,9 +303,7 @@ TEST(MajorantGrid, BoundsSigmaTAtRandomPoints) {
     Rng rng(5, 6);
     int violations = 0, inside = 0;
     for (int i = 0; i < 300000; ++i) {
-        const Vec3 p(b.lo.x() + rng.uniform() * (b.hi.x() - b.lo.x()),
-                     b.lo.y() + rng.uniform() * (b.hi.y() - b.lo.y()),
-                     b.lo.z() + rng.uniform() * (b.hi.z() - b.lo.z()));
+        const Vec3 p = uniformIn(b, rng);
         const double st = media.sample(p, acc, false).sigmaT().maxComponent();
         if (st > 0) ++inside;
         const double maj = cellMajorant(media.majorants(), p);
@@ -314,14 +327,8 @@ TEST(MajorantGrid, MinorantsBoundSigmaTFromBelow) {
     Rng rng(9, 10);
     int violations = 0, positive = 0;
     for (int i = 0; i < 300000; ++i) {
-        const Vec3 p(b.lo.x() + rng.uniform() * (b.hi.x() - b.lo.x()),
-                     b.lo.y() + rng.uniform() * (b.hi.y() - b.lo.y()),
-                     b.lo.z() + rng.uniform() * (b.hi.z() - b.lo.z()));
-        int c[3];
-        for (int a = 0; a < 3; ++a) {
-            const double size = (g.bounds().hi[a] - g.bounds().lo[a]) / g.res(a);
-            c[a] = std::clamp(int(std::floor((p[a] - g.bounds().lo[a]) / size)), 0, g.res(a) - 1);
-        }
+        const Vec3 p = uniformIn(b, rng);
+        const auto c = cellOf(g, p);
         const double minorant = g.minorant(c[0], c[1], c[2]);
         EXPECT_LE(minorant, g.cell(c[0], c[1], c[2]));
         positive += minorant > 0;

@@ -1,0 +1,42 @@
+#include "support/furnace.h"
+
+#include <algorithm>
+#include <sstream>
+
+namespace vdbp::test {
+
+const std::string &furnaceCubeVdb() {
+    static TempDir dir;
+    static const std::string path = [] {
+        const std::string p = dir.file("cube.vdb");
+        writeVdb(p, {makeCubeGrid("density", kFurnaceN, kFurnaceVoxel, 1.0f)});
+        return p;
+    }();
+    return path;
+}
+
+SceneDesc furnaceScene(double g, double tau, RenderSettings::Integrator integrator, double fovDeg,
+                       int res) {
+    SceneDesc d;
+    d.camera = camera(Vec3(0.3, 0.2, 3), Vec3(0, 0, 0), fovDeg, res, res);
+    d.volumes.push_back(volumeDesc(furnaceCubeVdb(), RGB(0.0),
+                                   RGB(tau / cubeThickness(kFurnaceN, kFurnaceVoxel)), g));
+    d.lights.push_back(environmentLight(RGB(1.0), /*visible=*/true));
+    d.render.integrator = integrator;
+    return d;
+}
+
+std::string furnaceCaseName(double g, double tau) {
+    auto fmt = [](double x) {
+        std::ostringstream os;
+        os << x;
+        std::string s = os.str();
+        std::replace(s.begin(), s.end(), '.', 'p');
+        std::replace(s.begin(), s.end(), '-', 'm');
+        std::replace(s.begin(), s.end(), '+', '_');
+        return s;
+    };
+    return "g" + fmt(g) + "_tau" + fmt(tau);
+}
+
+}  // namespace vdbp::test
