@@ -13,6 +13,7 @@
 #include "core/error.h"
 #include "core/memory.h"
 #include "integrators/renderer.h"
+#include "io/read_sandbox.h"
 #include "io/vdb_reader.h"
 #include "photons/photon_tracer.h"
 #include "scene/quicklook.h"
@@ -370,6 +371,9 @@ TEST(Stress, PhotonMapMemoryMatchesTheEstimate) {
     // map built from it. Measured in a fresh process (this test alone, Release): 995000 stored
     // photons, peak growth 79.7 MiB = 84 bytes a photon, 0.91 of the estimate (92 bytes; 73 before
     // FLANN kept its own reordered copy of the points).
+    // ASan's allocator adds redzones and keeps freed memory in quarantine (hundreds of MiB):
+    // its peak says nothing about a Release build.
+    if (builtWithAddressSanitizer()) GTEST_SKIP() << "memory use under AddressSanitizer is not representative";
     std::ofstream clear("/proc/self/clear_refs");
     if (!(clear << "5" << std::flush)) GTEST_SKIP() << "cannot reset the peak RSS";
     TempDir dir;
