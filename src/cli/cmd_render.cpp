@@ -44,8 +44,7 @@ SceneDesc describeScene(const RenderOptions &o) {
     if (o.spp) r.spp = *o.spp;
     if (o.threads) r.threads = *o.threads;
     if (o.seed) r.seed = *o.seed;
-    if (o.integrator)
-        r.integrator = *o.integrator == "path" ? RenderSettings::Integrator::Path : RenderSettings::Integrator::Photon;
+    if (o.integrator) integratorFromName(*o.integrator, r.integrator);  // validated by RenderOptions
     for (const std::string &a : o.aovs) r.aovs.push_back(a);
     return d;
 }
@@ -197,7 +196,7 @@ int runRender(const RenderOptions &o) {
     std::ostringstream sum;
     sum << "vdb_photon: wrote " << o.output << " (" << desc.camera.width << "x" << desc.camera.height
         << ", " << st.spp << " spp, "
-        << (st.integrator == RenderSettings::Integrator::Path ? "path" : "photon") << ")\n";
+        << integratorName(st.integrator) << ")\n";
     sum << "  load        " << loadSeconds << " s\n";
     if (photonPass)
         sum << "  pass 1      " << pstats.seconds << " s: " << pstats.emitted << " photons emitted, "

@@ -23,8 +23,8 @@ std::string RenderOptions::validate() const {
     if (spp && *spp < 1) return "render: --spp must be >= 1";
     if (spp && *spp > 1000000) return "render: --spp must be <= 1000000";
     if (threads && *threads < 0) return "render: --threads must be >= 0 (0 = all)";
-    if (integrator && *integrator != "photon" && *integrator != "path")
-        return "render: --integrator must be 'photon' or 'path', not '" + *integrator + "'";
+    if (integrator && *integrator != "photon" && *integrator != "path" && *integrator != "single")
+        return "render: --integrator must be 'photon', 'path' or 'single', not '" + *integrator + "'";
     if (up != "y" && up != "z") return "render: --up must be 'y' or 'z'";
     if (resolution && (resolution->size() != 2 || (*resolution)[0] < 1 || (*resolution)[1] < 1 ||
                        (*resolution)[0] > kMaxResolution || (*resolution)[1] > kMaxResolution))

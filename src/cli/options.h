@@ -18,7 +18,7 @@ struct RenderOptions {
     std::optional<int> spp;
     std::optional<int> threads;
     std::optional<unsigned long long> seed;
-    std::optional<std::string> integrator;  ///< "photon" | "path"
+    std::optional<std::string> integrator;  ///< "photon" | "path" | "single"
     std::vector<std::string> sets;   ///< --set key.path=value
     std::vector<std::string> aovs;   ///< --aov direct,indirect,...
     std::string up = "y";            ///< quick look: the file's up axis

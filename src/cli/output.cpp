@@ -46,7 +46,7 @@ ImageMetadata metadataFor(const RenderOptions &o, const SceneDesc &d, const Outp
     m["vdbp/scene"] = o.input;
     m["vdbp/scene_hash"] = "fnv1a64:" + fileHash(o.input);
     m["vdbp/frame"] = std::to_string(o.frame);
-    m["vdbp/integrator"] = r.integrator == RenderSettings::Integrator::Path ? "path" : "photon";
+    m["vdbp/integrator"] = integratorName(r.integrator);
     m["vdbp/spp"] = std::to_string(r.spp);
     m["vdbp/seed"] = std::to_string(r.seed);
     m["vdbp/photons_emitted"] = std::to_string(rec.photonsEmitted);

@@ -37,6 +37,8 @@ double Integrator::backgroundHit(const Ray &ray, RGB &L) const {
 std::unique_ptr<Integrator> createIntegrator(const SceneView &scene) {
     if (scene.settings.integrator == RenderSettings::Integrator::Path)
         return std::make_unique<PathIntegrator>(scene);
+    // Photon, and single scattering: the same ray marcher, without a photon map for the latter
+    // (Scene::runsPhotonPass is false for it), so it adds direct light and emission only.
     return std::make_unique<PhotonIntegrator>(scene);
 }
 

@@ -67,7 +67,9 @@ struct LightDesc {
 };
 
 struct RenderSettings {
-    enum class Integrator { Photon, Path };
+    /// photon: Jensen & Christensen; path: the unbiased reference; single: single scattering
+    /// only (the ray marcher's shadow rays and emission, no photon pass), the quick preview.
+    enum class Integrator { Photon, Path, Single };
     Integrator integrator = Integrator::Photon;
     long long photons = 500000;  ///< photons emitted in pass 1
     int gatherK = 32;            ///< k nearest photons in the radiance estimate
@@ -88,6 +90,22 @@ struct RenderSettings {
     int threads = 0;             ///< 0 = all the process may use
     std::vector<std::string> aovs;
 };
+
+/// "photon", "path", "single" (scene files, --integrator, EXR metadata).
+inline const char *integratorName(RenderSettings::Integrator i) {
+    switch (i) {
+    case RenderSettings::Integrator::Path: return "path";
+    case RenderSettings::Integrator::Single: return "single";
+    default: return "photon";
+    }
+}
+/// The inverse of integratorName(); false for any other name.
+inline bool integratorFromName(const std::string &name, RenderSettings::Integrator &out) {
+    for (auto i : {RenderSettings::Integrator::Photon, RenderSettings::Integrator::Path,
+                   RenderSettings::Integrator::Single})
+        if (name == integratorName(i)) { out = i; return true; }
+    return false;
+}
 
 struct ColorDesc {
     std::string renderingSpace = "ACEScg";  ///< scene RGB values and the EXR are in this space

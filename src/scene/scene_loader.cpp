@@ -357,9 +357,7 @@ RenderSettings parseRender(ParamDict d) {
     using R = ParamRange;
     d.describeAs("the render settings");
     RenderSettings r;
-    const std::string integrator = d.getEnum("integrator", "photon", {"photon", "path"});
-    r.integrator = integrator == "path" ? RenderSettings::Integrator::Path
-                                        : RenderSettings::Integrator::Photon;
+    integratorFromName(d.getEnum("integrator", "photon", {"photon", "path", "single"}), r.integrator);
     r.photons = d.getInt64("photons", r.photons, R::atLeast(0));
     r.gatherK = d.getInt("gather_k", r.gatherK, R::atLeast(1));
     r.maxGatherRadius = d.getDouble("max_gather_radius", r.maxGatherRadius, R::atLeast(0));

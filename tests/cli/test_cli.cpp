@@ -174,7 +174,7 @@ TEST(Cli, RenderIsIndependentOfTheThreadCount) {
     const std::string vdb = dir.file("cube.vdb");
     writeCube(vdb);
     const std::string scene = writeScene(dir, vdb);
-    for (const char *integrator : {"photon", "path"}) {
+    for (const char *integrator : {"photon", "path", "single"}) {
         std::vector<float> images[2];
         int w = 0, h = 0;
         for (int threads : {1, 2}) {

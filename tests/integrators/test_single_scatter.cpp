@@ -253,3 +253,22 @@ TEST_F(SingleScatter, PhotonMarcherDirectAovIsSingleScatteringWithPhotons) {
         EXPECT_GT(e.indirect[c], 0.05 * expected[c]) << "multiple scattering is there too";
     }
 }
+
+TEST_F(SingleScatter, SingleIntegratorSkipsThePhotonPassAndMatchesTheIntegral) {
+    // `integrator: single` (issue 5's quick preview): no photon pass even with photons asked
+    // for, no indirect light, and the single-scattering integral.
+    const Geometry &geo = kWithPhotons;
+    SceneDesc d = scene(geo, RenderSettings::Integrator::Single);
+    d.render.photons = 20000;
+    TestRenderer r(d);
+    EXPECT_EQ(r.photonMap(), nullptr);
+    EXPECT_FALSE(r.scene().runsPhotonPass(r.settings()));
+    const Ray ray = cameraRays()[0];
+    const RGB expected = singleScatterIntegral(ray, geo);
+    const RayEstimate e = r.evalRay(ray, 1024);
+    report("single", geo, 0, expected, e.mean, e.stdError);
+    for (int c = 0; c < 3; ++c) {
+        EXPECT_NEAR(e.mean[c], expected[c], 4 * e.stdError[c] + 1e-3 * expected[c]) << "channel " << c;
+        EXPECT_EQ(e.indirect[c], 0.0);
+    }
+}

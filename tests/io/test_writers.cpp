@@ -298,7 +298,9 @@ TEST(ExrWriter, HalfRoundTripsWithEveryCompression) {
                     ++lossyCount;
                 }
             }
-        if (lossy) EXPECT_LT(lossyError / double(lossyCount), 0.005);
+        if (lossy) {
+            EXPECT_LT(lossyError / double(lossyCount), 0.005);
+        }
     }
     EXPECT_EQ(dir.entries().size(), 4u);
 }

@@ -249,7 +249,9 @@ TEST(Lights, SpotSampleLiAppliesTheFalloff) {
         ASSERT_TRUE(l->sampleLi(p, Vec3(1, 0, 0), PhaseMix(), rng, s)) << deg;
         EXPECT_NEAR(s.dist, 2.5, 1e-12);
         EXPECT_NEAR(s.Li.r, 50.0 * spot->falloff(std::cos(th)) / 6.25, 1e-9) << deg;
-        if (deg <= 20) EXPECT_NEAR(s.Li.r, 50.0 / 6.25, 1e-9) << deg;
+        if (deg <= 20) {
+            EXPECT_NEAR(s.Li.r, 50.0 / 6.25, 1e-9) << deg;
+        }
     }
     LiSample s;
     EXPECT_FALSE(l->sampleLi(pos + Vec3(std::sin(0.6), -std::cos(0.6), 0), Vec3(1, 0, 0), PhaseMix(), rng, s))
