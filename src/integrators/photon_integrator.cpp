@@ -28,10 +28,10 @@ struct PhotonIntegrator::March {
     RGB direct{0.0}, indirect{0.0}, emission{0.0};
     double prevSigma = -1, prevE = -1; ///< previous step's max-channel σ_t, T·σ_a·Le (−1: none yet)
     // The current stratum of the photon-gather sampling, [indA, indA + indH), and the estimate
-    // gathered at a uniformly chosen point of it.
+    // gathered at a uniformly chosen point of it (where the medium scatters).
     bool indStarted = false;
     double indA = 0, indH = 0;
-    RGB indE{0.0};              ///< its in-scattered radiance per unit extinction, ω·L_in
+    RGB indE{0.0};              ///< ω·L_in; σ_s·L_in without density normalisation
     double lastRadius = 0;      ///< gather radius of the last estimate
     double depth = kInfinity;
     bool done = false;
@@ -140,14 +140,14 @@ void PhotonIntegrator::marchStep(March &m, double a, double len, int depth) cons
     const MediumPoint mq = scene_.media.sample(m.ray.at(a + (1.0 - u) * len), m.ts.acc,
                                                scene_.media.hasEmission());
     const RGB sigmaT = (mp.sigmaT() + mq.sigmaT()) * 0.5;  // the step's mean σ_t
+    // The emission source σ_a·Le, like σ_t, as the mean of both samples (exact for a linear
+    // ramp, and for a pure absorber of uniform Le it gives exactly Le·(1 − e^{−τ}) per step).
+    const RGB emission = (mp.emission + mq.emission) * 0.5;
 
     // Halve the step where the medium changes too fast: by optical depth across the step or
     // from the previous step, or by the emitted radiance this step would add relative to the
     // previous one. (The lighting estimates are noisy, so they do not drive the subdivision;
     // the medium does.)
-    // The emission source σ_a·Le, like σ_t, as the mean of both samples (exact for a linear
-    // ramp, and for a pure absorber of uniform Le it gives exactly Le·(1 − e^{−τ}) per step).
-    const RGB emission = (mp.emission + mq.emission) * 0.5;
     const double e = (m.T * emission).average();  // emitted radiance per unit length here
     if (depth < st.maxSubdivisions) {
         const double across = (mp.sigmaT() - mq.sigmaT()).maxAbs();
