@@ -63,10 +63,7 @@ double secondsSince(std::chrono::steady_clock::time_point t) {
 TEST(Convergence, PhotonErrorFallsWithPhotonCount) {
     TempDir dir;
     const std::string vdb = dir.file("blob.vdb");
-    writeVdb(vdb, {makeCubeGrid("density", kN, kVoxel, [](int i, int j, int k) {
-                 const Vec3 p = cubeVoxelCenter(kN, kVoxel, Vec3(0, 0, 0), i, j, k);
-                 return float(std::max(0.0, 1.0 - p.lengthSqr() / (kRadius * kRadius)));
-             })});
+    writeVdb(vdb, {makeBlobGrid("density", kN, kVoxel, kRadius)});
 
     // Reference: two independent path-traced halves, averaged.
     auto start = std::chrono::steady_clock::now();

@@ -32,10 +32,7 @@ protected:
     static void SetUpTestSuite() {
         dir_ = new TempDir();
         vdb_ = dir_->file("blob.vdb");
-        writeVdb(vdb_, {makeCubeGrid("density", kN, kVoxel, [](int i, int j, int k) {
-                     const Vec3 p = cubeVoxelCenter(kN, kVoxel, Vec3(0, 0, 0), i, j, k);
-                     return float(std::max(0.0, 1.0 - p.lengthSqr() / (kRadius * kRadius)));
-                 })});
+        writeVdb(vdb_, {makeBlobGrid("density", kN, kVoxel, kRadius)});
     }
     static void TearDownTestSuite() {
         delete dir_;

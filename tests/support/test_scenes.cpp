@@ -84,6 +84,13 @@ openvdb::FloatGrid::Ptr makeCubeGrid(const std::string &name, int n, double voxe
     return grid;
 }
 
+openvdb::FloatGrid::Ptr makeBlobGrid(const std::string &name, int n, double voxel, double radius) {
+    return makeCubeGrid(name, n, voxel, [=](int i, int j, int k) {
+        const Vec3 p = cubeVoxelCenter(n, voxel, Vec3(0, 0, 0), i, j, k);
+        return float(std::max(0.0, 1.0 - p.lengthSqr() / (radius * radius)));
+    });
+}
+
 Vec3 cubeVoxelCenter(int n, double voxel, const Vec3 &center, int i, int j, int k) {
     return center + Vec3(i - 0.5 * (n - 1), j - 0.5 * (n - 1), k - 0.5 * (n - 1)) * voxel;
 }

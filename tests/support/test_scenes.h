@@ -72,6 +72,11 @@ openvdb::FloatGrid::Ptr makeBoxGrid(const std::string &name, const openvdb::Coor
 openvdb::FloatGrid::Ptr makeCubeGrid(const std::string &name, int n, double voxel,
                                      const VoxelFn &f, const Vec3 &center = Vec3(0, 0, 0));
 
+/// A smooth blob: a cube grid of n³ voxels centred on the origin whose density falls from 1 at
+/// the centre as 1 − |p|²/radius², zero outside the radius (the multiple-scattering scene of
+/// the photon-vs-path, convergence and invariance tests).
+openvdb::FloatGrid::Ptr makeBlobGrid(const std::string &name, int n, double voxel, double radius);
+
 /// The integral of the trilinear density of a cube grid of value 1 along an axis line through
 /// its plateau: n·voxel.
 inline double cubeThickness(int n, double voxel) { return n * voxel; }
