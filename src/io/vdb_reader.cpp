@@ -388,17 +388,15 @@ std::string gibText(uint64_t bytes) {
     return buf;
 }
 
-/// Runs @p work for @p file in a sandbox child; returns its payload when it succeeded, else
-/// throws the one-line error for what happened. @p what names the grid(s) ("grid 'density'").
-/// @p request names the same work for the child, which is exec'd afresh (see
-/// runSandboxed); sandboxChildEntry() below runs it.
+/// Runs @p request ("info FILE" or "scalar FILE GRID KEY AS_FOG") for @p file in a sandbox
+/// child exec'd afresh (runSandboxed; sandboxChildEntry() below does the work); returns its
+/// payload when it succeeded, else throws the one-line error for what happened. @p what names
+/// the grid(s) ("grid 'density'").
 std::string readInSandbox(const std::string &file, const std::string &what,
-                          const std::function<std::string()> &work,
                           const std::vector<std::string> &request) {
     const uint64_t bytes = checkFile(file);  // cheap refusals need no child
     const SandboxLimits limits = limitsFor(vdbReadPolicy(), bytes);
-    const SandboxOutcome r =
-        runSandboxed(work, limits, request);
+    const SandboxOutcome r = runSandboxed([] { return std::string(); }, limits, request);
     const std::string prefix = what.empty() ? std::string() : what + ": ";
     const std::string corrupt = prefix + "corrupt VDB file (the OpenVDB reader ";
     using S = SandboxOutcome::Status;
@@ -517,8 +515,7 @@ std::vector<GridInfo> readGridInfo(const std::string &file) {
         return readGridInfoDirect(file);
     }
     // The child's summaries are all the parent needs: the file is read once, in the child.
-    return decodeInfos(readInSandbox(
-        file, "", [&] { return encodeInfos(readGridInfoDirect(file)); }, {"info", file}));
+    return decodeInfos(readInSandbox(file, "", {"info", file}));
 }
 
 ScalarGrid readScalarGrid(const std::string &file, const std::string &gridName,
@@ -527,13 +524,8 @@ ScalarGrid readScalarGrid(const std::string &file, const std::string &gridName,
     const VdbReadPolicy policy = vdbReadPolicy();
     const bool asFog = policy.levelSetAsFog;
     if (!inSandboxChild() && policy.sandbox)
-        readInSandbox(
-            file, "grid '" + gridName + "'",
-            [&] {
-                readScalarGridDirect(file, gridName, keyPath, /*fixValues=*/false, asFog);
-                return std::string();
-            },
-            {"scalar", file, gridName, keyPath, asFog ? "levelset-as-fog" : ""});
+        readInSandbox(file, "grid '" + gridName + "'",
+                      {"scalar", file, gridName, keyPath, asFog ? "levelset-as-fog" : ""});
     std::shared_lock<std::shared_mutex> lock(forkGuard(), std::defer_lock);
     if (!inSandboxChild()) lock.lock();
     return readScalarGridDirect(file, gridName, keyPath, /*fixValues=*/true, asFog);
