@@ -202,6 +202,10 @@ int runRender(const RenderOptions &o) {
         sum << "  pass 1      " << pstats.seconds << " s: " << pstats.emitted << " photons emitted, "
             << pstats.stored << " stored; kd-tree " << indexSeconds << " s\n";
     sum << "  pass 2      " << rstats.seconds << " s: " << rstats.cameraSamples << " camera samples\n";
+    const WorkCounts &w = rstats.work;
+    verbose("pass 2 work: ", w.marchSteps, " march steps, ", w.densityLookups, " density lookups, ",
+            w.emissionLookups, " emission lookups, ", w.shadowRays, " shadow rays, ", w.photonQueries,
+            " photon queries");
     sum << "  total       " << secondsSince(tStart) << " s, peak memory " << formatBytes(peakMemoryBytes());
     if (!o.quiet) info(sum.str());
     return kExitOk;

@@ -15,6 +15,7 @@ RGB Integrator::directLight(const Vec3 &p, const Vec3 &dOut, const PhaseMix &pha
         if (!light->sampleLi(p, dOut, phase, rng, s) || !(s.pdf > 0)) continue;
         const double f = s.phaseSampled ? 1.0 : phase.eval(-s.wi, dOut) / s.pdf;
         if (!(f > 0)) continue;
+        ++acc.counts.shadowRays;
         const RGB Tr = transmittance(scene_.media, acc, {p, s.wi}, 0.0, s.dist, rng);
         sum += s.Li * Tr * f;
     }

@@ -1,5 +1,7 @@
 #include "integrators/photon_integrator.h"
 
+#include "media/free_flight.h"
+
 namespace vdbp {
 
 namespace {
@@ -80,17 +82,67 @@ RGB PhotonIntegrator::gatherAt(March &m, double a, double h, double weight) cons
         if (!mp.sigmaS.isBlack()) break;
     }
     if (mp.sigmaS.isBlack()) return RGB(0.0);
+    const RGB sigmaT = mp.sigmaT();
+    if (st.finalGather) {
+        // ω(x)·∫p·L_in by one phase-sampled ray (per unit length: σ_s(x)·∫p·L_in).
+        const RGB F = finalGather(m, x, mp.phase);
+        if (!st.densityNormalizedGather) return mp.sigmaS * F / p;
+        RGB albedo;
+        for (int c = 0; c < 3; ++c) albedo[c] = sigmaT[c] > 0 ? mp.sigmaS[c] / sigmaT[c] : 0.0;
+        return albedo * F / p;
+    }
     double r = 0;
+    ++m.ts.acc.counts.photonQueries;
     RGB E = scene_.photons->estimate(x, -m.ray.dir, mp.phase, st.gatherK, st.maxGatherRadius,
                                      m.ts.scratch, &r, st.gatherPhaseOrder);
     if (r > 0) m.lastRadius = r;
     if (!st.densityNormalizedGather) return E / p;  // per unit length, σ_s·L blurred over the ball
     if (r > 0) E *= densityRatio(x, r, mp.sigmaS, m.ts.acc);
     // E estimates σ_s(x)·L_in; per unit of extinction that is ω(x)·L_in.
-    const RGB sigmaT = mp.sigmaT();
     RGB perExtinction;
     for (int c = 0; c < 3; ++c) perExtinction[c] = sigmaT[c] > 0 ? E[c] / sigmaT[c] : 0.0;
     return perExtinction / p;
+}
+
+RGB PhotonIntegrator::finalGather(March &m, const Vec3 &x, const PhaseMix &phase) const {
+    const RenderSettings &st = scene_.settings;
+    const Media &media = scene_.media;
+    // The light arriving at x along dIn and scattering into the camera ray's direction: dIn drawn
+    // with density p(dIn → dOut), so the phase function needs no weight.
+    const Vec3 dOut = -m.ray.dir;
+    const double u1 = m.rng.uniform(), u2 = m.rng.uniform();
+    const Vec3 dIn = phase.sample(dOut, u1, u2);
+    const Ray back{x, -dIn};
+    // Spectral tracking back along the ray to where that light last scattered, x', collecting
+    // the emission on the way (light emitted towards x).
+    RGB beta(1.0), F(0.0);
+    const RealCollision rc = trackToCollision(
+        media, m.ts.acc, back, kInfinity, m.rng, media.hasEmission(), beta,
+        [&](double, const MediumPoint &q, double maj) {
+            if (!q.emission.isBlack()) F += beta * q.emission / maj;
+        });
+    if (rc.escaped) {
+        // Light straight from the environment is direct light, which the shadow rays at x take
+        // unless the environment is left to the photons.
+        if (environmentByPhotons())
+            for (const auto &light : scene_.lights)
+                if (light->isEnvironment()) F += beta * light->escapedRadiance(dIn);
+        return F;
+    }
+    if (!rc.scattered || beta.isBlack()) return F;
+    // At x': the direct light and the photon estimate of the indirect light, both as ∫p·L
+    // towards x (the photon estimate is σ_s·∫p·L: divided by σ_s(x')).
+    const MediumPoint mq = media.sample(rc.position, m.ts.acc, false);
+    // (One shadow ray: more did not lower the noise of an albedo-1 cube at depth 4, g = 0.9.)
+    RGB Ls = directLight(rc.position, dIn, rc.phase, m.rng, m.ts.acc, environmentByPhotons());
+    double r = 0;
+    ++m.ts.acc.counts.photonQueries;
+    RGB E = scene_.photons->estimate(rc.position, dIn, rc.phase, st.gatherK, st.maxGatherRadius,
+                                     m.ts.scratch, &r, st.gatherPhaseOrder);
+    if (r > 0) m.lastRadius = r;
+    if (r > 0 && st.densityNormalizedGather) E *= densityRatio(rc.position, r, mq.sigmaS, m.ts.acc);
+    for (int c = 0; c < 3; ++c) Ls[c] += mq.sigmaS[c] > 0 ? E[c] / mq.sigmaS[c] : 0.0;
+    return F + beta * Ls;
 }
 
 void PhotonIntegrator::gatherInStep(March &m, double a, double len, const RGB &tStart,
@@ -129,6 +181,7 @@ void PhotonIntegrator::gatherInStep(March &m, double a, double len, const RGB &t
 
 void PhotonIntegrator::marchStep(March &m, double a, double len, int depth) const {
     const RenderSettings &st = scene_.settings;
+    ++m.ts.acc.counts.marchSteps;
     // Two antithetic samples, at a + u·Δ and a + (1 − u)·Δ: their mean σ_t is an unbiased
     // estimate of the step's optical depth that is exact wherever σ_t is linear across the step
     // (a single jittered sample would make the camera transmittance behind a density edge

@@ -26,6 +26,19 @@
 // radius r, so it is sampled on its own strata along the ray: about r/2 long (between 1/4 and
 // 16 steps, and at most 0.1 optical depth), one gather at a uniform point of each, weighted by the
 // exact ∫T over the stratum (no noise from where in the stratum the gather fell).
+// Final gather (default): a gather does not read the photon map at x but follows one ray back
+// from x, in a direction drawn from the phase function there (so p needs no weight), by spectral
+// tracking to where that light last scattered, x', collecting emission on the way; at x' it
+// takes the direct light (one shadow ray) and the photon estimate towards x. Light that
+// scattered once is then exact, and the photon map's errors are spread over the x' of many
+// rays instead of being shared by all rays through one gather ball. It matters most for
+// anisotropic media, where the plain estimate weighs its k photons by p(ω_i → ω) and only ~2%
+// of them count at g = 0.9: an albedo-1 cube at depth 1, g = 0.9, 4e6 photons, 64 spp: every
+// pixel 0.953 … 1.041 plain, 0.983 … 1.018 final-gathered; on the g = 0.3 convergence scene
+// (tests/integrators/test_convergence.cpp) relMSE against the path reference 0.0043 → 0.0007 at
+// 1e4 photons. It costs one spectral-tracking flight per gather; its camera-sample noise is
+// higher (isotropic cube at depth 4: 0.971 … 1.025 against 0.986 … 1.011 plain at 128 spp).
+// `final_gather: false` is Jensen & Christensen's direct estimate.
 // Shadow rays and gathers are Russian-rouletted by the share w = T·(1 − e^{−σ_t Δ}) of the ray's
 // radiance a step can add: taken with probability min(1, w/0.01), weighted by 1/p. Unbiased;
 // since Σw ≤ 1 a ray makes about 100 such evaluations at most however fine the steps (measured
@@ -57,6 +70,9 @@ private:
     /// (Russian-rouletted by the stratum's weight): ω·L_in, or σ_s·L_in without density
     /// normalisation.
     RGB gatherAt(March &m, double a, double h, double weight) const;
+    /// render.final_gather: ∫p(dIn → dOut)·L_in(x, dIn) dIn from one phase-sampled ray back to the
+    /// next scattering x', where the direct light and the photon estimate are taken.
+    RGB finalGather(March &m, const Vec3 &x, const PhaseMix &phase) const;
     /// Environment light left to the photon map (no shadow rays towards it).
     bool environmentByPhotons() const;
     double densityRatio(const Vec3 &x, double r, const RGB &sigmaS, Media::Accessor &acc) const;

@@ -7,6 +7,7 @@
 
 #include <atomic>
 #include <chrono>
+#include <mutex>
 
 namespace vdbp {
 
@@ -41,6 +42,8 @@ Image renderImage(const Camera &camera, const Integrator &integrator, const Rend
     const uint64_t totalPixels = uint64_t(W) * H;
     std::atomic<uint64_t> done{0};
     const int spp = std::max(1, st.spp);
+    std::mutex workMutex;
+    stats.work = WorkCounts{};
 
     tbb::parallel_for(
         tbb::blocked_range2d<int>(0, H, kTile, 0, W, kTile),
@@ -87,6 +90,10 @@ Image renderImage(const Camera &camera, const Integrator &integrator, const Rend
                         img.aovs["depth.Z"][pixel] = std::isfinite(depth) ? float(depth) : 0.0f;
                     }
                 }
+            }
+            {
+                const std::lock_guard<std::mutex> lock(workMutex);
+                stats.work += ts.acc.counts;
             }
             const uint64_t d = done.fetch_add(uint64_t(r.rows().size()) * r.cols().size()) +
                                uint64_t(r.rows().size()) * r.cols().size();

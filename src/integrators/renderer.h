@@ -12,6 +12,7 @@ namespace vdbp {
 struct RenderLoopStats {
     double seconds = 0;
     uint64_t cameraSamples = 0;
+    WorkCounts work;  ///< summed over the threads
 };
 
 /// Renders the whole frame. Pixel (x, y) sample s uses the random stream (seed, pixel, s), so

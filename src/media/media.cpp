@@ -58,7 +58,11 @@ MediumPoint Media::sample(const Vec3 &p, Accessor &acc, bool withEmission) const
         const GridMedium &v = *volumes_[i];
         if (!v.bounds().contains(p)) continue;
         const double d = v.density(p, acc.perVolume[i]);
-        if (withEmission && v.hasEmission()) mp.emission += v.emissionSource(p, d, acc.perVolume[i]);
+        ++acc.counts.densityLookups;
+        if (withEmission && v.hasEmission()) {
+            mp.emission += v.emissionSource(p, d, acc.perVolume[i]);
+            ++acc.counts.emissionLookups;
+        }
         if (!(d > 0)) continue;
         const RGB ss = v.sigmaS() * d;
         mp.sigmaA += v.sigmaA() * d;

@@ -7,6 +7,7 @@
 #include "media/grid_medium.h"
 #include "media/majorant_grid.h"
 #include "media/phase_hg.h"
+#include "core/work_counts.h"
 
 #include <memory>
 #include <vector>
@@ -23,8 +24,10 @@ struct MediumPoint {
 
 class Media {
 public:
+    /// Per-thread lookup state; it also counts the work done through it.
     struct Accessor {
         std::vector<GridMedium::Accessor> perVolume;
+        WorkCounts counts;
     };
 
     Media() = default;

@@ -79,6 +79,7 @@ struct RenderSettings {
     /// the first scattering) instead of a shadow ray per step. render.environment_direct.
     bool environmentByPhotons = false;
     int gatherPhaseOrder = -1;   ///< −1 exact HG in the gather; 0..3 band-limited (less noise)
+    bool finalGather = true;     ///< photon integrator: photon estimates one scattering further back
     int shadowRays = 1;          ///< photon integrator: shadow rays per light at each march step
     int spp = 16;                ///< camera samples per pixel
     uint64_t seed = 0;

@@ -22,7 +22,13 @@
 // slope of log √e against log N: −0.41 (relMSE ∝ N^−0.82). With a fifth size (640000 photons,
 // 64 spp) √e = 0.0137 and the slope over all five −0.39: the kernel's bias (∝ r² ∝ N^{−2/3} for
 // fixed k) dominates at small N, frozen photon noise and the pass-2 noise floor at large N.
-// Run time ~3 s (the reference ~0.9 s, each photon size 0.4–0.7 s).
+// These are the plain gather's (final_gather false: the photon map read at the gather point,
+// whose kernel bias is what shrinks with N). The default final gather reads it one scattering
+// further back, so the kernel's bias reaches the image only after two scatterings: at 1e4
+// photons its e = 0.00052 (mean ratio 1.006) against the plain 0.0041 (1.024), and it then sits
+// at the pass-2 noise floor for every N (0.0003 at 32 spp), so its slope is not a test; the last
+// check is that it is at least 3× closer to the reference than the plain gather at 1e4 photons.
+// Run time ~4 s (the reference ~0.9 s, each photon size 0.4–0.7 s).
 #include "support/test_scenes.h"
 
 #include <gtest/gtest.h>
@@ -89,6 +95,7 @@ TEST(Convergence, PhotonErrorFallsWithPhotonCount) {
         SceneDesc d = withIntegrator(blobScene(vdb), RenderSettings::Integrator::Photon);
         d.render.spp = kPhotonSpp;
         d.render.photons = n;
+        d.render.finalGather = false;
         TestRenderer r(d);
         ASSERT_NE(r.photonMap(), nullptr);
         const Image img = r.render();
@@ -117,4 +124,16 @@ TEST(Convergence, PhotonErrorFallsWithPhotonCount) {
     EXPECT_LT(slope, -0.25);
     EXPECT_LT(err.back(), 0.002);
     EXPECT_NEAR(lastMeanRatio, 1.0, 0.03);
+
+    // The final gather at counts[1] photons, against the plain gather's error there.
+    SceneDesc d = withIntegrator(blobScene(vdb), RenderSettings::Integrator::Photon);
+    d.render.spp = kPhotonSpp;
+    d.render.photons = counts[1];
+    d.render.finalGather = true;
+    const Image fg = TestRenderer(d).render();
+    const double eFinal = relMSE(fg, ref) - refNoise, meanRatio = imageStats(fg).mean / imageStats(ref).mean;
+    std::cout << "[ converge ] final gather, photons " << counts[1] << ": relMSE minus the reference's noise "
+              << eFinal << " (plain " << err[1] << "), mean ratio " << meanRatio << std::endl;
+    EXPECT_LT(eFinal, err[1] / 3);
+    EXPECT_NEAR(meanRatio, 1.0, 0.015);
 }

@@ -6,11 +6,14 @@
 //   full transport:  relMSE = mean((x − ref)² / (ref² + 0.01)) < 0.02, image means within 3%;
 //   single scatter:  the photon integrator without photons against the path tracer stopped
 //                    after one scattering event: relMSE < 0.005, means within 1%.
-// Measured (Release, seed 0, commit e5e054f; path 256 spp, photon 16 spp, 5e5 photons, k 64):
-//   full transport        relMSE 0.0021   mean ratio photon/path 1.006
-//   single scatter        relMSE 0.00052  mean ratio 0.9996
-//   point + quad lights   relMSE 0.0015   mean ratio 1.016
-//   emissive, no lights   relMSE 0.0016   mean ratio 1.005
+// Measured (Release, seed 0; path 256 spp, photon 16 spp, 5e5 photons, k 64), final gather (the
+// default) and, before it, the plain gather:
+//                         final gather            plain gather
+//   full transport        relMSE 0.0017, 1.003    0.0019, 1.005   (mean ratio photon/path)
+//   single scatter        relMSE 0.00049, 0.9998  (no photons: the same)
+//   point + quad lights   relMSE 0.0011, 1.004    0.0012, 1.019
+//   emissive, no lights   relMSE 0.0016, 0.994    0.0016, 1.001
+// (Both sit near the path reference's own noise at 256 spp; test_convergence.cpp shows the gap.)
 #include "support/test_scenes.h"
 
 #include <gtest/gtest.h>

@@ -215,9 +215,10 @@ TestRenderer::TestRenderer(const SceneDesc &desc) {
 
 TestRenderer::~TestRenderer() = default;
 
-Image TestRenderer::render() const {
-    RenderLoopStats stats;
-    return renderImage(scene_->camera(), *integrator_, settings(), /*aovs=*/true, stats, nullptr);
+Image TestRenderer::render(RenderLoopStats *stats) const {
+    RenderLoopStats local;
+    return renderImage(scene_->camera(), *integrator_, settings(), /*aovs=*/true, stats ? *stats : local,
+                       nullptr);
 }
 
 RayEstimate TestRenderer::evalRay(const Ray &ray, int samples, uint64_t seed) const {

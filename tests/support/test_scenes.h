@@ -14,6 +14,7 @@
 
 #include "film/image.h"
 #include "integrators/integrator.h"
+#include "integrators/renderer.h"
 #include "media/media.h"
 #include "photons/photon_map.h"
 #include "scene/scene.h"
@@ -132,8 +133,9 @@ public:
     explicit TestRenderer(const SceneDesc &desc);
     ~TestRenderer();
 
-    /// renderImage with the scene's camera and settings (AOVs included).
-    Image render() const;
+    /// renderImage with the scene's camera and settings (AOVs included); `stats` gets the render
+    /// loop's statistics (time, work counts) when given.
+    Image render(RenderLoopStats *stats = nullptr) const;
     /// `samples` independent estimates of L along `ray` (streams keyed by seed and sample).
     RayEstimate evalRay(const Ray &ray, int samples, uint64_t seed = 1) const;
 
