@@ -30,6 +30,7 @@ find_package(CLI11 QUIET)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(OCIO REQUIRED IMPORTED_TARGET OpenColorIO)
 find_package(PNG REQUIRED)
+find_package(ZLIB REQUIRED)  # crc32: photon-map checksums, scene hashes (docs/farm.md)
 # FLANN: header-only kd-tree; its pkg-config file drags in unresolvable HDF5/MPI flags, so use the
 # headers and link lz4 only.
 find_path(FLANN_INCLUDE_DIR flann/flann.hpp REQUIRED)
@@ -47,7 +48,7 @@ target_include_directories(vdbphoton_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src
 target_include_directories(vdbphoton_core SYSTEM PUBLIC ${FLANN_INCLUDE_DIR})
 target_link_libraries(vdbphoton_core PUBLIC
   OpenVDB::openvdb embree OpenEXR::OpenEXR TBB::tbb nlohmann_json::nlohmann_json
-  PkgConfig::OCIO PNG::PNG ${LZ4_LIBRARY})
+  PkgConfig::OCIO PNG::PNG ZLIB::ZLIB ${LZ4_LIBRARY})
 configure_file(src/core/version.h.in ${CMAKE_CURRENT_BINARY_DIR}/generated/core/version_config.h @ONLY)
 
 file(GLOB VDB_PHOTON_CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/cli/*.cpp)

@@ -12,7 +12,7 @@ PACKAGES=(
   cmake g++ make pkg-config
   libopenvdb-dev libboost-iostreams-dev libembree-dev libopenexr-dev libopencolorio-dev
   libflann-dev liblz4-dev libtbb-dev nlohmann-json3-dev libcli11-dev
-  libgtest-dev libbenchmark-dev libpng-dev python3
+  libgtest-dev libbenchmark-dev libpng-dev zlib1g-dev python3
   clang-14 libclang-rt-14-dev
 )
 

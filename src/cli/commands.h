@@ -9,6 +9,8 @@ namespace vdbp {
 
 int runRender(const RenderOptions &opts);
 int runInfo(const std::string &file);
+/// `vdb_photon merge TILE.exr... -o OUT.exr` (cmd_merge.cpp, docs/farm.md).
+int runMerge(const MergeOptions &opts);
 /// `vdb_photon --version`: this program and every library it links.
 std::string versionText();
 

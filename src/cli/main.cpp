@@ -23,7 +23,20 @@ void addRenderOptions(CLI::App &cmd, vdbp::RenderOptions &o) {
     cmd.add_option("input", o.input, "Scene file (.json) or a bare .vdb for a quick look")->required();
     cmd.add_option("-o,--output", o.output, "Output OpenEXR image")->required();
     cmd.add_option("--preview", o.preview, "Also write an 8-bit PNG preview through the display/view");
-    cmd.add_option("--frame", o.frame, "Frame number substituted for #### in file names")->capture_default_str();
+    cmd.add_option("--frame", o.frame, "Frame number substituted for ####, %04d, $F4 in file names")->capture_default_str();
+    cmd.add_option("--frames", o.frames,
+                   "Frames to render in this process, OpenCue syntax: 1-100, 1-100x2, 1,5,10-20 "
+                   "(docs/farm.md); -o and --preview then need a frame pattern");
+    cmd.add_flag("--skip-existing", o.skipExisting, "Leave frames whose output already exists alone");
+    cmd.add_option("--missing-frames", o.missingFrames,
+                   "A frame whose .vdb file is missing: error (exit 3, naming the frame) or skip (a warning)")
+        ->capture_default_str();
+    cmd.add_option("--crop", o.crop,
+                   "Render only pixels x0,y0,x1,y1 (top-left origin, x1 and y1 exclusive); the EXR's data "
+                   "window is the crop, its display window the full image");
+    cmd.add_option("--tile", o.tile,
+                   "Render tile I of N (1 <= I <= N): band I of N equal bands of rows; "
+                   "`vdb_photon merge` assembles them bit for bit");
     cmd.add_option("--photons", o.photons, "Photons emitted in pass 1 [scene, else " +
                                                std::to_string(defaults.photons) + "]");
     cmd.add_option("--spp", o.spp, "Camera samples per pixel [scene, else " + std::to_string(defaults.spp) + "]");
@@ -69,6 +82,13 @@ int main(int argc, char **argv) {
     CLI::App *info = app.add_subcommand("info", "List the grids of a .vdb file");
     info->add_option("file", infoFile, "OpenVDB file")->required();
 
+    vdbp::MergeOptions mergeOpts;
+    CLI::App *merge = app.add_subcommand("merge", "Assemble the tiles of one render (render --tile/--crop) into one EXR");
+    merge->add_option("tiles", mergeOpts.tiles, "Tile EXRs")->required();
+    merge->add_option("-o,--output", mergeOpts.output, "Output OpenEXR image")->required();
+    merge->add_flag("-q,--quiet", mergeOpts.quiet, "Errors only");
+    merge->footer(kExitCodes);
+
     try {
         app.parse(argc, argv);
     } catch (const CLI::CallForHelp &e) {
@@ -89,6 +109,10 @@ int main(int argc, char **argv) {
             return vdbp::runRender(renderOpts);
         }
         if (*info) return vdbp::runInfo(infoFile);
+        if (*merge) {
+            if (mergeOpts.quiet) vdbp::logLevel() = vdbp::LogLevel::Quiet;
+            return vdbp::runMerge(mergeOpts);
+        }
         std::cout << app.help();
         return vdbp::kExitUsage;
     } catch (const vdbp::Error &e) {

@@ -2,6 +2,7 @@
 
 #include "core/memory.h"
 
+#include <cstdio>
 #include <sstream>
 
 namespace vdbp {
@@ -12,12 +13,32 @@ bool endsWith(const std::string &s, const std::string &suffix) {
 }
 }  // namespace
 
+bool RenderOptions::parseCrop(const std::string &text, int out[4]) {
+    char tail = 0;
+    return std::sscanf(text.c_str(), "%d,%d,%d,%d%c", &out[0], &out[1], &out[2], &out[3], &tail) == 4;
+}
+
+bool RenderOptions::parseTile(const std::string &text, int &index, int &count) {
+    char tail = 0;
+    return std::sscanf(text.c_str(), "%d/%d%c", &index, &count, &tail) == 2;
+}
+
 std::string RenderOptions::validate() const {
     if (input.empty()) return "render: missing the scene file or .vdb file";
     if (output.empty()) return "render: missing -o OUT.exr";
     if (!endsWith(output, ".exr")) return "render: -o " + output + ": the output must be an .exr file";
     if (!preview.empty() && !endsWith(preview, ".png"))
         return "render: --preview " + preview + ": the preview must be a .png file";
+    if (missingFrames != "error" && missingFrames != "skip")
+        return "render: --missing-frames must be 'error' or 'skip', not '" + missingFrames + "'";
+    int crop4[4], ti = 0, tn = 0;
+    if (!crop.empty() && !tile.empty()) return "render: give --crop or --tile, not both";
+    if (!crop.empty() && (!parseCrop(crop, crop4) || crop4[0] < 0 || crop4[1] < 0 ||
+                          crop4[2] <= crop4[0] || crop4[3] <= crop4[1]))
+        return "render: --crop " + crop + ": expected x0,y0,x1,y1 with 0 <= x0 < x1 and 0 <= y0 < y1 "
+               "(pixels, top-left origin, x1 and y1 exclusive)";
+    if (!tile.empty() && (!parseTile(tile, ti, tn) || tn < 1 || ti < 1 || ti > tn))
+        return "render: --tile " + tile + ": expected I/N with 1 <= I <= N (tile I of N bands of rows)";
     if (photons && *photons < 0) return "render: --photons must be >= 0";
     if (photons && *photons > 4000000000LL) return "render: --photons must be <= 4e9";
     if (spp && *spp < 1) return "render: --spp must be >= 1";
@@ -55,6 +76,11 @@ uint64_t RenderOptions::maxMemoryBytes() const {
 std::string RenderOptions::commandLine() const {
     std::ostringstream os;
     os << "vdb_photon render " << input << " -o " << output << " --frame " << frame;
+    if (!frames.empty()) os << " --frames " << frames;
+    if (skipExisting) os << " --skip-existing";
+    if (missingFrames != "error") os << " --missing-frames " << missingFrames;
+    if (!crop.empty()) os << " --crop " << crop;
+    if (!tile.empty()) os << " --tile " << tile;
     if (!preview.empty()) os << " --preview " << preview;
     if (photons) os << " --photons " << *photons;
     if (spp) os << " --spp " << *spp;

@@ -14,6 +14,13 @@ struct RenderOptions {
     std::string output;              ///< OUT.exr
     std::string preview;             ///< optional PNG preview
     int frame = 1;
+    // Frame sequences (docs/farm.md).
+    std::string frames;              ///< --frames 1-100x2,150 ("" = the one --frame)
+    bool skipExisting = false;       ///< --skip-existing: a frame whose output exists is left alone
+    std::string missingFrames = "error"; ///< --missing-frames error|skip: a frame whose .vdb is missing
+    // Part of the image (docs/farm.md): at most one of the two.
+    std::string crop;                ///< --crop x0,y0,x1,y1 (x1, y1 exclusive)
+    std::string tile;                ///< --tile I/N: band I (1..N) of N bands of rows
     std::optional<long long> photons;
     std::optional<int> spp;
     std::optional<int> threads;
@@ -41,12 +48,23 @@ struct RenderOptions {
     /// (which gets the same limit) cannot start in much less.
     static constexpr uint64_t kMinMaxMemory = uint64_t(64) << 20;
 
+    /// --crop's four numbers or --tile's I and N; false when the text does not parse.
+    static bool parseCrop(const std::string &text, int out[4]);
+    static bool parseTile(const std::string &text, int &index, int &count);
+
     /// Returns an error message, or "" when the options are usable.
     std::string validate() const;
     /// --max-memory in bytes, 0 when not given (validate() has checked it parses).
     uint64_t maxMemoryBytes() const;
     /// The equivalent command line (printed under -v).
     std::string commandLine() const;
+};
+
+/// `vdb_photon merge` (docs/farm.md).
+struct MergeOptions {
+    std::vector<std::string> tiles;  ///< TILE.exr...
+    std::string output;              ///< -o OUT.exr
+    bool quiet = false;
 };
 
 }  // namespace vdbp

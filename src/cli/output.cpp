@@ -60,6 +60,7 @@ ImageMetadata metadataFor(const RenderOptions &o, const SceneDesc &d, const Outp
     m["vdbp/ocio/config"] = out.color.configPath();
     m["vdbp/ocio/rendering_space"] = out.renderingSpace;
     m["vdbp/ocio/colorspace"] = out.outputSpace;
+    for (const auto &[k, v] : rec.extra) m[k] = v;
     return m;
 }
 

@@ -23,6 +23,7 @@ struct OutputSetup {
 struct RenderRecord {
     uint64_t photonsEmitted = 0, photonsStored = 0;
     double loadSeconds = 0, photonSeconds = 0, indexSeconds = 0, renderSeconds = 0;
+    ImageMetadata extra;  ///< more header attributes (hashes, tile window: docs/farm.md)
 };
 
 /// Loads the OpenColorIO config, resolves the rendering space (--rendering-space, else the

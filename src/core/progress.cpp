@@ -2,6 +2,7 @@
 
 #include "core/log.h"
 
+#include <algorithm>
 #include <cstdio>
 #include <unistd.h>
 
@@ -12,15 +13,17 @@ bool &progressEnabled() {
     return on;
 }
 
-Progress::Progress(std::string label, uint64_t total, bool enabled)
+Progress::Progress(std::string label, uint64_t total, bool enabled, int from, int to)
     : label_(std::move(label)), total_(total), enabled_(enabled && progressEnabled()),
-      tty_(isatty(STDERR_FILENO) != 0), start_(std::chrono::steady_clock::now()) {}
+      tty_(isatty(STDERR_FILENO) != 0), from_(std::clamp(from, 0, 100)),
+      to_(std::clamp(to, from_, 100)), start_(std::chrono::steady_clock::now()) {}
 
 Progress::~Progress() { finish(); }
 
 void Progress::update(uint64_t done) {
     if (!enabled_ || total_ == 0) return;
-    const int percent = int(std::min<uint64_t>(100, done * 100 / total_));
+    const int percent =
+        from_ + int(std::min<uint64_t>(100, done * 100 / total_)) * (to_ - from_) / 100;
     int last = lastPercent_.load();
     if (percent <= last) return;
     if (!lastPercent_.compare_exchange_strong(last, percent)) return;
@@ -35,20 +38,21 @@ void Progress::draw(int percent, uint64_t done) {
     }
     const double elapsed =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
+    // The ETA is the pass's own, not the frame's.
     const double eta = done > 0 ? elapsed * double(total_ - std::min(done, total_)) / double(done) : 0;
     constexpr int kWidth = 30;
     char bar[kWidth + 1];
     for (int i = 0; i < kWidth; ++i) bar[i] = i < percent * kWidth / 100 ? '#' : '-';
     bar[kWidth] = 0;
     std::fprintf(stderr, "\r%-16s [%s] %3d%%  ETA %5.0fs ", label_.c_str(), bar, percent, eta);
-    if (percent >= 100) std::fprintf(stderr, "\n");
+    if (done >= total_) std::fprintf(stderr, "\n");
     std::fflush(stderr);
 }
 
 void Progress::finish() {
     if (finished_) return;
     finished_ = true;
-    if (enabled_ && total_ > 0 && lastPercent_.load() < 100) draw(100, total_);
+    if (enabled_ && total_ > 0 && lastPercent_.load() < to_) draw(to_, total_);
 }
 
 }  // namespace vdbp

@@ -1,7 +1,9 @@
 // vdb_photon — progress on stderr for long passes.
 //
 // On a terminal: a bar with percent and ETA, redrawn in place. Otherwise (logs, farms):
-// one `Progress: N%` line per whole percent, which render-farm wrappers parse.
+// one `Progress: N% (label)` line per whole percent, which render-farm wrappers parse. A pass
+// that is only part of a frame maps its own 0..100% onto [from, to] of the frame, so a frame's
+// percentages only ever go up (docs/farm.md).
 #pragma once
 
 #include <atomic>
@@ -14,7 +16,8 @@ namespace vdbp {
 class Progress {
 public:
     /// `enabled` = false prints nothing (quiet mode, tests).
-    Progress(std::string label, uint64_t total, bool enabled = true);
+    /// The pass reports `from` + (`to` − `from`)·done/total percent.
+    Progress(std::string label, uint64_t total, bool enabled = true, int from = 0, int to = 100);
     ~Progress();
     /// Thread-safe; cheap when the percentage did not change.
     void update(uint64_t done);
@@ -25,6 +28,7 @@ private:
     std::string label_;
     uint64_t total_;
     bool enabled_, tty_, finished_ = false;
+    int from_, to_;
     std::atomic<int> lastPercent_{-1};
     std::mutex mutex_;
     std::chrono::steady_clock::time_point start_;

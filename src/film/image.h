@@ -8,8 +8,14 @@
 namespace vdbp {
 
 /// @brief Pixels row-major from the top-left; `rgba` holds 4 floats per pixel.
+///
+/// A crop or tile of a larger frame (docs/farm.md) says where it lies: its top-left pixel is
+/// pixel (originX, originY) of a displayWidth × displayHeight frame (0 = the image itself). The
+/// EXR writer makes that the data window and the frame the display window.
 struct Image {
     int width = 0, height = 0;
+    int originX = 0, originY = 0;
+    int displayWidth = 0, displayHeight = 0;
     std::vector<float> rgba;
     /// Extra layers: channel name (e.g. "direct.R") -> width*height floats.
     std::map<std::string, std::vector<float>> aovs;

@@ -6,6 +6,7 @@
 #include <tbb/parallel_for.h>
 
 #include <atomic>
+#include <stdexcept>
 #include <chrono>
 
 namespace vdbp {
@@ -28,28 +29,41 @@ void addLayer(Image &img, const std::string &name, size_t pixel, const RGB &c) {
 
 Image renderImage(const Camera &camera, const Integrator &integrator, const RenderSettings &st,
                   bool aovs, RenderLoopStats &stats,
-                  const std::function<void(uint64_t, uint64_t)> &progress) {
+                  const std::function<void(uint64_t, uint64_t)> &progress,
+                  const PixelWindow *window) {
     const auto start = std::chrono::steady_clock::now();
     const int W = camera.width(), H = camera.height();
-    Image img(W, H);
+    const PixelWindow win = window ? *window : PixelWindow{0, 0, W, H};
+    if (win.x0 < 0 || win.y0 < 0 || win.x1 > W || win.y1 > H || win.width() < 1 || win.height() < 1)
+        throw std::invalid_argument("renderImage: window outside the frame");
+    // The image holds the window; pixel streams are keyed by the place in the whole frame.
+    const int IW = win.width(), IH = win.height();
+    Image img(IW, IH);
+    if (window) {
+        img.originX = win.x0;
+        img.originY = win.y0;
+        img.displayWidth = W;
+        img.displayHeight = H;
+    }
     if (aovs) {
         for (const char *layer : {"direct", "indirect", "emission", "background", "transmittance"})
             for (const char *ch : {".R", ".G", ".B"})
-                img.aovs[std::string(layer) + ch].assign(size_t(W) * H, 0.0f);
-        img.aovs["depth.Z"].assign(size_t(W) * H, 0.0f);
+                img.aovs[std::string(layer) + ch].assign(size_t(IW) * IH, 0.0f);
+        img.aovs["depth.Z"].assign(size_t(IW) * IH, 0.0f);
     }
-    const uint64_t totalPixels = uint64_t(W) * H;
+    const uint64_t totalPixels = uint64_t(IW) * IH;
     std::atomic<uint64_t> done{0};
     const int spp = std::max(1, st.spp);
 
     tbb::parallel_for(
-        tbb::blocked_range2d<int>(0, H, kTile, 0, W, kTile),
+        tbb::blocked_range2d<int>(win.y0, win.y1, kTile, win.x0, win.x1, kTile),
         [&](const tbb::blocked_range2d<int> &r) {
             if (cancelled()) return;
             ThreadState ts = integrator.makeThreadState();
             for (int y = r.rows().begin(); y != r.rows().end(); ++y) {
                 for (int x = r.cols().begin(); x != r.cols().end(); ++x) {
-                    const size_t pixel = size_t(y) * W + x;
+                    const size_t pixel = size_t(y) * W + x;  // the stream key: place in the frame
+                    const size_t local = size_t(y - win.y0) * IW + (x - win.x0);
                     RadianceSample sum;
                     double alpha = 0, depth = kInfinity;
                     sum.L = sum.direct = sum.indirect = sum.emission = sum.background = RGB(0.0);
@@ -68,23 +82,23 @@ Image renderImage(const Camera &camera, const Integrator &integrator, const Rend
                         depth = std::min(depth, rs.depth);
                     }
                     const double inv = 1.0 / spp;
-                    float *px = img.pixel(x, y);
+                    float *px = img.pixel(x - win.x0, y - win.y0);
                     px[0] = finite(sum.L.r * inv);
                     px[1] = finite(sum.L.g * inv);
                     px[2] = finite(sum.L.b * inv);
                     px[3] = finite(std::clamp(alpha * inv, 0.0, 1.0));
                     if (aovs) {
-                        addLayer(img, "direct", pixel, sum.direct * inv);
-                        addLayer(img, "indirect", pixel, sum.indirect * inv);
-                        addLayer(img, "emission", pixel, sum.emission * inv);
+                        addLayer(img, "direct", local, sum.direct * inv);
+                        addLayer(img, "indirect", local, sum.indirect * inv);
+                        addLayer(img, "emission", local, sum.emission * inv);
                         // background holds the radiance behind the media, so that per pixel
                         // beauty = direct + indirect + emission + background·transmittance.
                         RGB bg(0.0);
                         for (int c = 0; c < 3; ++c)
                             if (sum.transmittance[c] > 0) bg[c] = sum.background[c] / sum.transmittance[c];
-                        addLayer(img, "background", pixel, bg);
-                        addLayer(img, "transmittance", pixel, sum.transmittance * inv);
-                        img.aovs["depth.Z"][pixel] = std::isfinite(depth) ? float(depth) : 0.0f;
+                        addLayer(img, "background", local, bg);
+                        addLayer(img, "transmittance", local, sum.transmittance * inv);
+                        img.aovs["depth.Z"][local] = std::isfinite(depth) ? float(depth) : 0.0f;
                     }
                 }
             }

@@ -89,6 +89,17 @@ void checkImageLayout(const std::string &path, const Image &img) {
     if (img.width <= 0 || img.height <= 0)
         throw outputError(path, "the image is empty (" + std::to_string(img.width) + "x" +
                                     std::to_string(img.height) + ")");
+    if (img.displayWidth > 0 || img.displayHeight > 0) {
+        if (img.originX < 0 || img.originY < 0 || img.originX + img.width > img.displayWidth ||
+            img.originY + img.height > img.displayHeight)
+            throw outputError(path, "internal error: the " + std::to_string(img.width) + "x" +
+                                        std::to_string(img.height) + " window at " +
+                                        std::to_string(img.originX) + "," + std::to_string(img.originY) +
+                                        " is outside the " + std::to_string(img.displayWidth) + "x" +
+                                        std::to_string(img.displayHeight) + " frame");
+    } else if (img.originX != 0 || img.originY != 0) {
+        throw outputError(path, "internal error: an image origin without a display size");
+    }
     const size_t pixels = size_t(img.width) * size_t(img.height);
     if (img.rgba.size() != pixels * 4)
         throw outputError(path, "internal error: RGBA buffer holds " +
@@ -180,8 +191,13 @@ void writeExr(const std::string &path, const Image &img, const ExrWriteOptions &
             {name, isDepthChannel(name) ? Imf::FLOAT : colourType, values.data(), 1});
     }
 
-    // Step 2: the header.
-    Imf::Header header(img.width, img.height);
+    // Step 2: the header. A crop or tile: the data window is its place in the display window.
+    const int dispW = img.displayWidth > 0 ? img.displayWidth : img.width;
+    const int dispH = img.displayHeight > 0 ? img.displayHeight : img.height;
+    const Imath::Box2i displayWindow(Imath::V2i(0, 0), Imath::V2i(dispW - 1, dispH - 1));
+    const Imath::Box2i dataWindow(Imath::V2i(img.originX, img.originY),
+                                  Imath::V2i(img.originX + img.width - 1, img.originY + img.height - 1));
+    Imf::Header header(displayWindow, dataWindow);
     header.compression() = imfCompression(options.compression);
     for (const ChannelSource &c : channels) header.channels().insert(c.name, Imf::Channel(c.type));
 
@@ -207,9 +223,13 @@ void writeExr(const std::string &path, const Image &img, const ExrWriteOptions &
         std::vector<std::vector<half>> halves;
         halves.reserve(channels.size());
         Imf::FrameBuffer fb;
+        // OpenEXR addresses a slice by absolute pixel coordinates: shift the base so that the
+        // data window's top-left pixel lands on the first value.
+        const ptrdiff_t origin = ptrdiff_t(img.originY) * img.width + img.originX;
         for (const ChannelSource &c : channels) {
             if (c.type == Imf::FLOAT) {
-                char *base = reinterpret_cast<char *>(const_cast<float *>(c.data));
+                char *base = reinterpret_cast<char *>(const_cast<float *>(c.data)) -
+                             origin * ptrdiff_t(sizeof(float) * c.stride);
                 fb.insert(c.name, Imf::Slice(Imf::FLOAT, base, sizeof(float) * c.stride,
                                              sizeof(float) * c.stride * size_t(img.width)));
                 continue;
@@ -217,7 +237,7 @@ void writeExr(const std::string &path, const Image &img, const ExrWriteOptions &
             std::vector<half> &h = halves.emplace_back(n);
             for (size_t i = 0; i < n; ++i)
                 h[i] = half(std::clamp(c.data[i * c.stride], -kHalfMax, kHalfMax));
-            fb.insert(c.name, Imf::Slice(Imf::HALF, reinterpret_cast<char *>(h.data()),
+            fb.insert(c.name, Imf::Slice(Imf::HALF, reinterpret_cast<char *>(h.data()) - origin * ptrdiff_t(sizeof(half)),
                                          sizeof(half), sizeof(half) * size_t(img.width)));
         }
 

@@ -43,7 +43,9 @@ struct ExrWriteOptions {
 /// @brief Writes @p img as a scan-line OpenEXR file laid out as @p options says.
 ///
 /// Channels: R, G, B, A (beauty), plus one channel per entry of `img.aovs` under its own name
-/// (`direct.R`, `depth.Z`, ...). Pixel (0,0) of the image is the top-left pixel of the file.
+/// (`direct.R`, `depth.Z`, ...). Pixel (0,0) of the image is the top-left pixel of the file's
+/// data window, which is (originX, originY) of a display window of displayWidth × displayHeight
+/// (the image itself when those are 0): a crop or tile (docs/farm.md).
 /// Written through detail::AtomicOutputFile.
 /// @throw vdbp::Error(kExitOutputFailure, "<path>: <reason>") on any failure; the file at
 ///        @p path is then left as it was (absent, or its previous content).
