@@ -1,15 +1,16 @@
 // vdb_photon render: parse → load → prepare (photon pass) → render → write.
 #include "cli/commands.h"
 
+#include "cli/frame_steps.h"
+
 #include "core/cancel.h"
 #include "core/error.h"
-#include "core/frame_range.h"
 #include "core/log.h"
 #include "core/memory.h"
 #include "core/progress.h"
 #include "core/version_config.h"
 #include "integrators/renderer.h"
-#include "io/vdb_reader.h"
+#include "photons/photon_map_file.h"
 #include "cli/output.h"
 #include "scene/quicklook.h"
 #include "scene/scene.h"
@@ -28,31 +29,6 @@
 namespace vdbp {
 
 namespace {
-
-bool endsWith(const std::string &s, const std::string &suffix) {
-    return s.size() >= suffix.size() && s.compare(s.size() - suffix.size(), suffix.size(), suffix) == 0;
-}
-
-/// The scene description from the input and the command-line overrides.
-SceneDesc describeScene(const RenderOptions &o) {
-    SceneDesc d;
-    if (endsWith(o.input, ".vdb")) {
-        const int w = o.resolution ? (*o.resolution)[0] : 480, h = o.resolution ? (*o.resolution)[1] : 360;
-        d = quickLookScene(o.input, o.up[0], w, h);
-        if (!o.sets.empty()) throw Error(kExitUsage, "render: --set needs a scene file, not a bare .vdb");
-    } else {
-        d = loadSceneFile(o.input, o.frame, o.sets);
-        if (o.resolution) { d.camera.width = (*o.resolution)[0]; d.camera.height = (*o.resolution)[1]; }
-    }
-    RenderSettings &r = d.render;
-    if (o.photons) r.photons = *o.photons;
-    if (o.spp) r.spp = *o.spp;
-    if (o.threads) r.threads = *o.threads;
-    if (o.seed) r.seed = *o.seed;
-    if (o.integrator) integratorFromName(*o.integrator, r.integrator);  // validated by RenderOptions
-    for (const std::string &a : o.aovs) r.aovs.push_back(a);
-    return d;
-}
 
 /// The part of the image this run renders (--crop, --tile), or nullopt for all of it.
 /// @throw vdbp::Error(kExitUsage) when it does not fit the image.
@@ -83,21 +59,6 @@ std::optional<PixelWindow> imageWindow(const RenderOptions &o, const CameraDesc 
 /// The pixels this run renders.
 uint64_t windowPixels(const std::optional<PixelWindow> &w, const CameraDesc &c) {
     return w ? uint64_t(w->width()) * uint64_t(w->height()) : uint64_t(c.width) * uint64_t(c.height);
-}
-
-/// What changes the photons or the pixels beyond the scene description: the colour matrix
-/// blackbody emission is converted with, --levelset-as-fog; for the image, the output space
-/// and --half.
-std::string photonExtra(const RenderOptions &o, const OutputSetup &out) {
-    const Mat3 m = out.color.xyzD65To(out.renderingSpace);
-    std::string s = "levelset_as_fog=" + std::to_string(int(o.levelSetAsFog)) + ";xyz_to_rendering=";
-    char buf[32];
-    for (int i = 0; i < 3; ++i)
-        for (int j = 0; j < 3; ++j) {
-            std::snprintf(buf, sizeof buf, "%.17g,", m.m[i][j]);
-            s += buf;
-        }
-    return s;
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -150,26 +111,24 @@ void checkMemory(const SceneDesc &d, uint64_t imageBytes, bool photonPass, uint6
                         image + " that is" + over + "; lower --photons or raise --max-memory");
 }
 
-double secondsSince(std::chrono::steady_clock::time_point t) {
-    return std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count();
-}
-
-/// Share of a frame's progress that pass 1 reports (0..kPhotonShare %), pass 2 the rest.
-constexpr int kPhotonShare = 25;
-
-/// True when @p path holds a frame pattern (`#`, `%04d`, `$F4`): substituteFrame changes it.
-bool hasFramePattern(const std::string &path) { return substituteFrame(path, 0) != substituteFrame(path, 1); }
-
-/// The volume files of a frame that do not exist, as "volumes[0].file 'smoke.0007.vdb'".
-std::vector<std::string> missingVolumeFiles(const RenderOptions &o, const SceneDesc &d) {
-    std::vector<std::string> missing;
-    std::error_code ec;
-    if (endsWith(o.input, ".vdb") && !std::filesystem::exists(o.input, ec))
-        missing.push_back("'" + o.input + "'");
-    for (const VolumeDesc &v : d.volumes)
-        if (!std::filesystem::exists(v.file, ec))
-            missing.push_back((v.keyPath.empty() ? std::string("volume") : v.keyPath) + ".file '" + v.file + "'");
-    return missing;
+/// Pass 1 from a photon-map file (render --photon-map): refused unless it was made for this
+/// scene's media, lights and photon settings.
+PhotonMap loadPhotonMap(const RenderOptions &o, const Scene &scene, const std::string &expectedHash,
+                        PhotonPassStats &stats) {
+    const auto t = std::chrono::steady_clock::now();
+    PhotonMapFile f = readPhotonMapFile(o.photonMap);
+    if (f.sceneHash != expectedHash)
+        throw inputError(o.photonMap, "made for another scene (scene hash " + f.sceneHash + ", this frame's is " +
+                                          expectedHash + "): the media, lights, photon count or seed differ; "
+                                          "run `vdb_photon photons` for this frame again");
+    const Vec3 origin = scene.photonOrigin();
+    if (f.origin.x() != origin.x() || f.origin.y() != origin.y() || f.origin.z() != origin.z())
+        throw inputError(o.photonMap, "photon origin differs from the scene's: made for other media");
+    stats.emitted = f.emitted;
+    stats.stored = f.photons.size();
+    stats.seconds = secondsSince(t);
+    verbose("photon map: read ", f.photons.size(), " photons from ", o.photonMap, " (traced in ", f.seconds, " s)");
+    return PhotonMap(std::move(f.photons), f.origin);
 }
 
 /// Renders one frame (`o.frame`, outputs already substituted). Returns false when the frame
@@ -181,31 +140,22 @@ bool renderFrame(const RenderOptions &o) {
     // Parse; a frame whose volume files are missing is an error (or skipped) naming the frame;
     // refuse what cannot fit before anything is allocated or created; settle the colour
     // pipeline and outputs before any long work.
-    if (endsWith(o.input, ".vdb") && !std::filesystem::exists(o.input) && o.missingFrames == "skip") {
-        warn("frame ", o.frame, ": skipped, '", o.input, "' does not exist (--missing-frames skip)");
-        return false;
-    }
+    if (!frameInputsPresent(o, nullptr)) return false;
     const SceneDesc desc = describeScene(o);
-    if (const std::vector<std::string> missing = missingVolumeFiles(o, desc); !missing.empty()) {
-        std::string list;
-        for (const std::string &m : missing) list += (list.empty() ? "" : ", ") + m;
-        if (o.missingFrames == "skip") {
-            warn("frame ", o.frame, ": skipped, missing ", list, " (--missing-frames skip)");
-            return false;
-        }
-        throw Error(kExitBadInput, "frame " + std::to_string(o.frame) + ": missing " + list +
-                                       " (--missing-frames skip renders the other frames)");
-    }
+    if (!frameInputsPresent(o, &desc)) return false;
     const RenderSettings &st = desc.render;
     const bool photonIntegrator = st.integrator == RenderSettings::Integrator::Photon;
+    if (!o.photonMap.empty() && !photonIntegrator)
+        throw Error(kExitUsage, "render: --photon-map needs the photon integrator, not '" +
+                                    std::string(integratorName(st.integrator)) + "'");
     const uint64_t imageBytes = imageBufferBytes(o, desc);
     checkMemory(desc, imageBytes, photonIntegrator, 0);
     const OutputSetup output = prepareOutput(o, desc);
     const std::optional<PixelWindow> window = imageWindow(o, desc.camera);
-    const std::string frameLabel = "frame " + std::to_string(o.frame);
     const int threads = st.threads > 0 ? st.threads : tbb::info::default_concurrency();
     tbb::global_control threadLimit(tbb::global_control::max_allowed_parallelism, size_t(std::max(1, threads)));
     verbose("threads: ", threads);
+    const std::string photonHash = photonSceneHash(desc, photonExtra(o, output));
 
     // Load.
     const auto tLoad = std::chrono::steady_clock::now();
@@ -217,17 +167,15 @@ bool renderFrame(const RenderOptions &o) {
     checkMemory(desc, imageBytes, photonPass, residentMemoryBytes());
     reserveMemory(imageBytes);  // the photon pass leaves room for the image
 
-    // Pass 1: photons, unless the integrator or the scene does not need them.
+    // Pass 1: photons (traced, or read from --photon-map), unless the integrator or the scene
+    // does not need them.
     PhotonPassStats pstats;
     double indexSeconds = 0;
     PhotonMap photonMap;
-    if (photonPass) {
-        // Pass 1 is the first quarter of the frame's progress, pass 2 the rest (docs/farm.md).
-        Progress bar(frameLabel + " photons", uint64_t(st.photons), !o.quiet, 0, kPhotonShare);
-        std::vector<Photon> photons =
-            scene->tracePhotons(st, pstats, [&](uint64_t d, uint64_t) { bar.update(d); });
-        throwIfCancelled();
-        bar.finish();
+    if (photonPass && !o.photonMap.empty()) {
+        photonMap = loadPhotonMap(o, *scene, photonHash, pstats);
+    } else if (photonPass) {
+        std::vector<Photon> photons = tracePhotonPass(o, *scene, st, pstats);
         const auto tIndex = std::chrono::steady_clock::now();
         photonMap = PhotonMap(std::move(photons), scene->photonOrigin());
         indexSeconds = secondsSince(tIndex);
@@ -236,7 +184,6 @@ bool renderFrame(const RenderOptions &o) {
     } else if (photonIntegrator) {
         verbose("photon pass skipped: ", scene->needsPhotons() ? "--photons 0" : "nothing scatters light into the media");
     }
-
     // Pass 2: camera rays.
     const SceneView view{scene->media(), scene->lights(), photonPass ? &photonMap : nullptr, st};
     std::unique_ptr<Integrator> integrator = createIntegrator(view);
@@ -244,7 +191,7 @@ bool renderFrame(const RenderOptions &o) {
     Image img;
     reserveMemory(0);
     {
-        Progress bar(frameLabel + " render", windowPixels(window, desc.camera), !o.quiet,
+        Progress bar("frame " + std::to_string(o.frame) + " render", windowPixels(window, desc.camera), !o.quiet,
                      photonPass ? kPhotonShare : 0, 100);
         img = renderImage(scene->camera(), *integrator, st, !st.aovs.empty(), rstats,
                           [&](uint64_t d, uint64_t) { bar.update(d); }, window ? &*window : nullptr);
@@ -270,7 +217,6 @@ bool renderFrame(const RenderOptions &o) {
     rec.indexSeconds = indexSeconds;
     rec.renderSeconds = rstats.seconds;
     // What tells this render's tiles from another's (`vdb_photon merge` checks it).
-    const std::string photonHash = photonSceneHash(desc, photonExtra(o, output));
     rec.extra["vdbp/photon_scene_hash"] = photonHash;
     rec.extra["vdbp/image_hash"] =
         imageHash(desc, photonHash, "output_space=" + output.outputSpace + ";half=" + std::to_string(int(o.half)));
@@ -280,6 +226,7 @@ bool renderFrame(const RenderOptions &o) {
         rec.extra["vdbp/window"] = buf;
         if (!o.tile.empty()) rec.extra["vdbp/tile"] = o.tile;
     }
+    if (!o.photonMap.empty()) rec.extra["vdbp/photon_map"] = o.photonMap;
     writeOutputs(o, desc, output, img, rec);
 
     // Summary.
@@ -289,7 +236,10 @@ bool renderFrame(const RenderOptions &o) {
     sum << ", " << st.spp << " spp, "
         << integratorName(st.integrator) << ")\n";
     sum << "  load        " << loadSeconds << " s\n";
-    if (photonPass)
+    if (photonPass && !o.photonMap.empty())
+        sum << "  pass 1      read " << pstats.stored << " photons from " << o.photonMap << " in " << pstats.seconds
+            << " s\n";
+    else if (photonPass)
         sum << "  pass 1      " << pstats.seconds << " s: " << pstats.emitted << " photons emitted, "
             << pstats.stored << " stored; kd-tree " << indexSeconds << " s\n";
     sum << "  pass 2      " << rstats.seconds << " s: " << rstats.cameraSamples << " camera samples\n";
@@ -308,36 +258,14 @@ int runRender(const RenderOptions &o) {
     if (const std::string err = o.validate(); !err.empty()) throw Error(kExitUsage, err);
     installCancelHandlers();
     verbose("command: ", o.commandLine());
-
-    // The frames, each with its own outputs: several frames need a pattern in each output name.
-    const std::vector<int> frames = o.frames.empty() ? std::vector<int>{o.frame} : parseFrameRange(o.frames);
-    if (frames.size() > 1) {
-        if (!hasFramePattern(o.output))
-            throw Error(kExitUsage, "render: --frames " + o.frames + " renders " + std::to_string(frames.size()) +
-                                        " frames but -o " + o.output +
-                                        " has no frame pattern (####, %04d or $F4)");
-        if (!o.preview.empty() && !hasFramePattern(o.preview))
-            throw Error(kExitUsage, "render: --frames " + o.frames + ": --preview " + o.preview +
-                                        " has no frame pattern (####, %04d or $F4)");
-    }
-
-    // The memory budget and the VDB reads it bounds (the sandbox child gets the same limit).
-    setMemoryLimit(o.maxMemoryBytes());
-    VdbReadPolicy policy = vdbReadPolicy();
-    if (o.maxMemoryBytes()) policy.memoryBytes = o.maxMemoryBytes();
-    policy.levelSetAsFog = o.levelSetAsFog;
-    setVdbReadPolicy(policy);
-    verbose("memory limit: ", memoryLimitText());
+    const std::vector<int> frames =
+        framesToRun(o, "render", {{"-o", o.output}, {"--preview", o.preview}});
+    applyMemoryPolicy(o);
 
     int rendered = 0, skipped = 0;
     for (const int f : frames) {
         throwIfCancelled();
-        RenderOptions fo = o;
-        fo.frames.clear();
-        fo.frame = f;
-        fo.input = substituteFrame(o.input, f);
-        fo.output = substituteFrame(o.output, f);
-        if (!o.preview.empty()) fo.preview = substituteFrame(o.preview, f);
+        const RenderOptions fo = optionsForFrame(o, f);
         if (o.skipExisting && std::filesystem::exists(fo.output) &&
             (fo.preview.empty() || std::filesystem::exists(fo.preview))) {
             info("frame ", f, ": skipped, ", fo.output, " exists (--skip-existing)");

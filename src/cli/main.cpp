@@ -37,6 +37,9 @@ void addRenderOptions(CLI::App &cmd, vdbp::RenderOptions &o) {
     cmd.add_option("--tile", o.tile,
                    "Render tile I of N (1 <= I <= N): band I of N equal bands of rows; "
                    "`vdb_photon merge` assembles them bit for bit");
+    cmd.add_option("--photon-map", o.photonMap,
+                   "Read pass 1 from a file written by `vdb_photon photons` (refused, exit 3, unless it was "
+                   "made for this scene, lights, photon count and seed)");
     cmd.add_option("--photons", o.photons, "Photons emitted in pass 1 [scene, else " +
                                                std::to_string(defaults.photons) + "]");
     cmd.add_option("--spp", o.spp, "Camera samples per pixel [scene, else " + std::to_string(defaults.spp) + "]");
@@ -82,6 +85,10 @@ int main(int argc, char **argv) {
     CLI::App *info = app.add_subcommand("info", "List the grids of a .vdb file");
     info->add_option("file", infoFile, "OpenVDB file")->required();
 
+    vdbp::RenderOptions photonsOpts;
+    CLI::App *photons = vdbp::addPhotonsCommand(app, photonsOpts);
+    photons->footer(kExitCodes);
+
     vdbp::MergeOptions mergeOpts;
     CLI::App *merge = app.add_subcommand("merge", "Assemble the tiles of one render (render --tile/--crop) into one EXR");
     merge->add_option("tiles", mergeOpts.tiles, "Tile EXRs")->required();
@@ -109,6 +116,12 @@ int main(int argc, char **argv) {
             return vdbp::runRender(renderOpts);
         }
         if (*info) return vdbp::runInfo(infoFile);
+        if (*photons) {
+            vdbp::logLevel() = photonsOpts.quiet ? vdbp::LogLevel::Quiet
+                               : photonsOpts.verbose ? vdbp::LogLevel::Verbose : vdbp::LogLevel::Normal;
+            vdbp::progressEnabled() = !photonsOpts.quiet;
+            return vdbp::runPhotons(photonsOpts);
+        }
         if (*merge) {
             if (mergeOpts.quiet) vdbp::logLevel() = vdbp::LogLevel::Quiet;
             return vdbp::runMerge(mergeOpts);

@@ -81,6 +81,7 @@ std::string RenderOptions::commandLine() const {
     if (missingFrames != "error") os << " --missing-frames " << missingFrames;
     if (!crop.empty()) os << " --crop " << crop;
     if (!tile.empty()) os << " --tile " << tile;
+    if (!photonMap.empty()) os << " --photon-map " << photonMap;
     if (!preview.empty()) os << " --preview " << preview;
     if (photons) os << " --photons " << *photons;
     if (spp) os << " --spp " << *spp;

@@ -21,6 +21,7 @@ struct RenderOptions {
     // Part of the image (docs/farm.md): at most one of the two.
     std::string crop;                ///< --crop x0,y0,x1,y1 (x1, y1 exclusive)
     std::string tile;                ///< --tile I/N: band I (1..N) of N bands of rows
+    std::string photonMap;           ///< render --photon-map F.photons: pass 1 from a file
     std::optional<long long> photons;
     std::optional<int> spp;
     std::optional<int> threads;
