@@ -14,7 +14,6 @@
 #include <CLI/CLI.hpp>
 
 #include <tbb/global_control.h>
-#include <tbb/info.h>
 
 #include <cstdio>
 #include <filesystem>
@@ -39,8 +38,8 @@ bool photonsForFrame(const RenderOptions &o) {
                                           formatBytes(need) + ", over " + memoryLimitText() +
                                           "; lower --photons or raise --max-memory");
     const OutputSetup output = prepareOutput(o, desc);
-    const int threads = st.threads > 0 ? st.threads : tbb::info::default_concurrency();
-    tbb::global_control threadLimit(tbb::global_control::max_allowed_parallelism, size_t(std::max(1, threads)));
+    const int threads = workerThreads(st);
+    tbb::global_control threadLimit(tbb::global_control::max_allowed_parallelism, size_t(threads));
 
     std::unique_ptr<Scene> scene = Scene::load(desc, output.color.xyzD65To(output.renderingSpace));
     throwIfCancelled();

@@ -18,7 +18,6 @@
 #include "scene/scene_loader.h"
 
 #include <tbb/global_control.h>
-#include <tbb/info.h>
 
 #include <chrono>
 #include <cstdio>
@@ -152,9 +151,8 @@ bool renderFrame(const RenderOptions &o) {
     checkMemory(desc, imageBytes, photonIntegrator, 0);
     const OutputSetup output = prepareOutput(o, desc);
     const std::optional<PixelWindow> window = imageWindow(o, desc.camera);
-    const int threads = st.threads > 0 ? st.threads : tbb::info::default_concurrency();
-    tbb::global_control threadLimit(tbb::global_control::max_allowed_parallelism, size_t(std::max(1, threads)));
-    verbose("threads: ", threads);
+    const int threads = workerThreads(st);
+    tbb::global_control threadLimit(tbb::global_control::max_allowed_parallelism, size_t(threads));
     const std::string photonHash = photonSceneHash(desc, photonExtra(o, output));
 
     // Load.
@@ -275,6 +273,8 @@ int runRender(const RenderOptions &o) {
         if (renderFrame(fo)) ++rendered; else ++skipped;
     }
     if (frames.size() > 1) info("vdb_photon: ", rendered, " frames rendered, ", skipped, " skipped");
+    if (cancelExitCode())  // a signal during the last write: its file is whole, the exit code says so
+        throw Error(ExitCode(cancelExitCode()), "interrupted after the last frame was written");
     return kExitOk;
 }
 

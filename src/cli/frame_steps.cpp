@@ -1,6 +1,7 @@
 #include "cli/frame_steps.h"
 
 #include "core/cancel.h"
+#include "core/cpu_count.h"
 #include "core/error.h"
 #include "core/frame_range.h"
 #include "core/log.h"
@@ -56,6 +57,16 @@ void applyMemoryPolicy(const RenderOptions &o) {
     policy.levelSetAsFog = o.levelSetAsFog;
     setVdbReadPolicy(policy);
     verbose("memory limit: ", memoryLimitText());
+}
+
+int workerThreads(const RenderSettings &st) {
+    if (st.threads > 0) {
+        verbose("threads: ", st.threads, " (--threads)");
+        return st.threads;
+    }
+    const CpuBudget b = cpuBudget();
+    verbose("threads: ", b.describe());
+    return std::max(1, b.cpus());
 }
 
 SceneDesc describeScene(const RenderOptions &o) {

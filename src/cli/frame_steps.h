@@ -37,6 +37,10 @@ RenderOptions optionsForFrame(const RenderOptions &o, int frame);
 /// --max-memory and the VDB read policy (sandbox limit, --levelset-as-fog).
 void applyMemoryPolicy(const RenderOptions &o);
 
+/// Worker threads: --threads / render.threads, else (0) the CPUs the scheduler gives the
+/// process, its affinity mask bounded by the cgroup CPU quota (core/cpu_count.h).
+int workerThreads(const RenderSettings &st);
+
 /// The scene description from the input and the command-line overrides.
 SceneDesc describeScene(const RenderOptions &o);
 

@@ -1,6 +1,7 @@
 // vdb_photon — command-line front end. The one place that catches errors and sets the exit code.
 #include "cli/commands.h"
 
+#include "core/cancel.h"
 #include "core/error.h"
 #include "core/log.h"
 #include "core/progress.h"
@@ -129,6 +130,11 @@ int main(int argc, char **argv) {
         std::cout << app.help();
         return vdbp::kExitUsage;
     } catch (const vdbp::Error &e) {
+        // A signal can make other steps fail first (the VDB read child dies with the group).
+        if (vdbp::cancelExitCode() && e.code() != vdbp::cancelExitCode()) {
+            std::cerr << "vdb_photon: error: interrupted (" << e.what() << "); no output written\n";
+            return vdbp::cancelExitCode();
+        }
         std::cerr << "vdb_photon: error: " << e.what() << "\n";
         return e.code();
     } catch (const std::bad_alloc &) {

@@ -19,8 +19,14 @@ void installCancelHandlers() {
     struct sigaction sa {};
     sa.sa_handler = onSignal;
     sigemptyset(&sa.sa_mask);
+    sa.sa_flags = SA_RESETHAND;
     sigaction(SIGINT, &sa, nullptr);
     sigaction(SIGTERM, &sa, nullptr);
+}
+
+int cancelExitCode() {
+    const int sig = cancelSignal().load();
+    return sig == 0 ? 0 : sig == SIGTERM ? 143 : int(kExitInterrupted);
 }
 
 void throwIfCancelled() {
