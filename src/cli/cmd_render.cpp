@@ -112,8 +112,8 @@ void checkMemory(const SceneDesc &d, uint64_t imageBytes, bool photonPass, uint6
 
 /// Pass 1 from a photon-map file (render --photon-map): refused unless it was made for this
 /// scene's media, lights and photon settings.
-PhotonMap loadPhotonMap(const RenderOptions &o, const Scene &scene, const std::string &expectedHash,
-                        PhotonPassStats &stats) {
+std::vector<Photon> loadPhotonMap(const RenderOptions &o, const Scene &scene, const std::string &expectedHash,
+                                  PhotonPassStats &stats) {
     const auto t = std::chrono::steady_clock::now();
     PhotonMapFile f = readPhotonMapFile(o.photonMap);
     if (f.sceneHash != expectedHash)
@@ -127,7 +127,7 @@ PhotonMap loadPhotonMap(const RenderOptions &o, const Scene &scene, const std::s
     stats.stored = f.photons.size();
     stats.seconds = secondsSince(t);
     verbose("photon map: read ", f.photons.size(), " photons from ", o.photonMap, " (traced in ", f.seconds, " s)");
-    return PhotonMap(std::move(f.photons), f.origin);
+    return std::move(f.photons);
 }
 
 /// Renders one frame (`o.frame`, outputs already substituted). Returns false when the frame
@@ -170,10 +170,9 @@ bool renderFrame(const RenderOptions &o) {
     PhotonPassStats pstats;
     double indexSeconds = 0;
     PhotonMap photonMap;
-    if (photonPass && !o.photonMap.empty()) {
-        photonMap = loadPhotonMap(o, *scene, photonHash, pstats);
-    } else if (photonPass) {
-        std::vector<Photon> photons = tracePhotonPass(o, *scene, st, pstats);
+    if (photonPass) {
+        std::vector<Photon> photons = o.photonMap.empty() ? tracePhotonPass(o, *scene, st, pstats)
+                                                           : loadPhotonMap(o, *scene, photonHash, pstats);
         const auto tIndex = std::chrono::steady_clock::now();
         photonMap = PhotonMap(std::move(photons), scene->photonOrigin());
         indexSeconds = secondsSince(tIndex);
@@ -236,7 +235,7 @@ bool renderFrame(const RenderOptions &o) {
     sum << "  load        " << loadSeconds << " s\n";
     if (photonPass && !o.photonMap.empty())
         sum << "  pass 1      read " << pstats.stored << " photons from " << o.photonMap << " in " << pstats.seconds
-            << " s\n";
+            << " s; kd-tree " << indexSeconds << " s\n";
     else if (photonPass)
         sum << "  pass 1      " << pstats.seconds << " s: " << pstats.emitted << " photons emitted, "
             << pstats.stored << " stored; kd-tree " << indexSeconds << " s\n";
