@@ -3,6 +3,7 @@
 // level sets (refused, or rendered with --levelset-as-fog), the quick look of an empty grid,
 // --max-memory parsing, and images that do not depend on the thread count.
 #include "core/memory.h"
+#include "support/run_binary.h"
 #include "support/test_scenes.h"
 
 #include <OpenEXR/ImfChannelList.h>
@@ -25,55 +26,16 @@ using namespace vdbp::test;
 
 namespace {
 
-struct RunResult {
-    int exitCode = -1;
-    std::string out, err;
-};
-
-std::string slurp(const std::string &path) {
-    std::ifstream in(path, std::ios::binary);
-    std::ostringstream os;
-    os << in.rdbuf();
-    return os.str();
-}
-
-std::string quote(const std::string &s) {
-    std::string q = "'";
-    for (char c : s) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
-    return q + "'";
-}
-
-/// Runs the binary with `args` (already quoted as needed), capturing stdout and stderr in files
-/// of `dir`.
-RunResult run(const TempDir &dir, const std::string &args) {
-    const std::string out = dir.file("stdout.txt"), err = dir.file("stderr.txt");
-    const std::string cmd = quote(VDBP_BINARY) + " " + args + " >" + quote(out) + " 2>" + quote(err);
-    const int status = std::system(cmd.c_str());
-    RunResult r;
-    r.exitCode = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-    r.out = slurp(out);
-    r.err = slurp(err);
-    fs::remove(out);
-    fs::remove(err);
-    return r;
-}
+/// Runs the binary with `args` (already quoted as needed).
+RunResult run(const TempDir &dir, const std::string &args) { return runBinary(dir, args); }
+std::string quote(const std::string &s) { return shellQuote(s); }
+std::vector<std::string> entries(const TempDir &dir) { return dirEntries(dir.path()); }
 
 int lineCount(const std::string &s) {
     int n = 0;
     for (char c : s) n += c == '\n';
     return n + (!s.empty() && s.back() != '\n');
 }
-
-/// Everything in `dir` (hidden temporaries included).
-std::vector<std::string> entries(const TempDir &dir) {
-    std::vector<std::string> names;
-    for (const auto &e : fs::directory_iterator(dir.path())) names.push_back(e.path().filename());
-    std::sort(names.begin(), names.end());
-    return names;
-}
-
-#define EXPECT_CONTAINS(haystack, needle) \
-    EXPECT_NE(std::string(haystack).find(needle), std::string::npos) << (haystack)
 
 /// A small scene file with a heterogeneous cube, a directional light and an environment.
 std::string writeScene(const TempDir &dir, const std::string &vdbPath) {

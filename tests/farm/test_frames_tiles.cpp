@@ -19,9 +19,6 @@ using namespace vdbp::test;
 
 namespace {
 
-#define EXPECT_CONTAINS(haystack, needle) \
-    EXPECT_NE(std::string(haystack).find(needle), std::string::npos) << (haystack)
-
 void writeCube(const std::string &path, float base = 0.3f) {
     writeVdb(path, {makeCubeGrid("density", 12, 1.0 / 12, [base](int i, int j, int k) {
                  return float(base + 0.7 * ((i * 3 + j * 5 + k * 7) % 11) / 10.0);
@@ -40,8 +37,6 @@ std::string writeScene(const TempDir &dir, const std::string &vdb, const std::st
 })";
     return path;
 }
-
-std::string q(const std::string &s) { return shellQuote(s); }
 
 /// The `Progress: N%` values of one frame's lines, in order.
 std::vector<int> progressOf(const std::string &err, int frame) {

@@ -18,11 +18,6 @@ using namespace vdbp::test;
 
 namespace {
 
-#define EXPECT_CONTAINS(haystack, needle) \
-    EXPECT_NE(std::string(haystack).find(needle), std::string::npos) << (haystack)
-
-std::string q(const std::string &s) { return shellQuote(s); }
-
 std::string writeScene(const TempDir &dir) {
     writeVdb(dir.file("cube.vdb"), {makeCubeGrid("density", 12, 1.0 / 12, [](int i, int j, int k) {
                  return float(0.3 + 0.7 * ((i * 3 + j * 5 + k * 7) % 11) / 10.0);

@@ -15,6 +15,9 @@ struct RunResult {
     std::string out, err;
 };
 
+/// Shorthand for shellQuote in command lines.
+inline std::string q(const std::string &s);
+
 /// The file's bytes ("" when it cannot be read).
 std::string slurp(const std::string &path);
 /// @p s quoted for /bin/sh.
@@ -37,4 +40,12 @@ struct ExrContents {
 };
 ExrContents readExr(const std::string &path);
 
+inline std::string q(const std::string &s) { return shellQuote(s); }
+
 }  // namespace vdbp::test
+
+/// EXPECT that `haystack` contains `needle`, printing the haystack when not.
+#ifndef EXPECT_CONTAINS
+#define EXPECT_CONTAINS(haystack, needle) \
+    EXPECT_NE(std::string(haystack).find(needle), std::string::npos) << (haystack)
+#endif
