@@ -246,3 +246,18 @@ TEST(Farm, MergeRefusesOverlapsGapsAndOtherRenders) {
         EXPECT_FALSE(fs::exists(dir.file("bad.exr")));
     }
 }
+
+TEST(Farm, HalfTilesMergeBitForBitAndStayHalf) {
+    TempDir dir;
+    writeCube(dir.file("cube.vdb"));
+    const std::string scene = writeScene(dir, "cube.vdb");
+    ASSERT_EQ(runBinary(dir, "render " + q(scene) + " -q --half -o " + q(dir.file("full.exr"))).exitCode, 0);
+    for (const char *t : {"1/2", "2/2"})
+        ASSERT_EQ(runBinary(dir, "render " + q(scene) + " -q --half --tile " + t + " -o " +
+                                     q(dir.file(std::string("t") + t[0] + ".exr"))).exitCode, 0);
+    ASSERT_EQ(runBinary(dir, "merge " + q(dir.file("t1.exr")) + " " + q(dir.file("t2.exr")) + " -o " +
+                                 q(dir.file("m.exr"))).exitCode, 0);
+    EXPECT_EQ(readExr(dir.file("m.exr")).channels, readExr(dir.file("full.exr")).channels);
+    EXPECT_EQ(readExrChannelTypes(dir.file("m.exr")), readExrChannelTypes(dir.file("full.exr")));
+    EXPECT_EQ(readExrChannelTypes(dir.file("m.exr")).at("R"), "half");
+}

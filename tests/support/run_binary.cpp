@@ -80,4 +80,12 @@ ExrContents readExr(const std::string &path) {
     return c;
 }
 
+std::map<std::string, std::string> readExrChannelTypes(const std::string &path) {
+    Imf::InputFile in(path.c_str());
+    std::map<std::string, std::string> types;
+    for (auto it = in.header().channels().begin(); it != in.header().channels().end(); ++it)
+        types[it.name()] = it.channel().type == Imf::HALF ? "half" : it.channel().type == Imf::FLOAT ? "float" : "uint";
+    return types;
+}
+
 }  // namespace vdbp::test

@@ -39,6 +39,8 @@ struct ExrContents {
     int height() const { return dataY1 - dataY0 + 1; }
 };
 ExrContents readExr(const std::string &path);
+/// Channel name → "half", "float" or "uint".
+std::map<std::string, std::string> readExrChannelTypes(const std::string &path);
 
 inline std::string q(const std::string &s) { return shellQuote(s); }
 
