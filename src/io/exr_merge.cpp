@@ -144,10 +144,12 @@ MergeResult mergeExrTiles(const std::vector<std::string> &paths, const std::stri
     }
 
     // Step 4: the header of the first tile, with the full data window, and the pixels.
-    Imf::Header header = first;
-    header.dataWindow() = display;
-    for (const char *name : {"vdbp/window", "vdbp/tile"})
-        if (header.find(name) != header.end()) header.erase(name);
+    // (Built attribute by attribute: OpenEXR 3.1's Header::erase leaks the erased attribute.)
+    Imf::Header header(display, display);
+    for (auto it = first.begin(); it != first.end(); ++it) {
+        const std::string name = it.name();
+        if (name != "dataWindow" && name != "vdbp/window" && name != "vdbp/tile") header.insert(name, it.attribute());
+    }
     header.insert("vdbp/merged_tiles", Imf::StringAttribute(std::to_string(tiles.size())));
     detail::AtomicOutputFile out(output);
     try {
