@@ -79,3 +79,22 @@ install(DIRECTORY docs/ DESTINATION share/doc/vdb_photon OPTIONAL)
 configure_file(src/color/vdb_photon.ocio
                ${CMAKE_CURRENT_BINARY_DIR}/share/vdb_photon/ocio/config.ocio COPYONLY)
 install(FILES src/color/vdb_photon.ocio DESTINATION share/vdb_photon/ocio RENAME config.ocio)
+
+# ---------------------------------------------------------------------------
+# Debian package: `cd build && cpack -G DEB` (docs/install.md). The runtime dependencies are
+# found by dpkg-shlibdeps (dpkg-dev) from the binary's shared libraries, so the package depends
+# on exactly the Debian libraries it was linked against.
+# ---------------------------------------------------------------------------
+set(CPACK_PACKAGE_NAME vdb-photon)  # Debian package names allow no '_'
+set(CPACK_PACKAGE_VENDOR "vdb_photon")
+set(CPACK_PACKAGE_CONTACT "vdb_photon maintainers <vdb-photon@localhost>")
+set(CPACK_PACKAGE_DESCRIPTION_SUMMARY
+    "Volume photon mapping renderer for OpenVDB smoke and fire (Jensen & Christensen 1998)")
+set(CPACK_PACKAGE_INSTALL_DIRECTORY vdb_photon)
+set(CPACK_PACKAGING_INSTALL_PREFIX /usr)
+set(CPACK_STRIP_FILES ON)
+set(CPACK_DEBIAN_FILE_NAME DEB-DEFAULT)
+set(CPACK_DEBIAN_PACKAGE_SECTION graphics)
+set(CPACK_DEBIAN_PACKAGE_SHLIBDEPS ON)
+set(CPACK_DEBIAN_PACKAGE_RECOMMENDS "python3")  # pipeline/ (the Slurm submission tooling)
+include(CPack)

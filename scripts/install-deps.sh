@@ -2,7 +2,8 @@
 # vdb_photon — install the Debian 12 packages the build needs.
 #
 # Usage: scripts/install-deps.sh
-# clang-14 and libclang-rt-14-dev (libFuzzer, sanitizer runtimes) are for `make fuzz`.
+# clang-14 and libclang-rt-14-dev (libFuzzer, sanitizer runtimes) are for `make fuzz`; dpkg-dev
+# (dpkg-shlibdeps) lets `cpack -G DEB` find the runtime dependencies (`make deb-test`).
 # Checks every package with dpkg-query first and returns at once when all are installed, so
 # `make test` / `make demo` can call it on every run. Otherwise runs `apt-get update` and installs
 # only the missing packages (noninteractive, --no-install-recommends), through sudo when not root.
@@ -13,6 +14,7 @@ PACKAGES=(
   libopenvdb-dev libboost-iostreams-dev libembree-dev libopenexr-dev libopencolorio-dev
   libflann-dev liblz4-dev libtbb-dev nlohmann-json3-dev libcli11-dev
   libgtest-dev libbenchmark-dev libpng-dev python3
+  dpkg-dev
   clang-14 libclang-rt-14-dev
 )
 

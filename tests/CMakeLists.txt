@@ -22,3 +22,9 @@ add_dependencies(vdb_photon_tests vdb_photon)
 gtest_discover_tests(vdb_photon_tests
   WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}
   DISCOVERY_TIMEOUT 60)
+
+# `cmake --install` into a temporary prefix, then render from there with a clean environment
+# (tests/install/install_test.sh). The Debian package is checked by `make deb-test`.
+add_test(NAME install_prefix
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/install/install_test.sh ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
+set_tests_properties(install_prefix PROPERTIES TIMEOUT 120 LABELS install)
