@@ -79,6 +79,12 @@ install(DIRECTORY docs/ DESTINATION share/doc/vdb_photon OPTIONAL)
 configure_file(src/color/vdb_photon.ocio
                ${CMAKE_CURRENT_BINARY_DIR}/share/vdb_photon/ocio/config.ocio COPYONLY)
 install(FILES src/color/vdb_photon.ocio DESTINATION share/vdb_photon/ocio RENAME config.ocio)
+# The farm submission tool (docs/farm-slurm.md): bin/vdbp-farm finds its package in
+# share/vdb_photon/pipeline and, by default, the vdb_photon beside it.
+install(PROGRAMS pipeline/vdbp-farm DESTINATION bin)
+install(DIRECTORY pipeline/vdbp_farm DESTINATION share/vdb_photon/pipeline
+        FILES_MATCHING PATTERN "*.py" PATTERN "__pycache__" EXCLUDE)
+install(FILES pipeline/ci/slurm.conf.in DESTINATION share/vdb_photon/pipeline/ci)
 
 # ---------------------------------------------------------------------------
 # Debian package: `cd build && cpack -G DEB` (docs/install.md). The runtime dependencies are

@@ -1,8 +1,11 @@
 # vdb_photon — convenience targets around CMake (the build itself lives in CMakeLists.txt).
 #
 #   make demo      install deps, build (Release) and render the cloud sample to out/demo.exr + .png
-#   make test      what CI runs: ctest, then sanitize, then fuzz
+#   make test      what CI runs: ctest, deb-test, slurm-test, then sanitize, then fuzz
 #   make ctest     deps, build and the test suite with ctest (the quick part of `make test`)
+#   make deb-test  cpack -G DEB into build/package/ and check the package (tests/install/deb_test.sh)
+#   make slurm-test  a one-node Slurm on localhost (installs slurm-wlm and munge when missing) and a
+#                  4-frame job through pipeline/vdbp-farm (pipeline/ci/slurm_test.sh; docs/farm-slurm.md)
 #   make sanitize  the whole test suite built by clang with AddressSanitizer + UBSan (build-san/)
 #   make fuzz      the libFuzzer targets of the same build, each run for FUZZ_SECONDS
 #                  (default 60); fails on any crash or sanitizer report
@@ -27,7 +30,7 @@ SANITIZE_ENV   := ASAN_OPTIONS=halt_on_error=1:detect_leaks=1 \
                   LSAN_OPTIONS=suppressions=$(CURDIR)/tests/fuzz/lsan.supp \
                   UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1:suppressions=$(CURDIR)/tests/fuzz/ubsan.supp
 
-.PHONY: all deps configure build demo test ctest sanitize-build sanitize fuzz clean
+.PHONY: all deps configure build demo test ctest deb-test slurm-test sanitize-build sanitize fuzz clean
 
 all: build
 
@@ -52,7 +55,15 @@ ctest: build
 # One sanitizer build serves both the suite and the fuzzers: clang-14 with ASan + UBSan, the code
 # also instrumented for libFuzzer's coverage (fuzzer-no-link; the test binary links ASan's
 # default coverage hooks). Debug (assertions on) at -O1; the tools are not needed.
-test: ctest sanitize fuzz
+test: ctest deb-test slurm-test sanitize fuzz
+
+# The Debian package: built, its Depends listed by dpkg-deb -I and checked, its binary run.
+deb-test: build
+	tests/install/deb_test.sh $(BUILD_DIR) .
+
+# Slurm end to end: daemons on localhost under a temporary folder, always stopped; hard timeout.
+slurm-test: build
+	pipeline/ci/slurm_test.sh $(BUILD_DIR)
 
 # Configured on every run (a no-op when nothing changed) so flag changes here take effect.
 sanitize-build: deps

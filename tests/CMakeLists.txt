@@ -28,3 +28,13 @@ gtest_discover_tests(vdb_photon_tests
 add_test(NAME install_prefix
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/install/install_test.sh ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
 set_tests_properties(install_prefix PROPERTIES TIMEOUT 120 LABELS install)
+
+# pipeline/ (the Slurm submission tooling): Python unit tests against stand-ins for sbatch,
+# scontrol and vdb_photon. The real Slurm run is `make slurm-test` (pipeline/ci/slurm_test.sh).
+find_program(VDBP_PYTHON3 python3)
+if(VDBP_PYTHON3)
+  add_test(NAME pipeline_unit
+           COMMAND ${VDBP_PYTHON3} -m unittest discover -s tests -t .
+           WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}/pipeline)
+  set_tests_properties(pipeline_unit PROPERTIES TIMEOUT 60 LABELS pipeline)
+endif()

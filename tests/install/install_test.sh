@@ -19,7 +19,7 @@ fail() { echo "install_test: FAIL: $*" >&2; exit 1; }
 cmake --install "$build" --prefix "$tmp/prefix" >"$tmp/install.log" ||
   { cat "$tmp/install.log" >&2; fail "cmake --install $build --prefix $tmp/prefix failed"; }
 for f in bin/vdb_photon share/vdb_photon/ocio/config.ocio share/doc/vdb_photon/README.md \
-         share/doc/vdb_photon/scene-format.md; do
+         share/doc/vdb_photon/scene-format.md bin/vdbp-farm share/vdb_photon/pipeline/vdbp_farm/cli.py; do
   [[ -e "$tmp/prefix/$f" ]] || fail "the install has no $f"
 done
 [[ -x "$tmp/prefix/bin/vdb_photon" ]] || fail "bin/vdb_photon is not executable"
@@ -54,6 +54,14 @@ render_check() {  # BINARY OUT CONFIG_DIR
 render_check "$tmp/prefix/bin/vdb_photon" prefix.exr "$tmp/prefix"
 clean_run "$tmp/prefix/bin/vdb_photon" --version >"$tmp/version.txt" || fail "--version failed"
 grep -q "vdb_photon" "$tmp/version.txt" || fail "--version printed no version"
+
+# The installed farm tool finds its package and, by default, the installed binary.
+if command -v python3 >/dev/null; then
+  clean_run "$tmp/prefix/bin/vdbp-farm" submit ../scene/cloud.json --frames 1-2 -o 'out.####.exr' \
+    --dry-run >"$tmp/farm.txt" 2>&1 || { cat "$tmp/farm.txt" >&2; fail "installed vdbp-farm --dry-run failed"; }
+  grep -q "step 2 .* -- $tmp/prefix/bin/vdb_photon render" "$tmp/farm.txt" ||
+    { cat "$tmp/farm.txt" >&2; fail "installed vdbp-farm does not run the installed vdb_photon"; }
+fi
 
 mkdir -p "$tmp/links"
 ln -s "$tmp/prefix/bin/vdb_photon" "$tmp/links/vdb_photon"

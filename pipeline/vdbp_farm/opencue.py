@@ -1,0 +1,83 @@
+"""OpenCue: a plan as an OpenCue job spec (XML, cjsl DTD 1.12), for `cueadmin`/cuesubmit to load.
+
+One layer per stage; OpenCue does the chunking itself (<range>, <chunk>) and substitutes
+#IFRAME# (the frame) in each layer's command. Tiles become one render layer per tile and a merge
+layer that waits FRAME_BY_FRAME on each of them.
+"""
+import shlex
+from xml.sax.saxutils import escape
+
+from .frames import _PATTERN, format_frame_range
+from .plan import THREADS, tile_path
+
+DTD = '<!DOCTYPE spec PUBLIC "SPI Cue  Specification Language" "http://localhost:8080/spcue/dtd/cjsl-1.12.dtd">'
+
+
+def _cmd(argv):
+    return " ".join("#IFRAME#" if a == "#IFRAME#" else shlex.quote(str(a))
+                    for a in argv if a is not THREADS)
+
+
+def _layer(name, argv, frames, chunk, cores, memory_kb):
+    xml = ['      <layer name="%s" type="Render">' % name,
+           "        <cmd>%s</cmd>" % escape(_cmd(argv)),
+           "        <range>%s</range>" % format_frame_range(frames),
+           "        <chunk>%d</chunk>" % chunk,
+           "        <cores>%d</cores>" % max(cores, 1)]
+    if memory_kb:
+        xml.append("        <memory>%d</memory>" % memory_kb)
+    xml += ["        <services><service>shell</service></services>", "      </layer>"]
+    return xml
+
+
+def job_spec(name, scene, binary, output, frames, chunk, tiles=1, extra_args=(), tile_dir="",
+             show="vdb_photon", shot="default", user="render", cores=1, memory_kb=0):
+    """The job spec text. Commands render one frame each (#IFRAME#); chunks run them in turn."""
+    base = [binary, "render", scene]
+    layers, depends = [], []
+    if tiles == 1:
+        argv = base + ["-o", cue_path(output), "--frame", "#IFRAME#"] + list(extra_args)
+        layers += _layer("render", argv, frames, chunk, cores, memory_kb)
+    else:
+        for t in range(tiles):
+            tile = cue_path(tile_path(tile_dir, output, None, t, tiles))
+            argv = base + ["-o", tile, "--frame", "#IFRAME#", "--tile", "%d/%d" % (t + 1, tiles)]
+            layers += _layer("render_tile%d" % (t + 1), argv + list(extra_args), frames, chunk,
+                             cores, memory_kb)
+            depends.append(t + 1)
+        parts = [cue_path(tile_path(tile_dir, output, None, t, tiles))
+                 for t in range(tiles)]
+        layers += _layer("merge", [binary, "merge"] + parts + ["-o", cue_path(output)], frames,
+                         chunk, 1, 0)
+    xml = ['<?xml version="1.0"?>', DTD, "<spec>",
+           "  <show>%s</show>" % escape(show), "  <shot>%s</shot>" % escape(shot),
+           "  <user>%s</user>" % escape(user),
+           '  <job name="%s">' % escape(name), "    <paused>False</paused>",
+           "    <maxretries>2</maxretries>", "    <autoeat>False</autoeat>", "    <layers>"]
+    xml += layers
+    xml += ["    </layers>", "  </job>"]
+    if depends:
+        xml.append("  <depends>")
+        for t in depends:
+            xml += ['    <depend type="FRAME_BY_FRAME" anyframe="False">',
+                    "      <depjob>%s</depjob>" % escape(name), "      <deplayer>merge</deplayer>",
+                    "      <onjob>%s</onjob>" % escape(name),
+                    "      <onlayer>render_tile%d</onlayer>" % t, "    </depend>"]
+        xml.append("  </depends>")
+    xml += ["</spec>", ""]
+    return "\n".join(xml)
+
+
+def cue_path(path):
+    """A file name with its frame pattern as OpenCue tokens: 4-digit padding (####, %04d, $F4) is
+    #ZFRAME#, no padding (%d, $F, #) #IFRAME#; other widths stay for vdb_photon to expand."""
+    def one(m):
+        text = m.group(0)
+        width = (len(text) if text.startswith("#") else
+                 int(m.group(2) or 0) if text.startswith("%") else int(m.group(3) or 0))
+        if width == 4 and (not text.startswith("%") or m.group(1)):
+            return "#ZFRAME#"
+        if width <= 1:
+            return "#IFRAME#"
+        return text
+    return _PATTERN.sub(one, path)
