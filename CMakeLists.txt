@@ -87,7 +87,7 @@ install(DIRECTORY pipeline/vdbp_farm DESTINATION share/vdb_photon/pipeline
 install(FILES pipeline/ci/slurm.conf.in DESTINATION share/vdb_photon/pipeline/ci)
 
 # ---------------------------------------------------------------------------
-# Debian package: `cd build && cpack -G DEB` (docs/install.md). The runtime dependencies are
+# Debian package: `cd build && cpack -G DEB` (docs/farm-slurm.md). The runtime dependencies are
 # found by dpkg-shlibdeps (dpkg-dev) from the binary's shared libraries, so the package depends
 # on exactly the Debian libraries it was linked against.
 # ---------------------------------------------------------------------------

@@ -259,7 +259,7 @@ class SubmitTest(unittest.TestCase):
         layers = root.findall("./job/layers/layer")
         self.assertEqual([l.get("name") for l in layers], ["render_tile1", "render_tile2", "merge"])
         self.assertEqual(layers[0].findtext("range"), "1-4")
-        self.assertEqual(layers[0].findtext("chunk"), "2")
+        self.assertEqual(layers[0].findtext("chunk"), "1")  # one frame a command without --frames
         cmd = layers[1].findtext("cmd")
         self.assertIn("--frame #IFRAME# --tile 2/2", cmd)
         self.assertIn("shot.#ZFRAME#.tile2of2.exr", cmd)
@@ -268,6 +268,14 @@ class SubmitTest(unittest.TestCase):
         deps = root.findall("./depends/depend")
         self.assertEqual([(d.get("type"), d.findtext("onlayer")) for d in deps],
                          [("FRAME_BY_FRAME", "render_tile1"), ("FRAME_BY_FRAME", "render_tile2")])
+
+    def test_opencue_chunks_with_frames(self):
+        os.environ["FAKE_FEATURES"] = "frames"
+        spec = os.path.join(self.tmp, "job.xml")
+        self.assertEqual(self.submit("--dry-run", "--opencue", spec)[0], 0)
+        layer = ET.parse(spec).getroot().find("./job/layers/layer")
+        self.assertEqual((layer.findtext("range"), layer.findtext("chunk")), ("1-4", "2"))
+        self.assertIn("-o '%s' --frames #FRAMESPEC#" % self.out, layer.findtext("cmd"))
 
 
 if __name__ == "__main__":

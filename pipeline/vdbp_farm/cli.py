@@ -74,6 +74,10 @@ def _parser():
                    help="print the sbatch scripts and the summary; submit and write nothing")
     s.add_argument("--opencue", metavar="FILE",
                    help="also write an OpenCue job spec (XML) of the same job")
+    s.add_argument("--cue-show", default="vdb_photon", help="with --opencue: the show [vdb_photon]")
+    s.add_argument("--cue-shot", default="default", help="with --opencue: the shot [default]")
+    s.add_argument("--cue-user", default=os.environ.get("USER", "render"),
+                   help="with --opencue: the user [$USER]")
     s.add_argument("--wait", action="store_true", help="wait for the job and check its outputs")
     s.add_argument("--timeout", type=float, default=0, help="with --wait: give up after S seconds")
     w = sub.add_parser("wait", help="wait for a submitted job and check its outputs")
@@ -199,7 +203,9 @@ def submit(a, render_args):
     if a.opencue:
         _write(a.opencue, opencue.job_spec(name, scene, binary, output, frames, a.chunk, a.tiles,
                                            render_args, os.path.join(job_dir, "tiles"),
-                                           cores=max(a.cpus_per_task, 1)))
+                                           show=a.cue_show, shot=a.cue_shot, user=a.cue_user,
+                                           cores=max(a.cpus_per_task, 1),
+                                           native_frames="frames" in features))
         log("wrote the OpenCue job spec", a.opencue)
 
     summary = _summary(plan, job_dir, scripts, a.dry_run)

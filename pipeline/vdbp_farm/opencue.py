@@ -1,8 +1,8 @@
 """OpenCue: a plan as an OpenCue job spec (XML, cjsl DTD 1.12), for `cueadmin`/cuesubmit to load.
 
-One layer per stage; OpenCue does the chunking itself (<range>, <chunk>) and substitutes
-#IFRAME# (the frame) in each layer's command. Tiles become one render layer per tile and a merge
-layer that waits FRAME_BY_FRAME on each of them.
+One layer per stage; OpenCue does the chunking itself (<range>, <chunk>) and substitutes its
+tokens (#IFRAME#, #ZFRAME#, #FRAMESPEC#) in each layer's command. Tiles become one render layer
+per tile and a merge layer that waits FRAME_BY_FRAME on each of them.
 """
 import shlex
 from xml.sax.saxutils import escape
@@ -14,7 +14,7 @@ DTD = '<!DOCTYPE spec PUBLIC "SPI Cue  Specification Language" "http://localhost
 
 
 def _cmd(argv):
-    return " ".join("#IFRAME#" if a == "#IFRAME#" else shlex.quote(str(a))
+    return " ".join(a if a in ("#IFRAME#", "#FRAMESPEC#") else shlex.quote(str(a))
                     for a in argv if a is not THREADS)
 
 
@@ -31,24 +31,34 @@ def _layer(name, argv, frames, chunk, cores, memory_kb):
 
 
 def job_spec(name, scene, binary, output, frames, chunk, tiles=1, extra_args=(), tile_dir="",
-             show="vdb_photon", shot="default", user="render", cores=1, memory_kb=0):
-    """The job spec text. Commands render one frame each (#IFRAME#); chunks run them in turn."""
+             show="vdb_photon", shot="default", user="render", cores=1, memory_kb=0,
+             native_frames=False):
+    """The job spec text.
+
+    OpenCue runs a layer's command once per chunk. With a vdb_photon that has `render --frames`
+    (native_frames) that command renders the chunk's frames (#FRAMESPEC#) into the output
+    pattern; otherwise it renders one frame (#IFRAME#, #ZFRAME# in names) and the chunk is 1.
+    Merges are one frame a command."""
+    extra = list(extra_args)
     base = [binary, "render", scene]
+    if native_frames:
+        frame_args, name_of, render_chunk = ["--frames", "#FRAMESPEC#"], (lambda p: p), chunk
+    else:
+        frame_args, name_of, render_chunk = ["--frame", "#IFRAME#"], cue_path, 1
     layers, depends = [], []
     if tiles == 1:
-        argv = base + ["-o", cue_path(output), "--frame", "#IFRAME#"] + list(extra_args)
-        layers += _layer("render", argv, frames, chunk, cores, memory_kb)
+        argv = base + ["-o", name_of(output)] + frame_args + extra
+        layers += _layer("render", argv, frames, render_chunk, cores, memory_kb)
     else:
         for t in range(tiles):
-            tile = cue_path(tile_path(tile_dir, output, None, t, tiles))
-            argv = base + ["-o", tile, "--frame", "#IFRAME#", "--tile", "%d/%d" % (t + 1, tiles)]
-            layers += _layer("render_tile%d" % (t + 1), argv + list(extra_args), frames, chunk,
-                             cores, memory_kb)
+            tile = name_of(tile_path(tile_dir, output, None, t, tiles))
+            argv = base + ["-o", tile] + frame_args + ["--tile", "%d/%d" % (t + 1, tiles)] + extra
+            layers += _layer("render_tile%d" % (t + 1), argv, frames, render_chunk, cores,
+                             memory_kb)
             depends.append(t + 1)
-        parts = [cue_path(tile_path(tile_dir, output, None, t, tiles))
-                 for t in range(tiles)]
+        parts = [cue_path(tile_path(tile_dir, output, None, t, tiles)) for t in range(tiles)]
         layers += _layer("merge", [binary, "merge"] + parts + ["-o", cue_path(output)], frames,
-                         chunk, 1, 0)
+                         1, 1, 0)
     xml = ['<?xml version="1.0"?>', DTD, "<spec>",
            "  <show>%s</show>" % escape(show), "  <shot>%s</shot>" % escape(shot),
            "  <user>%s</user>" % escape(user),
