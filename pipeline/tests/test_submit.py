@@ -119,6 +119,8 @@ class SubmitTest(unittest.TestCase):
         self.assertIn("#SBATCH --array=0-1", out)
         self.assertIn("--frame 3 --threads \"$THREADS\" --spp 2", out)
         self.assertIn('"dry_run": true', out)
+        _, out, _ = self.submit("--dry-run", "--", "--threads", "5")
+        self.assertIn("--frame 3 --threads 5", out)  # the user's, not the allocation's
         self.assertFalse(os.path.exists(self.job))
         self.assertEqual(self.lines(".sbatch"), [])
 
@@ -216,6 +218,8 @@ class SubmitTest(unittest.TestCase):
         self.assertEqual(code, 3)
         self.assertIn("1 of 4 frames have missing volume files (3)", err)
         self.assertEqual(self.submit("--no-check")[0], 0)
+        code, _, err = self.submit("--", "--frame", "3")
+        self.assertEqual((code, "vdbp-farm sets" in err), (2, True))
         self.out = os.path.join(self.tmp, "still.exr")
         code, _, err = self.submit()
         self.assertEqual(code, 2)

@@ -147,7 +147,12 @@ def _options(a):
                               extra=a.sbatch_arg)
 
 
-def _validate(a):
+# Render options each task's command sets from the job (--threads follows the Slurm allocation
+# unless given after --).
+_OWN_RENDER_OPTIONS = {"-o", "--output", "--frame", "--frames", "--tile", "--crop", "--skip-existing"}
+
+
+def _validate(a, render_args):
     try:
         frames = parse_frame_range(a.frames)
     except FrameRangeError as e:
@@ -163,13 +168,17 @@ def _validate(a):
                       "the output name" % (a.output, len(frames)))
     if a.timeout and not a.wait:
         raise Failure(EXIT_USAGE, "--timeout needs --wait")
+    for arg in render_args:
+        if arg.split("=")[0] in _OWN_RENDER_OPTIONS:
+            raise Failure(EXIT_USAGE, "-- %s: vdbp-farm sets %s itself"
+                          % (arg, ", ".join(sorted(_OWN_RENDER_OPTIONS))))
     if not os.path.isfile(a.scene):
         raise Failure(EXIT_INPUT, "%s: no such scene file" % a.scene)
     return frames
 
 
 def submit(a, render_args):
-    frames = _validate(a)
+    frames = _validate(a, render_args)
     scene = os.path.abspath(a.scene)
     output = os.path.abspath(a.output)
     if not a.no_check:

@@ -85,8 +85,9 @@ def build_plan(name, scene, binary, output, frames, chunk, tiles=1, extra_args=(
     groups = chunks(frames, chunk)
     outputs = {f: substitute_frame(output, f) for f in frames}
     base = [binary, "render", scene]
-    threads = ["--threads", THREADS]
     extra = list(extra_args)
+    threads = [] if any(a == "--threads" or a.startswith("--threads=") for a in extra) else \
+        ["--threads", THREADS]
     stages = []
     native = tiles == 1 and "frames" in features and ("skip-existing" in features or not skip_existing)
     if tiles == 1:
