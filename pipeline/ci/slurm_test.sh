@@ -3,7 +3,7 @@
 # slurmctld, slurmd; pipeline/ci/slurm.conf.in) under a temporary folder, a 4-frame sequence
 # submitted through `pipeline/vdbp-farm submit` and waited for, the 4 EXRs checked; with a
 # vdb_photon that has `render --tile` and `merge`, also 2 frames in 2 tiles each merged by the
-# dependent job; and a frame whose .vdb is missing must fail its task and make `wait` exit 4.
+# dependent job, whose pixels must equal the full renders' bit for bit; and a frame whose .vdb is missing must fail its task and make `wait` exit 4.
 # Installs Debian's slurm-wlm and munge when they are missing. The daemons are always stopped
 # (trap), and the whole test has a hard timeout (SLURM_TEST_TIMEOUT, default 240 s).
 #
@@ -127,7 +127,7 @@ exr_ok() { [[ -s "$1" && "$(od -An -tx1 -N4 "$1" | tr -d ' ')" == "762f3101" ]];
 # Step 4: frames 1-4, two a task.
 "${farm[@]}" submit "$tmp/seq/shot.json" --frames 1-4 --chunk 2 -o "$tmp/renders/shot.####.exr" \
   --binary "$build/vdb_photon" --job-dir "$tmp/job4" --cpus-per-task 1 --wait --timeout 90 \
-  -- --seed 3 >"$tmp/submit4.out" || fail "the 4-frame job failed (exit $?)"
+  -- --seed 3 --compression none >"$tmp/submit4.out" || fail "the 4-frame job failed (exit $?)"
 for f in 0001 0002 0003 0004; do
   exr_ok "$tmp/renders/shot.$f.exr" || fail "frame $f: no EXR at $tmp/renders/shot.$f.exr"
 done
@@ -147,16 +147,15 @@ say "4 frames rendered through Slurm ($(( $(date +%s) - t0 )) s so far)"
 if "$build/vdb_photon" --help | grep -qE '^\s+merge\b' && "$build/vdb_photon" render --help | grep -q -- '--tile'; then
   "${farm[@]}" submit "$tmp/seq/shot.json" --frames 1-2 --chunk 1 --tiles 2 \
     -o "$tmp/renders/tiled.####.exr" --binary "$build/vdb_photon" --job-dir "$tmp/jobt" \
-    --cpus-per-task 1 --wait --timeout 90 -- --seed 3 >"$tmp/submitt.out" ||
+    --cpus-per-task 1 --wait --timeout 90 -- --seed 3 --compression none >"$tmp/submitt.out" ||
     fail "the tiled job failed (exit $?)"
   for f in 0001 0002; do
     exr_ok "$tmp/renders/tiled.$f.exr" || fail "tiled frame $f: no merged EXR"
-    cmp -s "$tmp/renders/tiled.$f.exr" "$tmp/renders/shot.$f.exr" ||
-      "$build/vdb_photon" compare "$tmp/renders/tiled.$f.exr" "$tmp/renders/shot.$f.exr" >/dev/null 2>&1 ||
-      say "note: merged frame $f differs in bytes from the full render (headers differ)"
+    python3 "$here/exr_pixels_equal.py" "$tmp/renders/tiled.$f.exr" "$tmp/renders/shot.$f.exr" ||
+      fail "tiled frame $f: the merged pixels differ from the full render's"
   done
   [[ -z "$(ls -A "$tmp/jobt/tiles")" ]] || fail "the merged tiles were not removed: $(ls "$tmp/jobt/tiles")"
-  say "2 frames in 2 tiles merged by the dependent job ($(( $(date +%s) - t0 )) s so far)"
+  say "2 frames in 2 tiles merged by the dependent job, equal to the full renders bit for bit ($(( $(date +%s) - t0 )) s so far)"
 else
   say "skipped the tiles case: this vdb_photon has no render --tile / merge yet"
 fi
