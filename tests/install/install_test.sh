@@ -59,7 +59,7 @@ grep -q "vdb_photon" "$tmp/version.txt" || fail "--version printed no version"
 if command -v python3 >/dev/null; then
   clean_run "$tmp/prefix/bin/vdbp-farm" submit ../scene/cloud.json --frames 1-2 -o 'out.####.exr' \
     --dry-run >"$tmp/farm.txt" 2>&1 || { cat "$tmp/farm.txt" >&2; fail "installed vdbp-farm --dry-run failed"; }
-  grep -q "step 2 .* -- $tmp/prefix/bin/vdb_photon render" "$tmp/farm.txt" ||
+  grep -q -- "^    step 2 .*-- $tmp/prefix/bin/vdb_photon render" "$tmp/farm.txt" ||
     { cat "$tmp/farm.txt" >&2; fail "installed vdbp-farm does not run the installed vdb_photon"; }
 fi
 
