@@ -3,7 +3,9 @@
 # slurmctld, slurmd; pipeline/ci/slurm.conf.in) under a temporary folder, a 4-frame sequence
 # submitted through `pipeline/vdbp-farm submit` and waited for, the 4 EXRs checked; with a
 # vdb_photon that has `render --tile` and `merge`, also 2 frames in 2 tiles each merged by the
-# dependent job, whose pixels must equal the full renders' bit for bit; and a frame whose .vdb is missing must fail its task and make `wait` exit 4.
+# dependent job, whose pixels must equal the full renders' bit for bit; a frame whose .vdb is
+# missing must fail its task and make `wait` exit 4 naming it; and a render cancelled with
+# scancel must leave nothing behind.
 # Installs Debian's slurm-wlm and munge when they are missing. The daemons are always stopped
 # (trap), and the whole test has a hard timeout (SLURM_TEST_TIMEOUT, default 240 s).
 #
@@ -64,6 +66,11 @@ cleanup() {
       sleep 0.5
     done
   fi
+  # Each slurmstepd keeps a socket in the spool folder (NODE_JOB.STEP) until it has exited.
+  for _ in $(seq 40); do
+    compgen -G "$tmp/spool/*/*_[0-9]*.[0-9]*" >/dev/null || break
+    sleep 0.25
+  done
   for (( i=${#pids[@]}-1; i>=0; i-- )); do kill "${pids[i]}" 2>/dev/null || true; done
   for pid in "${pids[@]}"; do
     for _ in 1 2 3 4 5 6 7 8 9 10; do kill -0 "$pid" 2>/dev/null || break; sleep 0.3; done
@@ -172,5 +179,30 @@ grep -q "render task 1 (frames 5) FAILED" "$tmp/submitbad.err" ||
   { cat "$tmp/submitbad.err" >&2; fail "a missing frame: wait did not name the failed task"; }
 exr_ok "$tmp/renders/bad.0004.exr" || fail "a missing frame: frame 4 should still be rendered"
 [[ ! -e "$tmp/renders/bad.0005.exr" ]] || fail "a missing frame: frame 5 has an output"
+
+# Step 7: scancel of a running render: the task ends CANCELLED, wait exits 4, and the render
+# leaves nothing behind (no EXR, no temporary file).
+"${farm[@]}" submit "$tmp/seq/shot.json" --frames 1 -o "$tmp/renders/kill.####.exr" \
+  --binary "$build/vdb_photon" --job-dir "$tmp/jobkill" --cpus-per-task 1 \
+  -- --resolution 320 240 --photons 4000000 --spp 64 >"$tmp/submitkill.out" 2>&1 ||
+  fail "the job to cancel was not submitted"
+job=$(python3 -c 'import json, sys; print(json.load(open(sys.argv[1]))["jobs"][0]["job_id"])' \
+  "$tmp/jobkill/summary.json")
+for _ in $(seq 150); do
+  grep -qs "Progress:" "$tmp/jobkill/logs/render_${job}_0.log" && break
+  sleep 0.2
+done
+grep -qs "Progress:" "$tmp/jobkill/logs/render_${job}_0.log" || fail "the render to cancel never started"
+scancel "$job"
+set +e
+"${farm[@]}" wait "$tmp/jobkill/summary.json" --timeout 60 --poll 0.5 2>"$tmp/waitkill.err"
+code=$?
+set -e
+[[ $code -eq 4 ]] || { cat "$tmp/waitkill.err" >&2; fail "a cancelled job: wait exit $code, expected 4"; }
+grep -q "render task 0 (frames 1) CANCELLED" "$tmp/waitkill.err" ||
+  { cat "$tmp/waitkill.err" >&2; fail "a cancelled job: wait did not say CANCELLED"; }
+left=$(cd "$tmp/renders" && ls -A | grep -v -E '^(shot|tiled|bad)\.[0-9]{4}\.exr$' || true)
+[[ -z "$left" ]] || fail "a cancelled render left files behind: $left"
+say "a cancelled render left nothing behind ($(( $(date +%s) - t0 )) s so far)"
 
 say "ok in $(( $(date +%s) - t0 )) s"
