@@ -162,7 +162,14 @@ if "$build/vdb_photon" --help | grep -qE '^\s+merge\b' && "$build/vdb_photon" re
       fail "tiled frame $f: the merged pixels differ from the full render's"
   done
   [[ -z "$(ls -A "$tmp/jobt/tiles")" ]] || fail "the merged tiles were not removed: $(ls "$tmp/jobt/tiles")"
-  say "2 frames in 2 tiles merged by the dependent job, equal to the full renders bit for bit ($(( $(date +%s) - t0 )) s so far)"
+  if "$build/vdb_photon" --help | grep -qE '^\s+photons\b'; then  # one photon map a frame
+    python3 -c 'import json, sys; s = json.load(open(sys.argv[1]))
+assert [j["stage"] for j in s["jobs"]] == ["photons", "render", "merge"], s["jobs"]
+assert s["jobs"][1]["dependency"] == "afterok:" + s["jobs"][0]["job_id"], s["jobs"][1]' \
+      "$tmp/jobt/summary.json" || fail "the tiled job did not share one photon map a frame"
+    [[ -z "$(ls -A "$tmp/jobt/photons")" ]] || fail "the photon maps were not removed after the merge"
+  fi
+  say "2 frames in 2 tiles (one photon map a frame) merged by the dependent job, equal to the full renders bit for bit ($(( $(date +%s) - t0 )) s so far)"
 else
   say "skipped the tiles case: this vdb_photon has no render --tile / merge yet"
 fi

@@ -21,12 +21,14 @@ FAKE_RENDERER = r'''#!/bin/bash
 if [[ $1 == --help ]]; then
   printf 'Subcommands:\n  render  Render\n  info  List\n'
   [[ $FAKE_FEATURES == *merge* ]] && printf '  merge  Assemble tiles\n'
+  [[ $FAKE_FEATURES == *photons* ]] && printf '  photons  Trace pass 1\n'
   exit 0
 fi
 if [[ $2 == --help ]]; then
   echo "  --frame INT"
   [[ $FAKE_FEATURES == *frames* ]] && echo "  --frames TEXT  --skip-existing"
   [[ $FAKE_FEATURES == *tile* ]] && echo "  --tile TEXT"
+  [[ $FAKE_FEATURES == *photons* ]] && echo "  --photon-map TEXT"
   exit 0
 fi
 echo "$*" >>"$FAKE_LOG"
@@ -190,6 +192,38 @@ class SubmitTest(unittest.TestCase):
             self.assertEqual(self.run_task(merge["script"], i), 0)
         self.assertEqual(os.listdir(os.path.join(self.job, "tiles")), [])
         self.assertTrue(any(c.startswith("merge ") for c in self.lines()))
+
+    def test_tiles_share_one_photon_map_a_frame(self):
+        os.environ["FAKE_FEATURES"] = "frames tile merge photons"
+        code, _, err = self.submit("--tiles", "2", "--", "--spp", "4", "--photons", "900",
+                                   "--seed=5")
+        self.assertEqual(code, 0, err)
+        calls = self.lines(".sbatch")
+        self.assertEqual(len(calls), 3)
+        self.assertIn("--dependency=afterok:101 ", calls[1])
+        self.assertIn("--dependency=afterok:102 ", calls[2])
+        summary = read_json(os.path.join(self.job, "summary.json"))
+        self.assertTrue(summary["shared_photon_maps"])
+        photons, render, merge = summary["jobs"]
+        self.assertEqual([j["stage"] for j in summary["jobs"]], ["photons", "render", "merge"])
+        # The photon stage gets the photon options only; the tiles read its maps.
+        self.assertIn("--photons 900 --seed=5", photons["tasks"][0]["commands"][0])
+        self.assertNotIn("--spp", photons["tasks"][0]["commands"][0])
+        self.assertIn("--photon-map %s" % photons["tasks"][0]["outputs"][0],
+                      render["tasks"][0]["commands"][0])
+        for job in (photons, render, merge):
+            for t in job["tasks"]:
+                self.assertEqual(self.run_task(job["script"], t["index"]), 0)
+        self.assertEqual(os.listdir(os.path.join(self.job, "photons")), [])  # removed once merged
+        for f in range(1, 5):
+            self.assertTrue(os.path.isfile(summary["outputs"][str(f)]))
+        # Not with --no-shared-photons, nor for an integrator without photons.
+        self.job += "2"
+        self.assertEqual(self.submit("--tiles", "2", "--no-shared-photons")[0], 0)
+        self.assertFalse(read_json(os.path.join(self.job, "summary.json"))["shared_photon_maps"])
+        self.job += "3"
+        self.assertEqual(self.submit("--tiles", "2", "--", "--integrator", "path")[0], 0)
+        self.assertFalse(read_json(os.path.join(self.job, "summary.json"))["shared_photon_maps"])
 
     def test_tiles_need_a_binary_that_has_them(self):
         code, _, err = self.submit("--tiles", "2")

@@ -19,7 +19,7 @@ import sys
 from . import opencue, slurm
 from .frames import FrameRangeError, format_frame_range, has_frame_pattern, parse_frame_range, \
     substitute_frame
-from .plan import binary_features, build_plan
+from .plan import binary_features, build_plan, uses_photon_map
 
 EXIT_USAGE, EXIT_INPUT, EXIT_SCHEDULER, EXIT_OUTPUT, EXIT_TIMEOUT = 2, 3, 4, 5, 124
 
@@ -53,6 +53,9 @@ def _parser():
     s.add_argument("--chunk", type=int, default=1, help="frames a task renders in turn [1]")
     s.add_argument("--tiles", type=int, default=1,
                    help="tiles a frame (render --tile I/N), merged by a dependent job [1]")
+    s.add_argument("--no-shared-photons", action="store_true",
+                   help="with --tiles: every tile traces its own photons instead of one photon-map "
+                   "job a frame (vdb_photon photons) shared by its tiles")
     s.add_argument("--name", help="job name [the scene's file name]")
     s.add_argument("--job-dir", help="scripts, logs, tiles and summary [./farm/NAME-TIME]")
     s.add_argument("--summary", help="job summary JSON [JOB_DIR/summary.json]")
@@ -198,8 +201,11 @@ def submit(a, render_args):
     name = a.name or re.sub(r"[^A-Za-z0-9_.-]", "_", os.path.splitext(os.path.basename(scene))[0])
     stamp = datetime.datetime.now().strftime("%Y%m%d-%H%M%S")
     job_dir = os.path.abspath(a.job_dir or os.path.join("farm", "%s-%s" % (name, stamp)))
+    share = (a.tiles > 1 and not a.no_shared_photons and {"photons", "photon-map"} <= features
+             and uses_photon_map(scene, render_args))
+    photon_dir = os.path.join(job_dir, "photons") if share else ""
     plan = build_plan(name, scene, binary, output, frames, a.chunk, a.tiles, render_args,
-                      a.skip_existing, features, os.path.join(job_dir, "tiles"))
+                      a.skip_existing, features, os.path.join(job_dir, "tiles"), photon_dir)
     opts = _options(a)
 
     scripts = []
@@ -214,7 +220,8 @@ def submit(a, render_args):
                                            render_args, os.path.join(job_dir, "tiles"),
                                            show=a.cue_show, shot=a.cue_shot, user=a.cue_user,
                                            cores=max(a.cpus_per_task, 1),
-                                           native_frames="frames" in features))
+                                           native_frames="frames" in features,
+                                           photon_dir=photon_dir))
         log("wrote the OpenCue job spec", a.opencue)
 
     summary = _summary(plan, job_dir, scripts, a.dry_run)
@@ -225,7 +232,7 @@ def submit(a, render_args):
         return 0
 
     try:
-        for sub in ("logs", "tiles" if a.tiles > 1 else "logs"):
+        for sub in ["logs"] + (["tiles"] if a.tiles > 1 else []) + (["photons"] if share else []):
             os.makedirs(os.path.join(job_dir, sub), exist_ok=True)
         for d in sorted({os.path.dirname(p) for p in plan.outputs.values()}):
             os.makedirs(d, exist_ok=True)
@@ -273,6 +280,7 @@ def _summary(plan, job_dir, scripts, dry_run):
             "scene": plan.scene, "binary": plan.binary,
             "frames": format_frame_range(plan.frames), "chunk": plan.chunk, "tiles": plan.tiles,
             "one_process_per_chunk": plan.native_frames, "skip_existing": plan.skip_existing,
+            "shared_photon_maps": any(st.name == "photons" for st in plan.stages),
             "job_dir": job_dir, "jobs": jobs,
             "outputs": {str(f): p for f, p in plan.outputs.items()}}
 

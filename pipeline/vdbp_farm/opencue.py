@@ -8,7 +8,7 @@ import shlex
 from xml.sax.saxutils import escape
 
 from .frames import _PATTERN, format_frame_range
-from .plan import THREADS, tile_path
+from .plan import THREADS, frame_file, photon_options, tile_path
 
 DTD = '<!DOCTYPE spec PUBLIC "SPI Cue  Specification Language" "http://localhost:8080/spcue/dtd/cjsl-1.12.dtd">'
 
@@ -32,7 +32,7 @@ def _layer(name, argv, frames, chunk, cores, memory_kb):
 
 def job_spec(name, scene, binary, output, frames, chunk, tiles=1, extra_args=(), tile_dir="",
              show="vdb_photon", shot="default", user="render", cores=1, memory_kb=0,
-             native_frames=False):
+             native_frames=False, photon_dir=""):
     """The job spec text.
 
     OpenCue runs a layer's command once per chunk. With a vdb_photon that has `render --frames`
@@ -50,12 +50,20 @@ def job_spec(name, scene, binary, output, frames, chunk, tiles=1, extra_args=(),
         argv = base + ["-o", name_of(output)] + frame_args + extra
         layers += _layer("render", argv, frames, render_chunk, cores, memory_kb)
     else:
+        if photon_dir:  # one photon map a frame, for all its tiles
+            argv = [binary, "photons", scene, "-o",
+                    name_of(frame_file(photon_dir, output, None, ".photons"))] + frame_args
+            layers += _layer("photons", argv + photon_options(extra), frames, render_chunk,
+                             cores, memory_kb)
         for t in range(tiles):
             tile = name_of(tile_path(tile_dir, output, None, t, tiles))
-            argv = base + ["-o", tile] + frame_args + ["--tile", "%d/%d" % (t + 1, tiles)] + extra
-            layers += _layer("render_tile%d" % (t + 1), argv, frames, render_chunk, cores,
+            argv = base + ["-o", tile] + frame_args + ["--tile", "%d/%d" % (t + 1, tiles)]
+            if photon_dir:
+                argv += ["--photon-map", name_of(frame_file(photon_dir, output, None, ".photons"))]
+                depends.append(("render_tile%d" % (t + 1), "photons"))
+            layers += _layer("render_tile%d" % (t + 1), argv + extra, frames, render_chunk, cores,
                              memory_kb)
-            depends.append(t + 1)
+            depends.append(("merge", "render_tile%d" % (t + 1)))
         parts = [cue_path(tile_path(tile_dir, output, None, t, tiles)) for t in range(tiles)]
         layers += _layer("merge", [binary, "merge"] + parts + ["-o", cue_path(output)], frames,
                          1, 1, 0)
@@ -68,11 +76,12 @@ def job_spec(name, scene, binary, output, frames, chunk, tiles=1, extra_args=(),
     xml += ["    </layers>", "  </job>"]
     if depends:
         xml.append("  <depends>")
-        for t in depends:
+        for layer, on in depends:
             xml += ['    <depend type="FRAME_BY_FRAME" anyframe="False">',
-                    "      <depjob>%s</depjob>" % escape(name), "      <deplayer>merge</deplayer>",
+                    "      <depjob>%s</depjob>" % escape(name),
+                    "      <deplayer>%s</deplayer>" % layer,
                     "      <onjob>%s</onjob>" % escape(name),
-                    "      <onlayer>render_tile%d</onlayer>" % t, "    </depend>"]
+                    "      <onlayer>%s</onlayer>" % on, "    </depend>"]
         xml.append("  </depends>")
     xml += ["</spec>", ""]
     return "\n".join(xml)

@@ -56,7 +56,8 @@ class Plan:
 
 
 def binary_features(binary):
-    """Which farm options the vdb_photon binary has: a subset of {frames, skip-existing, tile, merge}."""
+    """Which farm options the vdb_photon binary has: a subset of {frames, skip-existing, tile,
+    merge, photons, photon-map}."""
     feats = set()
     try:
         top = subprocess.run([binary, "--help"], capture_output=True, text=True, timeout=30).stdout
@@ -64,24 +65,67 @@ def binary_features(binary):
                                 timeout=30).stdout
     except (OSError, subprocess.TimeoutExpired):
         return feats
-    for opt in ("frames", "skip-existing", "tile"):
+    for opt in ("frames", "skip-existing", "tile", "photon-map"):
         if "--" + opt in render:
             feats.add(opt)
-    if re.search(r"^\s+merge\b", top, re.MULTILINE):
-        feats.add("merge")
+    for sub in ("merge", "photons"):
+        if re.search(r"^\s+%s\b" % sub, top, re.MULTILINE):
+            feats.add(sub)
     return feats
+
+
+def frame_file(folder, output, frame, suffix):
+    """`output`'s name for `frame` (None keeps the frame pattern) in `folder`, its .exr replaced
+    by `suffix`."""
+    name = output if frame is None else substitute_frame(output, frame)
+    return os.path.join(folder, os.path.splitext(os.path.basename(name))[0] + suffix)
 
 
 def tile_path(tile_dir, output, frame, tile, tiles):
     """Where tile `tile` (0-based) of a frame goes; frame None keeps the output's frame pattern."""
-    name = output if frame is None else substitute_frame(output, frame)
-    stem, ext = os.path.splitext(os.path.basename(name))
-    return os.path.join(tile_dir, "%s.tile%dof%d%s" % (stem, tile + 1, tiles, ext or ".exr"))
+    return frame_file(tile_dir, output, frame, ".tile%dof%d.exr" % (tile + 1, tiles))
+
+
+# The render options that `vdb_photon photons` takes too (with a value, or flags): the photon
+# stage gets these of the options after --, the rest only affect the camera pass.
+_PHOTON_VALUE_OPTIONS = {"--photons", "--seed", "--set", "--up", "--max-memory", "--ocio",
+                         "--rendering-space", "--missing-frames"}
+_PHOTON_FLAGS = {"--levelset-as-fog", "-v", "--verbose", "-q", "--quiet"}
+
+
+def photon_options(args):
+    kept, i = [], 0
+    while i < len(args):
+        name = args[i].split("=")[0]
+        takes_value = name in _PHOTON_VALUE_OPTIONS and "=" not in args[i]
+        if name in _PHOTON_VALUE_OPTIONS or name in _PHOTON_FLAGS:
+            kept += args[i:i + 1 + takes_value]
+        i += 1 + takes_value if name in _PHOTON_VALUE_OPTIONS else 1
+    return kept
+
+
+def uses_photon_map(scene, extra_args):
+    """Whether the render traces photons: the photon integrator (the default) by the options after
+    -- or else by the scene's render.integrator."""
+    args = list(extra_args)
+    for i, a in enumerate(args):
+        if a == "--integrator" and i + 1 < len(args):
+            return args[i + 1] == "photon"
+        if a.startswith("--integrator="):
+            return a.split("=", 1)[1] == "photon"
+    try:
+        import json
+        with open(scene) as f:
+            data = json.load(f)
+        return data.get("render", {}).get("integrator", "photon") == "photon"
+    except (OSError, ValueError, AttributeError):
+        return True
 
 
 def build_plan(name, scene, binary, output, frames, chunk, tiles=1, extra_args=(),
-               skip_existing=False, features=(), tile_dir=""):
-    """The stages that render `frames` of `scene` into `output` (a frame pattern)."""
+               skip_existing=False, features=(), tile_dir="", photon_dir=""):
+    """The stages that render `frames` of `scene` into `output` (a frame pattern). With tiles and
+    a photon_dir, a photons stage first writes each frame's photon map there, for its tiles."""
     groups = chunks(frames, chunk)
     outputs = {f: substitute_frame(output, f) for f in frames}
     base = [binary, "render", scene]
@@ -106,6 +150,17 @@ def build_plan(name, scene, binary, output, frames, chunk, tiles=1, extra_args=(
             tasks.append(Task(i, group, steps, outs))
         stages.append(Stage("render", tasks))
     else:
+        maps = {}
+        if photon_dir:
+            maps = {f: frame_file(photon_dir, output, f, ".photons") for f in frames}
+            photon_base = [binary, "photons", scene]
+            photon_extra = photon_options(extra)
+            tasks = []
+            for i, group in enumerate(groups):
+                steps = [Step(f, photon_base + ["-o", maps[f], "--frame", str(f)] + threads +
+                              photon_extra, skip_if=[outputs[f], maps[f]]) for f in group]
+                tasks.append(Task(i, group, steps, [maps[f] for f in group]))
+            stages.append(Stage("photons", tasks))
         tasks = []
         for i, group in enumerate(groups):
             for t in range(tiles):
@@ -113,17 +168,20 @@ def build_plan(name, scene, binary, output, frames, chunk, tiles=1, extra_args=(
                 for f in group:
                     tile = tile_path(tile_dir, output, f, t, tiles)
                     argv = base + ["-o", tile, "--frame", str(f), "--tile", "%d/%d" % (t + 1, tiles)]
+                    if f in maps:
+                        argv += ["--photon-map", maps[f]]
                     steps.append(Step(f, argv + threads + extra, skip_if=[outputs[f], tile]))
                     outs.append(tile)
                 tasks.append(Task(len(tasks), group, steps, outs, tile=t))
-        stages.append(Stage("render", tasks))
+        stages.append(Stage("render", tasks, after="photons" if maps else ""))
         merges = []
         for i, group in enumerate(groups):
             steps = []
             for f in group:
                 parts = [tile_path(tile_dir, output, f, t, tiles) for t in range(tiles)]
                 steps.append(Step(f, [binary, "merge"] + parts + ["-o", outputs[f]],
-                                  skip_if=[outputs[f]], remove_after=parts))
+                                  skip_if=[outputs[f]],
+                                  remove_after=parts + ([maps[f]] if f in maps else [])))
             merges.append(Task(i, group, steps, [outputs[f] for f in group]))
         stages.append(Stage("merge", merges, after="render"))
     return Plan(name, scene, binary, list(frames), chunk, tiles, outputs, stages, skip_existing,

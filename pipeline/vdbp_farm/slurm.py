@@ -93,7 +93,7 @@ def stage_script(plan, stage, job_dir, opts, dependency_note=""):
               "trap 'echo \"vdbp-farm: task interrupted (SIGTERM)\" >&2; exit 143' TERM",
               "trap 'echo \"vdbp-farm: task interrupted (SIGINT)\" >&2; exit 130' INT",
               "THREADS=${SLURM_CPUS_PER_TASK:-0}",
-              "SKIP_EXISTING=%d" % (1 if plan.skip_existing or stage.name == "merge" else 0)]
+              "SKIP_EXISTING=%d" % (1 if plan.skip_existing else 0)]
     lines += _STEP_FUNCTION.strip("\n").split("\n")
     lines += ["", 'case "${SLURM_ARRAY_TASK_ID:?this script runs as a Slurm array task}" in']
     for task in stage.tasks:
