@@ -14,6 +14,7 @@ import json
 import os
 import re
 import shlex
+import shutil
 import sys
 
 from . import opencue, slurm
@@ -103,12 +104,12 @@ def _split_render_args(argv):
 
 def _find_binary(given):
     if given:
-        path = given if os.sep in given else (_which(given) or given)
+        path = given if os.sep in given else (shutil.which(given) or given)
     else:
         here = os.path.dirname(os.path.realpath(sys.argv[0]))
         candidates = [os.path.join(here, "vdb_photon"),                      # installed: bin/
                       os.path.join(here, os.pardir, "build", "vdb_photon")]  # source tree
-        path = next((c for c in candidates if os.path.isfile(c)), None) or _which("vdb_photon")
+        path = next((c for c in candidates if os.path.isfile(c)), None) or shutil.which("vdb_photon")
         if not path:
             raise Failure(EXIT_INPUT, "no vdb_photon binary: none beside vdbp-farm, in build/, "
                           "or on PATH; give --binary")
@@ -116,11 +117,6 @@ def _find_binary(given):
     if not (os.path.isfile(path) and os.access(path, os.X_OK)):
         raise Failure(EXIT_INPUT, "--binary %s: not an executable file" % path)
     return path
-
-
-def _which(name):
-    import shutil
-    return shutil.which(name)
 
 
 def _check_frames(scene, frames):

@@ -74,11 +74,11 @@ def chunks(frames, size):
     return [frames[i:i + size] for i in range(0, len(frames), size)]
 
 
-_PATTERN = re.compile(r"#+|%(0?)(\d{0,2})d|\$F([1-9]?)")
+FRAME_PATTERN = re.compile(r"#+|%(0?)(\d{0,2})d|\$F([1-9]?)")
 
 
 def has_frame_pattern(path):
-    return _PATTERN.search(path) is not None
+    return FRAME_PATTERN.search(path) is not None
 
 
 def substitute_frame(path, frame):
@@ -91,4 +91,4 @@ def substitute_frame(path, frame):
             width = int(m.group(2)) if m.group(2) else 0
             return ("%0*d" if m.group(1) else "%*d") % (width, frame)
         return "%0*d" % (int(m.group(3)) if m.group(3) else 0, frame)
-    return _PATTERN.sub(one, path)
+    return FRAME_PATTERN.sub(one, path)

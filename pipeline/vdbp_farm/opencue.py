@@ -7,7 +7,7 @@ per tile and a merge layer that waits FRAME_BY_FRAME on each of them.
 import shlex
 from xml.sax.saxutils import escape
 
-from .frames import _PATTERN, format_frame_range
+from .frames import FRAME_PATTERN, format_frame_range
 from .plan import THREADS, frame_file, photon_options, tile_path
 
 DTD = '<!DOCTYPE spec PUBLIC "SPI Cue  Specification Language" "http://localhost:8080/spcue/dtd/cjsl-1.12.dtd">'
@@ -99,4 +99,4 @@ def cue_path(path):
         if width <= 1:
             return "#IFRAME#"
         return text
-    return _PATTERN.sub(one, path)
+    return FRAME_PATTERN.sub(one, path)

@@ -2,10 +2,13 @@
 
 A plan is scheduler-neutral; slurm.py turns it into sbatch scripts, opencue.py into a job spec.
 
-    render  one task per chunk of frames (per chunk and tile with tiles > 1)
+    photons with tiles > 1 (and a vdb_photon that has it): one task per chunk, a photon map
+            per frame (`vdb_photon photons`) for the frame's tiles to share
+    render  one task per chunk of frames (per chunk and tile with tiles > 1), after photons
     merge   with tiles > 1: one task per chunk, `vdb_photon merge` of each frame's tiles,
-            after the whole render stage succeeded; the tiles are removed once merged
+            after the whole render stage succeeded; tiles and photon map are removed once merged
 """
+import json
 import os
 import re
 import subprocess
@@ -114,7 +117,6 @@ def uses_photon_map(scene, extra_args):
         if a.startswith("--integrator="):
             return a.split("=", 1)[1] == "photon"
     try:
-        import json
         with open(scene) as f:
             data = json.load(f)
         return data.get("render", {}).get("integrator", "photon") == "photon"

@@ -13,6 +13,7 @@ import subprocess
 import time
 from dataclasses import dataclass, field
 
+from .frames import format_frame_range
 from .plan import THREADS
 
 
@@ -72,7 +73,7 @@ def stage_script(plan, stage, job_dir, opts, dependency_note=""):
              "# vdb_photon %s stage of job '%s' (%d tasks), written by pipeline/vdbp-farm."
              % (stage.name, plan.name, len(stage.tasks)),
              "# Frames %s, %d a task%s." % (
-                 _frames_text(plan.frames), plan.chunk,
+                 format_frame_range(plan.frames), plan.chunk,
                  ", %d tiles a frame" % plan.tiles if plan.tiles > 1 else "")]
     if dependency_note:
         lines.append("# " + dependency_note)
@@ -97,7 +98,7 @@ def stage_script(plan, stage, job_dir, opts, dependency_note=""):
     lines += _STEP_FUNCTION.strip("\n").split("\n")
     lines += ["", 'case "${SLURM_ARRAY_TASK_ID:?this script runs as a Slurm array task}" in']
     for task in stage.tasks:
-        what = "frames %s" % _frames_text(task.frames)
+        what = "frames %s" % format_frame_range(task.frames)
         if plan.tiles > 1 and stage.name == "render":
             what += ", tile %d/%d" % (task.tile + 1, plan.tiles)
         lines.append("  %d)  # %s" % (task.index, what))
@@ -112,11 +113,6 @@ def stage_script(plan, stage, job_dir, opts, dependency_note=""):
     lines += ['  *) echo "vdbp-farm: no task $SLURM_ARRAY_TASK_ID in this job" >&2; exit 2 ;;',
               "esac", 'exit "$status"', ""]
     return "\n".join(lines)
-
-
-def _frames_text(frames):
-    from .frames import format_frame_range
-    return format_frame_range(frames)
 
 
 def _tool(name):
