@@ -22,7 +22,7 @@ build=$(cd "${1:-$repo/build}" && pwd)
 # (they run in the foreground of this group), and TERM runs the cleanup trap below.
 if [[ -z "${VDBP_SLURM_TEST_INNER:-}" ]]; then
   export VDBP_SLURM_TEST_INNER=1
-  exec timeout --kill-after=15 "${SLURM_TEST_TIMEOUT:-240}" "$0" "$build"
+  exec timeout --kill-after=15 "${SLURM_TEST_TIMEOUT:-240}" bash "$0" "$build"
 fi
 
 say() { echo "slurm_test: $*"; }
@@ -86,7 +86,7 @@ trap cleanup EXIT
 trap 'exit 143' TERM
 trap 'exit 130' INT
 
-mkdir -p "$tmp/munge" "$tmp/state" "$tmp/spool" "$tmp/log"
+mkdir -p "$tmp/munge" "$tmp/state" "$tmp/spool/$(hostname -s)" "$tmp/log"
 chmod 700 "$tmp/munge"
 dd if=/dev/urandom of="$tmp/munge/munge.key" bs=1024 count=1 status=none
 chmod 400 "$tmp/munge/munge.key"
@@ -104,7 +104,7 @@ sed -e "s|@DIR@|$tmp|g" -e "s|@HOST@|$host|g" -e "s|@CTLD_PORT@|$port|g" \
     -e "s|@SLURMD_PORT@|$((port + 1))|g" -e "s|@CPUS@|$(nproc)|g" -e "s|@MEM_MB@|1024|g" \
     -e "s|@PARTITION@|ci|g" "$here/slurm.conf.in" >"$tmp/slurm.conf"
 export SLURM_CONF=$tmp/slurm.conf
-slurmctld -D -f "$SLURM_CONF" >>"$tmp/log/slurmctld.out" 2>&1 &
+slurmctld -D -c -f "$SLURM_CONF" >>"$tmp/log/slurmctld.out" 2>&1 &
 pids+=($!)
 slurmd -D -f "$SLURM_CONF" -N "$host" >>"$tmp/log/slurmd.out" 2>&1 &
 pids+=($!)
