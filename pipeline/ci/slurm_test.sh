@@ -151,7 +151,9 @@ ls "$tmp"/job4/logs/render_*_0.log "$tmp"/job4/logs/render_*_1.log >/dev/null ||
 say "4 frames rendered through Slurm ($(( $(date +%s) - t0 )) s so far)"
 
 # Step 5: tiles and the dependent merge, when this vdb_photon has them.
+tiles=0
 if "$build/vdb_photon" --help | grep -qE '^\s+merge\b' && "$build/vdb_photon" render --help | grep -q -- '--tile'; then
+  tiles=1
   "${farm[@]}" submit "$tmp/seq/shot.json" --frames 1-2 --chunk 1 --tiles 2 \
     -o "$tmp/renders/tiled.####.exr" --binary "$build/vdb_photon" --job-dir "$tmp/jobt" \
     --cpus-per-task 1 --wait --timeout 90 -- --seed 3 --compression none >"$tmp/submitt.out" ||
@@ -187,6 +189,21 @@ grep -q "render task 1 (frames 5) FAILED" "$tmp/submitbad.err" ||
 exr_ok "$tmp/renders/bad.0004.exr" || fail "a missing frame: frame 4 should still be rendered"
 [[ ! -e "$tmp/renders/bad.0005.exr" ]] || fail "a missing frame: frame 5 has an output"
 
+# Step 6b: with tiles, a failure cancels the jobs that depend on it (--kill-on-invalid-dep)
+# instead of leaving them pending for ever.
+if [[ $tiles -eq 1 ]]; then
+  set +e
+  "${farm[@]}" submit "$tmp/seq/shot.json" --frames 4-5 --chunk 1 --tiles 2 \
+    -o "$tmp/renders/badtiles.####.exr" --binary "$build/vdb_photon" --job-dir "$tmp/jobbadt" \
+    --no-check --wait --timeout 60 >"$tmp/submitbadt.out" 2>"$tmp/submitbadt.err"
+  code=$?
+  set -e
+  [[ $code -eq 4 ]] || { cat "$tmp/submitbadt.err" >&2; fail "a missing tiled frame: exit $code, expected 4"; }
+  grep -q "merge task 1 (frames 5) CANCELLED" "$tmp/submitbadt.err" ||
+    { cat "$tmp/submitbadt.err" >&2; fail "a missing tiled frame: the merge was not cancelled"; }
+  say "a failed tiled frame cancelled the jobs after it ($(( $(date +%s) - t0 )) s so far)"
+fi
+
 # Step 7: scancel of a running render: the task ends CANCELLED, wait exits 4, and the render
 # leaves nothing behind (no EXR, no temporary file).
 "${farm[@]}" submit "$tmp/seq/shot.json" --frames 1 -o "$tmp/renders/kill.####.exr" \
@@ -208,7 +225,7 @@ set -e
 [[ $code -eq 4 ]] || { cat "$tmp/waitkill.err" >&2; fail "a cancelled job: wait exit $code, expected 4"; }
 grep -q "render task 0 (frames 1) CANCELLED" "$tmp/waitkill.err" ||
   { cat "$tmp/waitkill.err" >&2; fail "a cancelled job: wait did not say CANCELLED"; }
-left=$(cd "$tmp/renders" && ls -A | grep -v -E '^(shot|tiled|bad)\.[0-9]{4}\.exr$' || true)
+left=$(cd "$tmp/renders" && ls -A | grep -v -E '^(shot|tiled|bad|badtiles)\.[0-9]{4}\.exr$' || true)
 [[ -z "$left" ]] || fail "a cancelled render left files behind: $left"
 say "a cancelled render left nothing behind ($(( $(date +%s) - t0 )) s so far)"
 

@@ -267,14 +267,26 @@ class SubmitTest(unittest.TestCase):
         self.submit()
         summary = os.path.join(self.job, "summary.json")
         jobs = self.env["FAKE_JOBS"]
+        task_log = os.path.join(self.tmp, "task1.log")
+        with open(task_log, "w") as f:
+            f.write("vdbp-farm: frame 3: ...\nvdb_photon: error: frame_0003.vdb: no such file\n")
         with open(jobs, "w") as f:
             f.write("JobId=101 ArrayJobId=101 ArrayTaskId=0 JobState=COMPLETED ExitCode=0:0\n"
                     "JobId=102 ArrayJobId=101 ArrayTaskId=1 JobState=FAILED ExitCode=3:0 "
-                    "StdOut=/nonexistent.log\n")
+                    "StdOut=%s\n" % task_log)
         code, _, err = self.run_cli("wait", summary, "--poll", "0.01")
         self.assertEqual(code, 4)
-        self.assertIn("render task 1 (frames 3-4) FAILED, exit 3:0", err)
+        self.assertIn("render task 1 (frames 3-4) FAILED, exit 3:0: " + task_log, err)
+        self.assertIn("    vdb_photon: error: frame_0003.vdb: no such file", err)  # the log's end
         self.assertIn("4 of 4 outputs are missing", err)
+        self.assertIn("1 tasks failed; 4 of 4 outputs missing", err)
+        with open(jobs, "w") as f:  # cancelled while pending: no log, the reason instead
+            f.write("JobId=101 ArrayJobId=101 ArrayTaskId=0-1 JobState=CANCELLED ExitCode=0:0 "
+                    "Reason=DependencyNeverSatisfied StdOut=/x/render_101_4294967294.log\n")
+        code, _, err = self.run_cli("wait", summary, "--poll", "0.01")
+        self.assertEqual(code, 4)
+        self.assertIn("render task 0 (frames 1-2) CANCELLED before it ran (DependencyNeverSatisfied)",
+                      err)
         with open(jobs, "w") as f:
             f.write("JobId=101 ArrayJobId=101 ArrayTaskId=0-1 JobState=PENDING Reason=Priority\n")
         code, _, err = self.run_cli("wait", summary, "--poll", "0.01", "--timeout", "0.05")

@@ -312,24 +312,31 @@ def wait_for(summary, timeout, poll):
         raise Failure(EXIT_TIMEOUT, "still running after %g s: %s" % (timeout, e))
     except slurm.SlurmError as e:
         raise Failure(EXIT_SCHEDULER, str(e))
-    failed = []
+    failed = {}
     for job in summary["jobs"]:
         for t in job["tasks"]:
             info = result[job["stage"]].get(t["index"], {})
-            if info.get("state") not in ("COMPLETED", "UNKNOWN"):
-                failed.append(t)
-                log("%s task %d (frames %s) %s, exit %s: %s%s" % (
-                    job["stage"], t["index"], format_frame_range(t["frames"]),
-                    info.get("state", "missing"), info.get("exit", "?"), info.get("log", ""),
-                    _tail(info.get("log", ""))))
+            state = info.get("state", "missing")
+            if state in ("COMPLETED", "UNKNOWN"):
+                continue
+            failed[state] = failed.get(state, 0) + 1
+            what = "%s task %d (frames %s) %s" % (job["stage"], t["index"],
+                                                  format_frame_range(t["frames"]), state)
+            if os.path.isfile(info.get("log", "")):
+                log("%s, exit %s: %s%s" % (what, info.get("exit", "?"), info["log"],
+                                           _tail(info["log"])))
+            else:  # it never ran (a failed dependency, or cancelled while pending)
+                log("%s before it ran (%s)" % (what, info.get("reason") or "no reason given"))
     missing = [(int(f), p) for f, p in summary["outputs"].items() if not os.path.isfile(p)]
     if missing:
         log("%d of %d outputs are missing (frames %s), e.g. %s" % (
             len(missing), len(summary["outputs"]),
             format_frame_range(sorted(f for f, _ in missing)), missing[0][1]))
     if failed or missing:
-        raise Failure(EXIT_SCHEDULER, "job %s failed: %d tasks failed, %d outputs missing" % (
-            summary["name"], len(failed), len(missing)))
+        raise Failure(EXIT_SCHEDULER, "job %s failed: %s; %d of %d outputs missing" % (
+            summary["name"],
+            ", ".join("%d tasks %s" % (n, st.lower()) for st, n in sorted(failed.items()))
+            or "every task completed", len(missing), len(summary["outputs"])))
     log("job %s done: %d frames written" % (summary["name"], len(summary["outputs"])))
     return 0
 
