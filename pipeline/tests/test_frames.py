@@ -11,6 +11,7 @@ class FrameRangeTest(unittest.TestCase):
         self.assertEqual(parse_frame_range("7"), [7])
         self.assertEqual(parse_frame_range("1-10x3"), [1, 4, 7, 10])
         self.assertEqual(parse_frame_range("1-10y3"), [2, 3, 5, 6, 8, 9])
+        self.assertEqual(parse_frame_range("1-10:3"), [1, 4, 7, 10, 3, 5, 9, 2, 6, 8])
         self.assertEqual(parse_frame_range("1,5,10-12"), [1, 5, 10, 11, 12])
         self.assertEqual(parse_frame_range("5-3"), [5, 4, 3])
         self.assertEqual(parse_frame_range("-2-1"), [-2, -1, 0, 1])
@@ -18,7 +19,7 @@ class FrameRangeTest(unittest.TestCase):
         self.assertEqual(len(parse_frame_range("1-100x2")), 50)
 
     def test_errors_name_the_item(self):
-        for bad in ("", "1-", "a-b", "1-10x0", "1,,2", "1-10z2"):
+        for bad in ("", "1-", "a-b", "1-10x0", "1,,2", "1-10z2", "1-10:0", "1-2000000"):
             with self.assertRaises(FrameRangeError, msg=bad):
                 parse_frame_range(bad)
         with self.assertRaisesRegex(FrameRangeError, "'x' is not"):

@@ -5,7 +5,10 @@ Frame ranges: comma-separated items, each
     A-B       A to B (descending if B < A)   1-100
     A-BxS     every S-th frame from A        1-100x2   -> 1, 3, 5, ...
     A-ByS     the frames A-BxS leaves out    1-10y3    -> 2, 3, 5, 6, 8, 9
-Frames keep their order; a frame named twice is rendered once.
+    A-B:S     staggered: xS, then x(S-1), ... x1, each frame once
+                                             1-10:3    -> 1, 4, 7, 10, 3, 5, 9, 2, 6, 8
+Frames keep their order; a frame named twice is rendered once, at its first place (as
+`vdb_photon render --frames` reads them, docs/farm.md).
 
 File-name patterns (as in scene files, src/scene/scene_loader.cpp substituteFrame):
     ####  zero-padded to the number of #s    %04d / %d  printf style    $F4 / $F  Houdini style
@@ -17,7 +20,8 @@ class FrameRangeError(ValueError):
     """A frame range that does not parse."""
 
 
-_ITEM = re.compile(r"^(-?\d+)(?:-(-?\d+)(?:([xy])(\d+))?)?$")
+_ITEM = re.compile(r"^(-?\d+)(?:-(-?\d+)(?:([xy:])(\d+))?)?$")
+MAX_FRAMES = 1000000
 
 
 def parse_frame_range(spec):
@@ -28,7 +32,7 @@ def parse_frame_range(spec):
         m = _ITEM.match(part)
         if not m:
             raise FrameRangeError(
-                "frame range '%s': '%s' is not N, A-B, A-BxS or A-ByS" % (spec, part))
+                "frame range '%s': '%s' is not N, A-B, A-BxS, A-ByS or A-B:S" % (spec, part))
         first = int(m.group(1))
         last = int(m.group(2)) if m.group(2) is not None else first
         step = int(m.group(4)) if m.group(4) is not None else 1
@@ -36,13 +40,23 @@ def parse_frame_range(spec):
             raise FrameRangeError("frame range '%s': step %d in '%s' must be at least 1"
                                   % (spec, step, part))
         direction = 1 if last >= first else -1
+        if abs(last - first) >= MAX_FRAMES:
+            raise FrameRangeError("frame range '%s': '%s' names more than %d frames"
+                                  % (spec, part, MAX_FRAMES))
         run = list(range(first, last + direction, direction))
-        stepped = run[::step]
-        items = stepped if m.group(3) != "y" else [f for f in run if f not in set(stepped)]
+        if m.group(3) == ":":
+            items = [f for s in range(step, 0, -1) for f in run[::s]]
+        elif m.group(3) == "y":
+            stepped = set(run[::step])
+            items = [f for f in run if f not in stepped]
+        else:
+            items = run[::step]
         for f in items:
             if f not in seen:
                 seen.add(f)
                 frames.append(f)
+        if len(frames) > MAX_FRAMES:
+            raise FrameRangeError("frame range '%s' names more than %d frames" % (spec, MAX_FRAMES))
     if not frames:
         raise FrameRangeError("frame range '%s' has no frames" % spec)
     return frames
