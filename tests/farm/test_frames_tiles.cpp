@@ -19,9 +19,6 @@ using namespace vdbp::test;
 
 namespace {
 
-#define EXPECT_CONTAINS(haystack, needle) \
-    EXPECT_NE(std::string(haystack).find(needle), std::string::npos) << (haystack)
-
 void writeCube(const std::string &path, float base = 0.3f) {
     writeVdb(path, {makeCubeGrid("density", 12, 1.0 / 12, [base](int i, int j, int k) {
                  return float(base + 0.7 * ((i * 3 + j * 5 + k * 7) % 11) / 10.0);
@@ -40,8 +37,6 @@ std::string writeScene(const TempDir &dir, const std::string &vdb, const std::st
 })";
     return path;
 }
-
-std::string q(const std::string &s) { return shellQuote(s); }
 
 /// The `Progress: N%` values of one frame's lines, in order.
 std::vector<int> progressOf(const std::string &err, int frame) {
@@ -250,4 +245,19 @@ TEST(Farm, MergeRefusesOverlapsGapsAndOtherRenders) {
         EXPECT_EQ(r.exitCode, kExitUsage) << bad << ": " << r.err;
         EXPECT_FALSE(fs::exists(dir.file("bad.exr")));
     }
+}
+
+TEST(Farm, HalfTilesMergeBitForBitAndStayHalf) {
+    TempDir dir;
+    writeCube(dir.file("cube.vdb"));
+    const std::string scene = writeScene(dir, "cube.vdb");
+    ASSERT_EQ(runBinary(dir, "render " + q(scene) + " -q --half -o " + q(dir.file("full.exr"))).exitCode, 0);
+    for (const char *t : {"1/2", "2/2"})
+        ASSERT_EQ(runBinary(dir, "render " + q(scene) + " -q --half --tile " + t + " -o " +
+                                     q(dir.file(std::string("t") + t[0] + ".exr"))).exitCode, 0);
+    ASSERT_EQ(runBinary(dir, "merge " + q(dir.file("t1.exr")) + " " + q(dir.file("t2.exr")) + " -o " +
+                                 q(dir.file("m.exr"))).exitCode, 0);
+    EXPECT_EQ(readExr(dir.file("m.exr")).channels, readExr(dir.file("full.exr")).channels);
+    EXPECT_EQ(readExrChannelTypes(dir.file("m.exr")), readExrChannelTypes(dir.file("full.exr")));
+    EXPECT_EQ(readExrChannelTypes(dir.file("m.exr")).at("R"), "half");
 }

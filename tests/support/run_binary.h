@@ -15,6 +15,9 @@ struct RunResult {
     std::string out, err;
 };
 
+/// Shorthand for shellQuote in command lines.
+inline std::string q(const std::string &s);
+
 /// The file's bytes ("" when it cannot be read).
 std::string slurp(const std::string &path);
 /// @p s quoted for /bin/sh.
@@ -36,5 +39,15 @@ struct ExrContents {
     int height() const { return dataY1 - dataY0 + 1; }
 };
 ExrContents readExr(const std::string &path);
+/// Channel name → "half", "float" or "uint".
+std::map<std::string, std::string> readExrChannelTypes(const std::string &path);
+
+inline std::string q(const std::string &s) { return shellQuote(s); }
 
 }  // namespace vdbp::test
+
+/// EXPECT that `haystack` contains `needle`, printing the haystack when not.
+#ifndef EXPECT_CONTAINS
+#define EXPECT_CONTAINS(haystack, needle) \
+    EXPECT_NE(std::string(haystack).find(needle), std::string::npos) << (haystack)
+#endif
