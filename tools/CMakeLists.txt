@@ -42,3 +42,12 @@ else()
   message(STATUS "Google Benchmark not found (Debian: libbenchmark-dev): "
                  "vdb_photon_bench_micro is not built")
 endif()
+
+# vdb_photon_exr_to_pfm: EXR (ours, Cycles', Mitsuba's) to PFM for the time-against-error
+# benchmark tools/bench_error.py (Debian 12 has no Python OpenEXR binding).
+add_executable(vdb_photon_exr_to_pfm exr_to_pfm.cpp)
+target_link_libraries(vdb_photon_exr_to_pfm PRIVATE OpenEXR::OpenEXR Imath::Imath nlohmann_json::nlohmann_json)
+
+# vdb_photon_vdb_to_vol: one float grid as a dense Mitsuba 3 .vol (the benchmark's Mitsuba peer).
+add_executable(vdb_photon_vdb_to_vol vdb_to_vol.cpp)
+target_link_libraries(vdb_photon_vdb_to_vol PRIVATE OpenVDB::openvdb TBB::tbb)

@@ -1,0 +1,157 @@
+"""Blender Cycles peer of the benchmark: `blender -b --factory-startup -P bench_cycles.py -- JOB`.
+
+JOB (written by tools/bench_peers.py) names our scene JSON, the resolution, the spp values and
+the output pattern. The scene is built from scratch: the VDB as a volume object (OpenVDB import),
+a material sigma_s * density -> Volume Scatter (white, anisotropy g) plus sigma_a * density ->
+Volume Absorption (black, so its coefficient is its density), a sun (strength = irradiance W/m²,
+angle 0, pointing along our direction of travel) and the world background (environment
+radiance), the camera with a vertical field of view. Cycles CPU, no denoising, no adaptive
+sampling, no clamping, 1024 volume bounces, a 0.01-pixel filter (close to our box), Standard view
+(the EXR is scene linear either way). Prints BENCH_TIMES {"spp": seconds} of each render call.
+"""
+import json
+import math
+import sys
+import time
+
+import bpy
+import mathutils
+
+
+def build(job):
+    with open(job["scene"]) as f:
+        s = json.load(f)
+    bpy.ops.wm.read_factory_settings(use_empty=True)
+    sc = bpy.context.scene
+    sc.render.engine = "CYCLES"
+    cy = sc.cycles
+    cy.device = "CPU"
+    cy.use_denoising = False
+    cy.use_adaptive_sampling = False
+    cy.sample_clamp_direct = 0.0
+    cy.sample_clamp_indirect = 0.0
+    cy.light_sampling_threshold = 0.0
+    cy.max_bounces = 1024
+    cy.volume_bounces = 1024
+    cy.diffuse_bounces = cy.glossy_bounces = cy.transmission_bounces = 0
+    cy.transparent_max_bounces = 1024
+    cy.volume_step_rate = 1.0
+    cy.volume_max_steps = 1024
+    cy.filter_width = 0.01
+    cy.seed = 1
+    sc.render.threads_mode = "FIXED"
+    sc.render.threads = job["threads"]
+    sc.render.resolution_x, sc.render.resolution_y = job["res"]
+    sc.render.resolution_percentage = 100
+    sc.render.film_transparent = False
+    sc.view_settings.view_transform = "Standard"
+    sc.render.image_settings.file_format = "OPEN_EXR"
+    sc.render.image_settings.color_depth = "32"
+    sc.render.image_settings.exr_codec = "ZIP"
+
+    # Camera: Blender's looks down its local -Z with +Y up.
+    c = s["camera"]
+    cam = bpy.data.cameras.new("cam")
+    cam.sensor_fit = "VERTICAL"
+    cam.angle_y = math.radians(c.get("fov", 40))
+    cam.clip_start, cam.clip_end = 1e-3, 1e6
+    pos, look = mathutils.Vector(c["position"]), mathutils.Vector(c["look_at"])
+    fwd = (look - pos).normalized()
+    right = fwd.cross(mathutils.Vector(c.get("up", [0, 1, 0]))).normalized()
+    up = right.cross(fwd)
+    m = mathutils.Matrix.Identity(4)
+    for i in range(3):
+        m[i][0], m[i][1], m[i][2], m[i][3] = right[i], up[i], -fwd[i], pos[i]
+    cam_obj = bpy.data.objects.new("cam", cam)
+    cam_obj.matrix_world = m
+    sc.collection.objects.link(cam_obj)
+    sc.camera = cam_obj
+
+    # The volume and its material.
+    import os
+    v = s["volumes"][0]
+    vdb = os.path.join(os.path.dirname(job["scene"]), v["file"])
+    vol = bpy.data.volumes.new("vol")
+    vol.filepath = vdb
+    vol_obj = bpy.data.objects.new("vol", vol)
+    sc.collection.objects.link(vol_obj)
+    mat = bpy.data.materials.new("medium")
+    mat.use_nodes = True
+    nt = mat.node_tree
+    for n in list(nt.nodes):
+        nt.nodes.remove(n)
+    attr = nt.nodes.new("ShaderNodeAttribute")
+    attr.attribute_type = "GEOMETRY"
+    attr.attribute_name = v.get("density_grid", "density")
+    scale = float(v.get("density_scale", 1.0))
+
+    def scaled(k):
+        mul = nt.nodes.new("ShaderNodeMath")
+        mul.operation = "MULTIPLY"
+        nt.links.new(attr.outputs["Fac"], mul.inputs[0])
+        mul.inputs[1].default_value = k * scale
+        return mul.outputs[0]
+
+    scat = nt.nodes.new("ShaderNodeVolumeScatter")
+    scat.inputs["Color"].default_value = (1, 1, 1, 1)
+    scat.inputs["Anisotropy"].default_value = float(v.get("phase_g", 0.0))
+    nt.links.new(scaled(float(v.get("sigma_s", 1.0))), scat.inputs["Density"])
+    absn = nt.nodes.new("ShaderNodeVolumeAbsorption")
+    absn.inputs["Color"].default_value = (0, 0, 0, 1)
+    nt.links.new(scaled(float(v.get("sigma_a", 0.0))), absn.inputs["Density"])
+    add = nt.nodes.new("ShaderNodeAddShader")
+    nt.links.new(scat.outputs[0], add.inputs[0])
+    nt.links.new(absn.outputs[0], add.inputs[1])
+    outn = nt.nodes.new("ShaderNodeOutputMaterial")
+    nt.links.new(add.outputs[0], outn.inputs["Volume"])
+    vol.materials.append(mat)
+
+    # Lights.
+    world = bpy.data.worlds.new("world")
+    world.use_nodes = True
+    bg = world.node_tree.nodes["Background"]
+    bg.inputs["Color"].default_value = (0, 0, 0, 1)
+    bg.inputs["Strength"].default_value = 1.0
+    sc.world = world
+    for l in s.get("lights", []):
+        if l["type"] == "environment":
+            rad = l.get("radiance", 1.0)
+            rad = [rad] * 3 if not isinstance(rad, list) else rad
+            bg.inputs["Color"].default_value = (rad[0], rad[1], rad[2], 1)
+            if not l.get("visible", True):
+                raise SystemExit("bench_cycles: an invisible environment is not translated")
+        elif l["type"] == "directional":
+            irr = l.get("irradiance", 1.0)
+            irr = [irr] * 3 if not isinstance(irr, list) else irr
+            peak = max(irr) or 1.0
+            sun = bpy.data.lights.new("sun", "SUN")
+            sun.energy = peak
+            sun.color = (irr[0] / peak, irr[1] / peak, irr[2] / peak)
+            sun.angle = 0.0
+            sun_obj = bpy.data.objects.new("sun", sun)
+            d = mathutils.Vector(l.get("direction", [0, -1, 0])).normalized()
+            sun_obj.rotation_mode = "QUATERNION"
+            sun_obj.rotation_quaternion = d.to_track_quat("-Z", "Y")
+            sc.collection.objects.link(sun_obj)
+        else:
+            raise SystemExit("bench_cycles: light type %s is not translated" % l["type"])
+    return sc
+
+
+def main():
+    job_path = sys.argv[sys.argv.index("--") + 1]
+    with open(job_path) as f:
+        job = json.load(f)
+    sc = build(job)
+    times = {}
+    for i, spp in enumerate([1] + job["spps"]):
+        sc.cycles.samples = spp
+        sc.render.filepath = job["out"] % spp
+        t0 = time.perf_counter()
+        bpy.ops.render.render(write_still=True)
+        if i > 0:  # the first render is the warm-up
+            times[str(spp)] = time.perf_counter() - t0
+    print("BENCH_TIMES " + json.dumps(times), flush=True)
+
+
+main()

@@ -1,0 +1,492 @@
+#!/usr/bin/env python3
+"""vdb_photon time-against-error benchmark (issue 5).
+
+For each scene it renders a reference once with the path integrator at high spp (cached on disk,
+keyed by the scene's bytes, the VDB files' bytes, the binary's version and the settings), then
+sweeps the photon integrator (photon count, gather k, step, spp) and the path integrator (spp),
+and, when they are installed (tools/bench_setup.sh), Blender Cycles and Mitsuba 3 on the same
+scene. Each run records wall time, peak memory (the child's maximum resident set, from wait4) and
+its error against the reference:
+
+    relMSE = mean over pixels and channels of (x - ref)^2 / (ref^2 + 0.01)
+    RMSE   = sqrt(mean (x - ref)^2)
+    p99    = 99th percentile of |x - ref| over pixels and channels
+
+Writes OUT/bench.csv, OUT/bench.png (log-log relMSE against time, each method's Pareto front) and
+prints a summary: per scene the photon integrator's speed-up over the path integrator at equal
+relMSE (interpolated on the Pareto fronts in log-log), and its relMSE against each peer's at equal
+time. Figures only: nothing here asserts a time.
+
+    tools/bench_error.py                      # full configuration (~30-60 min on 2 cores)
+    tools/bench_error.py --config ci          # the small one CTest runs (~20 s, no peers)
+    tools/bench_error.py --scenes cloud --peers none --out out/bench
+
+Needs Python 3 with numpy and matplotlib (Debian: python3-numpy python3-matplotlib), the
+vdb_photon binary and vdb_photon_exr_to_pfm (built with the project; Debian 12 has no Python
+OpenEXR binding, so every EXR is read through it). Peers: tools/bench_setup.sh.
+Exit codes: 0 ok, 2 usage, 3 bad input (missing binary or scene), 4 a render failed.
+"""
+import argparse
+import csv
+import hashlib
+import json
+import math
+import os
+import shutil
+import subprocess
+import sys
+import time
+
+import numpy as np
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+ROOT = os.path.dirname(HERE)
+sys.path.insert(0, HERE)
+import bench_peers  # noqa: E402  (tools/bench_peers.py: Cycles and Mitsuba 3)
+
+CSV_FIELDS = ["scene", "method", "label", "photons", "gather_k", "step", "spp", "wall_s",
+              "render_s", "peak_rss_mib", "relmse", "rmse", "p99", "mean_ratio", "load_avg"]
+
+
+def fail(code, msg):
+    print("bench_error: " + msg, file=sys.stderr)
+    sys.exit(code)
+
+
+# ---------------------------------------------------------------------------------------------
+# Scenes and sweeps
+# ---------------------------------------------------------------------------------------------
+
+SHARED_VDB = os.path.normpath(os.path.join(ROOT, "..", "shared", "vdb"))
+
+
+def smoke_scene_json(vdb):
+    """A multiple-scattering smoke (albedo 0.95, no emission) on a Blender Mantaflow cache."""
+    return {
+        "camera": {"position": [2.0, -4.6, 2.0], "look_at": [2.0, 1.975, 2.0], "up": [0, 0, 1],
+                   "fov": 40, "resolution": [96, 72]},
+        "volumes": [{"file": vdb, "density_grid": "density", "density_scale": 1.0,
+                     "sigma_a": 0.5, "sigma_s": 9.5, "phase_g": 0.3}],
+        "lights": [
+            {"type": "directional", "direction": [0.45, 0.55, -0.70], "irradiance": [3.0, 2.9, 2.7]},
+            {"type": "environment", "radiance": [0.20, 0.30, 0.50], "visible": True}],
+        "render": {"integrator": "photon", "photons": 500000, "spp": 8, "seed": 0},
+    }
+
+
+def scene_list(config, out_dir):
+    """[(name, scene path, resolution, reference spp, peers allowed, note)]."""
+    if config == "ci":
+        return [("cloud_tiny", os.path.join(ROOT, "vdb_samples", "cloud.json"), (32, 24), 256,
+                 False, "cloud sample at 32x24")]
+    scenes = [
+        ("cloud", os.path.join(ROOT, "vdb_samples", "cloud.json"), (96, 72), 1024, True,
+         "sample cloud, albedo 0.989, g 0.3, sun + sky"),
+        ("fireball", os.path.join(ROOT, "vdb_samples", "fireball.json"), (96, 72), 1024, False,
+         "sample fireball, albedo 0.56, blackbody emission"),
+    ]
+    vdb = os.path.join(SHARED_VDB, "blender_fire_a", "fluid_data_0050.vdb")
+    if os.path.exists(vdb):
+        path = os.path.join(out_dir, "scenes", "smoke_a50.json")
+        os.makedirs(os.path.dirname(path), exist_ok=True)
+        with open(path, "w") as f:
+            json.dump(smoke_scene_json(vdb), f, indent=1)
+        scenes.append(("smoke_a50", path, (96, 72), 1024, True,
+                       "Blender Mantaflow smoke frame 50, albedo 0.95, g 0.3, sun + sky"))
+    return scenes
+
+
+PHOTON_BASE = {"photons": 200000, "gather_k": 32, "step": 1.0, "spp": 2}
+
+
+def photon_sweep(config):
+    """One-at-a-time sweep around PHOTON_BASE (a full grid would take hours on 2 cores)."""
+    if config == "ci":
+        return [dict(PHOTON_BASE, photons=20000, spp=1), dict(PHOTON_BASE, photons=50000, spp=1)]
+    runs = [dict(PHOTON_BASE)]
+    for n in (50000, 100000, 500000, 1000000):
+        runs.append(dict(PHOTON_BASE, photons=n))
+    for k in (8, 16, 64):
+        runs.append(dict(PHOTON_BASE, gather_k=k))
+    for s in (0.5, 2.0, 4.0):
+        runs.append(dict(PHOTON_BASE, step=s))
+    for spp in (1, 4, 8):
+        runs.append(dict(PHOTON_BASE, spp=spp))
+    runs.append(dict(PHOTON_BASE, photons=1000000, spp=4))
+    runs.append(dict(PHOTON_BASE, photons=50000, gather_k=16, step=2.0, spp=1))
+    return runs
+
+
+def path_sweep(config):
+    return [1, 4, 16] if config == "ci" else [1, 2, 4, 8, 16, 32, 64, 128]
+
+
+def peer_sweep(config):
+    return [] if config == "ci" else [1, 4, 16, 64]
+
+
+# ---------------------------------------------------------------------------------------------
+# Running and measuring
+# ---------------------------------------------------------------------------------------------
+
+def run_child(cmd, env=None, nice=0):
+    """Runs cmd; returns (wall s, peak RSS MiB of this child alone (os.wait4), stdout, stderr,
+    exit code)."""
+    if nice:
+        cmd = ["nice", "-n", str(nice)] + cmd
+    outf = open(_tmpname("stdout"), "w+b")
+    errf = open(_tmpname("stderr"), "w+b")
+    t0 = time.perf_counter()
+    p = subprocess.Popen(cmd, stdout=outf, stderr=errf, env=env)
+    _, status, ru = os.wait4(p.pid, 0)
+    wall = time.perf_counter() - t0
+    p.returncode = os.waitstatus_to_exitcode(status)
+    outf.seek(0)
+    errf.seek(0)
+    out, err = outf.read().decode(errors="replace"), errf.read().decode(errors="replace")
+    outf.close()
+    errf.close()
+    return wall, ru.ru_maxrss / 1024.0, out, err, p.returncode
+
+
+_TMP = {"dir": None}
+
+
+def _tmpname(tag):
+    return os.path.join(_TMP["dir"], "child." + tag)
+
+
+def read_pfm(path):
+    with open(path, "rb") as f:
+        if f.readline().strip() != b"PF":
+            raise ValueError(path + ": not an RGB PFM")
+        w, h = (int(v) for v in f.readline().split())
+        scale = float(f.readline())
+        data = np.fromfile(f, dtype="<f4" if scale < 0 else ">f4", count=w * h * 3)
+    return data.reshape(h, w, 3)[::-1].astype(np.float64)
+
+
+def read_exr(tools, exr, pfm):
+    """EXR -> float64 (H, W, 3) array and the header's string attributes."""
+    r = subprocess.run([tools["exr_to_pfm"], exr, pfm], capture_output=True, text=True)
+    if r.returncode != 0:
+        raise RuntimeError(r.stderr.strip())
+    return read_pfm(pfm), json.loads(r.stdout or "{}")
+
+
+def errors(img, ref):
+    if img.shape != ref.shape:
+        raise ValueError("image %s against reference %s" % (img.shape, ref.shape))
+    d = img - ref
+    # "Medium" pixels: those whose reference differs from the background (the median of the
+    # image's border), so that a bias in the volume is not hidden by the sky around it.
+    border = np.concatenate([ref[0], ref[-1], ref[:, 0], ref[:, -1]])
+    medium = np.any(np.abs(ref - np.median(border, axis=0)) > 0.02, axis=2)
+    if not medium.any():
+        medium[:] = True
+    return {"relmse": float(np.mean(d * d / (ref * ref + 0.01))),
+            "rmse": float(np.sqrt(np.mean(d * d))),
+            "p99": float(np.percentile(np.abs(d), 99)),
+            "mean_ratio": float(img[medium].mean() / max(ref[medium].mean(), 1e-30))}
+
+
+def file_digest(path, h):
+    with open(path, "rb") as f:
+        for block in iter(lambda: f.read(1 << 20), b""):
+            h.update(block)
+
+
+def scene_vdbs(scene_path):
+    with open(scene_path) as f:
+        scene = json.load(f)
+    base = os.path.dirname(os.path.abspath(scene_path))
+    return scene, [os.path.join(base, v["file"]) for v in scene.get("volumes", [])]
+
+
+def ours_cmd(tools, scene, res, exr, integrator, spp, photons=None, gather_k=None, step=None,
+             seed=1):
+    cmd = [tools["vdb_photon"], "render", scene, "-o", exr, "--integrator", integrator,
+           "--spp", str(spp), "--seed", str(seed), "-q",
+           "--set", "camera.resolution=[%d,%d]" % res]
+    if photons is not None:
+        cmd += ["--photons", str(photons)]
+    if gather_k is not None:
+        cmd += ["--set", "render.gather_k=%d" % gather_k]
+    if step is not None:
+        cmd += ["--set", "render.step=%g" % step]
+    return cmd
+
+
+def reference(tools, cache_dir, name, scene, res, spp):
+    """The path reference at `spp`, rendered once per key; returns the (H, W, 3) array."""
+    h = hashlib.sha256()
+    file_digest(scene, h)
+    for vdb in scene_vdbs(scene)[1]:
+        if "#" not in vdb:
+            file_digest(vdb, h)
+    h.update(tools["version"].encode())
+    h.update(json.dumps({"res": res, "spp": spp, "seed": 7, "integrator": "path"}).encode())
+    key = h.hexdigest()[:20]
+    pfm = os.path.join(cache_dir, "%s-%s.pfm" % (name, key))
+    if os.path.exists(pfm):
+        print("  reference: cached %s" % os.path.relpath(pfm), flush=True)
+        return read_pfm(pfm)
+    exr = pfm[:-4] + ".exr"
+    print("  reference: path tracer, %d spp at %dx%d (once; cached by content)..." %
+          (spp, res[0], res[1]), flush=True)
+    wall, rss, _, err, rc = run_child(ours_cmd(tools, scene, res, exr, "path", spp, seed=7))
+    if rc != 0:
+        fail(4, "%s: reference render failed (%d): %s" % (name, rc, err.strip()))
+    img, _ = read_exr(tools, exr, pfm + ".tmp")
+    os.replace(pfm + ".tmp", pfm)
+    os.remove(exr)
+    print("  reference: %.1f s, %.0f MiB" % (wall, rss), flush=True)
+    return img
+
+
+def load_average():
+    try:
+        return round(os.getloadavg()[0], 2)
+    except OSError:
+        return ""
+
+
+def measure_ours(tools, work, name, scene, res, ref, method, params):
+    exr = os.path.join(work, "run.exr")
+    if method == "photon":
+        cmd = ours_cmd(tools, scene, res, exr, "photon", params["spp"], params["photons"],
+                       params["gather_k"], params["step"])
+        label = "N=%dk k=%d step=%g spp=%d" % (params["photons"] // 1000, params["gather_k"],
+                                                params["step"], params["spp"])
+    else:
+        cmd = ours_cmd(tools, scene, res, exr, "path", params["spp"])
+        label = "spp=%d" % params["spp"]
+    wall, rss, _, err, rc = run_child(cmd)
+    if rc != 0:
+        fail(4, "%s: %s %s failed (%d): %s" % (name, method, label, rc, err.strip()))
+    img, attrs = read_exr(tools, exr, os.path.join(work, "run.pfm"))
+    render_s = sum(float(attrs.get("vdbp/time_%s_s" % k, 0)) for k in ("photons", "render"))
+    row = {"scene": name, "method": method, "label": label, "spp": params["spp"],
+           "photons": params.get("photons", ""), "gather_k": params.get("gather_k", ""),
+           "step": params.get("step", ""), "wall_s": round(wall, 3), "render_s": round(render_s, 3),
+           "peak_rss_mib": round(rss, 1), "load_avg": load_average()}
+    row.update(errors(img, ref))
+    return row
+
+
+# ---------------------------------------------------------------------------------------------
+# Pareto fronts and the summary
+# ---------------------------------------------------------------------------------------------
+
+def pareto(rows):
+    """Points (time, relMSE) no other point beats in both, sorted by time."""
+    pts = sorted((r["wall_s"], r["relmse"]) for r in rows)
+    front, best = [], math.inf
+    for t, e in pts:
+        if e < best:
+            front.append((t, e))
+            best = e
+    return front
+
+
+def time_at_error(front, e):
+    """Log-log interpolation of the time a front needs to reach error e (None outside it)."""
+    for (t0, e0), (t1, e1) in zip(front, front[1:]):
+        if e1 <= e <= e0:
+            if e0 == e1:
+                return t0
+            a = (math.log(e) - math.log(e0)) / (math.log(e1) - math.log(e0))
+            return math.exp(math.log(t0) + a * (math.log(t1) - math.log(t0)))
+    if front and abs(front[0][1] - e) <= 1e-12 * e:
+        return front[0][0]
+    return None
+
+
+def error_at_time(front, t):
+    """Log-log interpolation of a front's error at time t (None outside it)."""
+    for (t0, e0), (t1, e1) in zip(front, front[1:]):
+        if t0 <= t <= t1:
+            a = (math.log(t) - math.log(t0)) / (math.log(t1) - math.log(t0)) if t1 > t0 else 0
+            return math.exp(math.log(e0) + a * (math.log(e1) - math.log(e0)))
+    return None
+
+
+def path_time_fit(rows, e):
+    """Path tracing is unbiased: relMSE ~ c / time once above the reference noise. Fit c on the
+    slowest half of the runs and return the time to reach e (an extrapolation)."""
+    pts = sorted((r["wall_s"], r["relmse"]) for r in rows)
+    top = pts[len(pts) // 2:]
+    c = math.exp(sum(math.log(t * er) for t, er in top) / len(top))
+    return c / e
+
+
+def summarise(scenes, rows, out):
+    lines = []
+    for name, _, _, _, _, note in scenes:
+        mine = [r for r in rows if r["scene"] == name]
+        photon = [r for r in mine if r["method"] == "photon"]
+        path = [r for r in mine if r["method"] == "path"]
+        if not photon or not path:
+            continue
+        fp, fq = pareto(photon), pareto(path)
+        lines.append("%s (%s)" % (name, note))
+        lines.append("  photon front: " + ", ".join("%.2fs:%.2e" % p for p in fp))
+        lines.append("  path front:   " + ", ".join("%.2fs:%.2e" % p for p in fq))
+        best = min(photon, key=lambda r: r["relmse"])
+        lines.append("  photon best relMSE %.3g (%s, %.2f s, peak %.0f MiB); path best %.3g "
+                     "(%s, %.2f s)" % (best["relmse"], best["label"], best["wall_s"],
+                                       best["peak_rss_mib"],
+                                       min(r["relmse"] for r in path),
+                                       min(path, key=lambda r: r["relmse"])["label"],
+                                       min(path, key=lambda r: r["relmse"])["wall_s"]))
+        # Speed-up at equal relMSE, at each photon front point the path front spans (else fitted).
+        for t, e in fp:
+            tq = time_at_error(fq, e)
+            how = "interpolated"
+            if tq is None and e < fq[-1][1]:
+                tq, how = path_time_fit(path, e), "extrapolated relMSE~1/t"
+            if tq is None:
+                lines.append("  at relMSE %.3g: the path tracer is already below it at %.2f s "
+                             "(photon %.2f s): speed-up < %.2fx" % (e, fq[0][0], t, fq[0][0] / t))
+                continue
+            lines.append("  at relMSE %.3g: photon %.2f s, path %.2f s (%s): speed-up %.2fx" %
+                         (e, t, tq, how, tq / t))
+        for peer in sorted({r["method"] for r in mine} - {"photon", "path"}):
+            fr = pareto([r for r in mine if r["method"] == peer])
+            for t, e in fp:
+                ep = error_at_time(fr, t)
+                if ep is None:
+                    lines.append("  %s at %.2f s: outside its runs (%.2f..%.2f s)" %
+                                 (peer, t, fr[0][0], fr[-1][0]))
+                else:
+                    lines.append("  %s at %.2f s: relMSE %.3g vs photon %.3g: photon %.2fx lower"
+                                 % (peer, t, ep, e, ep / e))
+    text = "\n".join(lines)
+    with open(os.path.join(out, "summary.txt"), "w") as f:
+        f.write(text + "\n")
+    return text
+
+
+def plot(scenes, rows, path):
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    names = [s[0] for s in scenes if any(r["scene"] == s[0] for r in rows)]
+    fig, axes = plt.subplots(1, len(names), figsize=(4.2 * len(names), 3.6), squeeze=False)
+    colours = {"photon": "tab:red", "path": "tab:blue", "cycles": "tab:green",
+               "mitsuba": "tab:purple"}
+    for ax, name in zip(axes[0], names):
+        mine = [r for r in rows if r["scene"] == name]
+        for method in sorted({r["method"] for r in mine}, key=list(colours).index):
+            pts = [r for r in mine if r["method"] == method]
+            c = colours.get(method, "black")
+            ax.scatter([r["wall_s"] for r in pts], [r["relmse"] for r in pts], s=12, color=c,
+                       alpha=0.6)
+            f = pareto(pts)
+            ax.plot([p[0] for p in f], [p[1] for p in f], "-", color=c, label=method)
+        ax.set_xscale("log")
+        ax.set_yscale("log")
+        ax.set_title(name, fontsize=10)
+        ax.set_xlabel("wall time (s)")
+        ax.grid(True, which="both", alpha=0.3)
+        ax.legend(fontsize=8)
+    axes[0][0].set_ylabel("relMSE vs path reference")
+    fig.tight_layout()
+    fig.savefig(path, dpi=80)
+    plt.close(fig)
+
+
+# ---------------------------------------------------------------------------------------------
+
+def find_tools(args):
+    build = os.path.abspath(args.build)
+    tools = {"vdb_photon": os.path.join(build, "vdb_photon"),
+             "exr_to_pfm": os.path.join(build, "tools", "vdb_photon_exr_to_pfm"),
+             "vdb_to_vol": os.path.join(build, "tools", "vdb_photon_vdb_to_vol")}
+    for k in ("vdb_photon", "exr_to_pfm"):
+        if not os.access(tools[k], os.X_OK):
+            fail(3, "%s: not built (cmake --build %s)" % (tools[k], args.build))
+    r = subprocess.run([tools["vdb_photon"], "--version"], capture_output=True, text=True)
+    tools["version"] = r.stdout
+    return tools
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("--config", choices=["full", "ci"], default="full")
+    ap.add_argument("--out", default=os.path.join(ROOT, "out", "bench"))
+    ap.add_argument("--build", default=os.path.join(ROOT, "build"))
+    ap.add_argument("--scenes", default="", help="comma-separated subset of the scene names")
+    ap.add_argument("--peers", default="auto", help="auto | none | cycles,mitsuba")
+    ap.add_argument("--methods", default="photon,path", help="which of ours to sweep")
+    args = ap.parse_args()
+
+    tools = find_tools(args)
+    out = os.path.abspath(args.out)
+    work = os.path.join(out, "work")
+    os.makedirs(work, exist_ok=True)
+    os.makedirs(os.path.join(out, "refs"), exist_ok=True)
+    _TMP["dir"] = work
+    scenes = scene_list(args.config, out)
+    if args.scenes:
+        wanted = args.scenes.split(",")
+        unknown = set(wanted) - {s[0] for s in scenes}
+        if unknown:
+            fail(2, "--scenes: unknown %s (have %s)" % (", ".join(sorted(unknown)),
+                                                         ", ".join(s[0] for s in scenes)))
+        scenes = [s for s in scenes if s[0] in wanted]
+    peers = [] if args.config == "ci" or args.peers == "none" else \
+        bench_peers.available(args.peers, out)
+    methods = args.methods.split(",")
+    print("bench_error: %d scene(s), ours: %s, peers: %s; load average %s" %
+          (len(scenes), ", ".join(methods), ", ".join(p.name for p in peers) or "none",
+           load_average()), flush=True)
+
+    rows = []
+    csv_path = os.path.join(out, "bench.csv")
+    for name, scene, res, ref_spp, peers_ok, note in scenes:
+        if not os.path.exists(scene):
+            fail(3, "%s: scene not found" % scene)
+        print("%s: %s, %dx%d" % (name, note, res[0], res[1]), flush=True)
+        ref = reference(tools, os.path.join(out, "refs"), name, scene, res, ref_spp)
+        if "path" in methods:
+            for spp in path_sweep(args.config):
+                rows.append(measure_ours(tools, work, name, scene, res, ref, "path", {"spp": spp}))
+                print("  path   %-32s %7.2f s  relMSE %.3e" %
+                      (rows[-1]["label"], rows[-1]["wall_s"], rows[-1]["relmse"]), flush=True)
+        if "photon" in methods:
+            for params in photon_sweep(args.config):
+                rows.append(measure_ours(tools, work, name, scene, res, ref, "photon", params))
+                print("  photon %-32s %7.2f s  relMSE %.3e  %5.0f MiB" %
+                      (rows[-1]["label"], rows[-1]["wall_s"], rows[-1]["relmse"],
+                       rows[-1]["peak_rss_mib"]), flush=True)
+        for peer in peers if peers_ok else []:
+            for r in peer.sweep(tools, work, name, scene, res, ref, peer_sweep(args.config),
+                                run_child, read_exr, errors):
+                r["load_avg"] = load_average()
+                rows.append(r)
+                print("  %-6s %-32s %7.2f s  relMSE %.3e  mean/ref %.3f" %
+                      (peer.name, r["label"], r["wall_s"], r["relmse"], r["mean_ratio"]),
+                      flush=True)
+        # The CSV is rewritten after every scene, so a cut-off run keeps what it measured.
+        with open(csv_path + ".tmp", "w", newline="") as f:
+            w = csv.DictWriter(f, fieldnames=CSV_FIELDS, extrasaction="ignore")
+            w.writeheader()
+            for r in rows:
+                w.writerow({k: (("%.6g" % v) if isinstance(v, float) else v)
+                            for k, v in r.items()})
+        os.replace(csv_path + ".tmp", csv_path)
+
+    bad = [r for r in rows if not all(math.isfinite(r[k]) for k in ("relmse", "rmse", "p99"))]
+    if bad:
+        fail(4, "non-finite error in %d run(s), e.g. %s %s" % (len(bad), bad[0]["scene"],
+                                                               bad[0]["label"]))
+    plot(scenes, rows, os.path.join(out, "bench.png"))
+    print("\n" + summarise(scenes, rows, out))
+    print("\nwrote %s, %s, %s" % (csv_path, os.path.join(out, "bench.png"),
+                                  os.path.join(out, "summary.txt")))
+    shutil.rmtree(work, ignore_errors=True)
+
+
+if __name__ == "__main__":
+    main()
