@@ -51,3 +51,19 @@ target_link_libraries(vdb_photon_exr_to_pfm PRIVATE OpenEXR::OpenEXR Imath::Imat
 # vdb_photon_vdb_to_vol: one float grid as a dense Mitsuba 3 .vol (the benchmark's Mitsuba peer).
 add_executable(vdb_photon_vdb_to_vol vdb_to_vol.cpp)
 target_link_libraries(vdb_photon_vdb_to_vol PRIVATE OpenVDB::openvdb TBB::tbb)
+
+# The time-against-error benchmark in its small configuration (tools/bench_error.py --config ci:
+# the cloud sample at 32x24, our two integrators, no peers; ~5 s), so that it cannot rot. It
+# checks that the CSV and the plot are written and every error is finite, never a time. Debian's
+# python3 (with python3-numpy and python3-matplotlib from scripts/install-deps.sh) runs it.
+if(VDB_PHOTON_BUILD_TESTS)
+  find_program(VDBP_DEBIAN_PYTHON3 python3 PATHS /usr/bin NO_DEFAULT_PATH)
+  if(VDBP_DEBIAN_PYTHON3)
+    enable_testing()
+    add_test(NAME bench_error_smoke
+             COMMAND ${VDBP_DEBIAN_PYTHON3} ${PROJECT_SOURCE_DIR}/tools/bench_error.py --config ci
+                     --build ${CMAKE_BINARY_DIR} --out ${CMAKE_BINARY_DIR}/bench-ci
+             WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+    set_tests_properties(bench_error_smoke PROPERTIES TIMEOUT 120 LABELS bench)
+  endif()
+endif()

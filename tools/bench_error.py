@@ -66,7 +66,7 @@ def smoke_scene_json(vdb):
         "camera": {"position": [2.0, -4.6, 2.0], "look_at": [2.0, 1.975, 2.0], "up": [0, 0, 1],
                    "fov": 40, "resolution": [96, 72]},
         "volumes": [{"file": vdb, "density_grid": "density", "density_scale": 1.0,
-                     "sigma_a": 0.5, "sigma_s": 9.5, "phase_g": 0.3}],
+                     "sigma_a": 2.0, "sigma_s": 38.0, "phase_g": 0.3}],
         "lights": [
             {"type": "directional", "direction": [0.45, 0.55, -0.70], "irradiance": [3.0, 2.9, 2.7]},
             {"type": "environment", "radiance": [0.20, 0.30, 0.50], "visible": True}],
@@ -398,6 +398,24 @@ def plot(scenes, rows, path):
 
 # ---------------------------------------------------------------------------------------------
 
+def check_outputs(csv_path, png_path, methods):
+    """What CTest relies on: the CSV reads back with a finite error for every run of each of
+    our methods, and the plot is a PNG. Never a time."""
+    with open(csv_path) as f:
+        back = list(csv.DictReader(f))
+    for m in methods:
+        mine = [r for r in back if r["method"] == m]
+        if not mine:
+            fail(4, "%s: no %s run" % (csv_path, m))
+        for r in mine:
+            for k in ("relmse", "rmse", "p99", "wall_s", "peak_rss_mib"):
+                if not math.isfinite(float(r[k])) or float(r[k]) < 0:
+                    fail(4, "%s: %s %s: %s = %s" % (csv_path, m, r["label"], k, r[k]))
+    with open(png_path, "rb") as f:
+        if f.read(8) != b"\x89PNG\r\n\x1a\n":
+            fail(4, "%s: not a PNG" % png_path)
+
+
 def find_tools(args):
     build = os.path.abspath(args.build)
     tools = {"vdb_photon": os.path.join(build, "vdb_photon"),
@@ -483,6 +501,7 @@ def main():
                                                                bad[0]["label"]))
     plot(scenes, rows, os.path.join(out, "bench.png"))
     print("\n" + summarise(scenes, rows, out))
+    check_outputs(csv_path, os.path.join(out, "bench.png"), methods)
     print("\nwrote %s, %s, %s" % (csv_path, os.path.join(out, "bench.png"),
                                   os.path.join(out, "summary.txt")))
     shutil.rmtree(work, ignore_errors=True)
