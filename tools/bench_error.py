@@ -44,7 +44,8 @@ ROOT = os.path.dirname(HERE)
 sys.path.insert(0, HERE)
 import bench_peers  # noqa: E402  (tools/bench_peers.py: Cycles and Mitsuba 3)
 
-CSV_FIELDS = ["scene", "method", "label", "photons", "gather_k", "step", "spp", "wall_s",
+CSV_FIELDS = ["scene", "method", "label", "photons", "photons_stored", "gather_k", "step", "spp",
+              "wall_s",
               "render_s", "peak_rss_mib", "relmse", "rmse", "p99", "mean_ratio", "load_avg"]
 
 
@@ -80,9 +81,9 @@ def scene_list(config, out_dir):
         return [("cloud_tiny", os.path.join(ROOT, "vdb_samples", "cloud.json"), (32, 24), 256,
                  False, "cloud sample at 32x24")]
     scenes = [
-        ("cloud", os.path.join(ROOT, "vdb_samples", "cloud.json"), (96, 72), 1024, True,
+        ("cloud", os.path.join(ROOT, "vdb_samples", "cloud.json"), (96, 72), 4096, True,
          "sample cloud, albedo 0.989, g 0.3, sun + sky"),
-        ("fireball", os.path.join(ROOT, "vdb_samples", "fireball.json"), (96, 72), 1024, False,
+        ("fireball", os.path.join(ROOT, "vdb_samples", "fireball.json"), (96, 72), 16384, False,
          "sample fireball, albedo 0.56, blackbody emission"),
     ]
     vdb = os.path.join(SHARED_VDB, "blender_fire_a", "fluid_data_0050.vdb")
@@ -91,7 +92,7 @@ def scene_list(config, out_dir):
         os.makedirs(os.path.dirname(path), exist_ok=True)
         with open(path, "w") as f:
             json.dump(smoke_scene_json(vdb), f, indent=1)
-        scenes.append(("smoke_a50", path, (96, 72), 1024, True,
+        scenes.append(("smoke_a50", path, (96, 72), 4096, True,
                        "Blender Mantaflow smoke frame 50, albedo 0.95, g 0.3, sun + sky"))
     return scenes
 
@@ -118,11 +119,14 @@ def photon_sweep(config):
 
 
 def path_sweep(config):
-    return [1, 4, 16] if config == "ci" else [1, 2, 4, 8, 16, 32, 64, 128]
+    return [1, 4, 16] if config == "ci" else [1, 2, 4, 8, 16, 32, 64, 128, 256, 512]
 
 
-def peer_sweep(config):
-    return [] if config == "ci" else [1, 4, 16, 64]
+def peer_sweep(config, peer):
+    """Spp values of a peer: enough to span our integrators' times (Mitsuba's are the shortest)."""
+    if config == "ci":
+        return []
+    return [1, 4, 16, 64, 256, 1024] if peer == "mitsuba" else [1, 4, 16, 64, 256]
 
 
 # ---------------------------------------------------------------------------------------------
@@ -251,7 +255,7 @@ def load_average():
         return ""
 
 
-def measure_ours(tools, work, name, scene, res, ref, method, params):
+def measure_ours(tools, work, name, scene, res, ref, method, params, repeat=1):
     exr = os.path.join(work, "run.exr")
     if method == "photon":
         cmd = ours_cmd(tools, scene, res, exr, "photon", params["spp"], params["photons"],
@@ -261,13 +265,19 @@ def measure_ours(tools, work, name, scene, res, ref, method, params):
     else:
         cmd = ours_cmd(tools, scene, res, exr, "path", params["spp"])
         label = "spp=%d" % params["spp"]
-    wall, rss, _, err, rc = run_child(cmd)
-    if rc != 0:
-        fail(4, "%s: %s %s failed (%d): %s" % (name, method, label, rc, err.strip()))
+    # The shortest of `repeat` runs (the same seed, so the same image): on a shared machine the
+    # minimum is the least disturbed figure.
+    wall = math.inf
+    for _ in range(max(1, repeat)):
+        w, rss, _, err, rc = run_child(cmd)
+        if rc != 0:
+            fail(4, "%s: %s %s failed (%d): %s" % (name, method, label, rc, err.strip()))
+        wall = min(wall, w)
     img, attrs = read_exr(tools, exr, os.path.join(work, "run.pfm"))
     render_s = sum(float(attrs.get("vdbp/time_%s_s" % k, 0)) for k in ("photons", "render"))
     row = {"scene": name, "method": method, "label": label, "spp": params["spp"],
            "photons": params.get("photons", ""), "gather_k": params.get("gather_k", ""),
+           "photons_stored": int(attrs.get("vdbp/photons_stored", 0)),
            "step": params.get("step", ""), "wall_s": round(wall, 3), "render_s": round(render_s, 3),
            "peak_rss_mib": round(rss, 1), "load_avg": load_average()}
     row.update(errors(img, ref))
@@ -320,6 +330,10 @@ def path_time_fit(rows, e):
     return c / e
 
 
+def ref_spp_of(scenes, name):
+    return next((s[3] for s in scenes if s[0] == name and s[3]), 1024)
+
+
 def summarise(scenes, rows, out):
     lines = []
     for name, _, _, _, _, note in scenes:
@@ -339,7 +353,16 @@ def summarise(scenes, rows, out):
                                        min(r["relmse"] for r in path),
                                        min(path, key=lambda r: r["relmse"])["label"],
                                        min(path, key=lambda r: r["relmse"])["wall_s"]))
+        # Memory per stored photon: the slope of peak RSS over the stored count (same k, step).
+        mem = sorted((r["photons_stored"], r["peak_rss_mib"]) for r in photon
+                     if r["gather_k"] == PHOTON_BASE["gather_k"] and r["step"] == PHOTON_BASE["step"])
+        if len(mem) >= 2 and mem[-1][0] > mem[0][0]:
+            slope = (mem[-1][1] - mem[0][1]) * 1048576.0 / (mem[-1][0] - mem[0][0])
+            lines.append("  peak memory %.0f..%.0f MiB for %d..%d stored photons: %.0f bytes per "
+                         "stored photon (peak RSS slope)" % (mem[0][1], mem[-1][1], mem[0][0],
+                                                              mem[-1][0], slope))
         # Speed-up at equal relMSE, at each photon front point the path front spans (else fitted).
+        ups = []
         for t, e in fp:
             tq = time_at_error(fq, e)
             how = "interpolated"
@@ -351,8 +374,31 @@ def summarise(scenes, rows, out):
                 continue
             lines.append("  at relMSE %.3g: photon %.2f s, path %.2f s (%s): speed-up %.2fx" %
                          (e, t, tq, how, tq / t))
+            ups.append((tq / t, e))
+        if ups:
+            top = max(ups)
+            lines.append("  SPEED-UP over path at equal relMSE: best %.2fx (at relMSE %.3g); "
+                         "%.2fx at the photon integrator's lowest relMSE %.3g" %
+                         (top[0], top[1], ups[-1][0], ups[-1][1]))
+        # The reference's own noise, from the path runs (relMSE ~ c / spp): every error above
+        # contains it once.
+        c_path = sorted(r["relmse"] * r["spp"] for r in path)[len(path) // 2]
+        ref_noise = c_path / ref_spp_of(scenes, name)
+        lines.append("  reference noise: relMSE ~ %.2g (path: relMSE x spp ~ %.3g, reference "
+                     "%d spp)" % (ref_noise, c_path, ref_spp_of(scenes, name)))
         for peer in sorted({r["method"] for r in mine} - {"photon", "path"}):
-            fr = pareto([r for r in mine if r["method"] == peer])
+            runs = sorted((r for r in mine if r["method"] == peer), key=lambda r: r["spp"])
+            # Agreement: an unbiased peer's relMSE keeps falling as 1/spp down to the reference
+            # noise; a bias (units, camera, density scale) shows as a floor above it.
+            hi, lo = runs[-1], runs[-2] if len(runs) > 1 else runs[-1]
+            predicted = (lo["relmse"] - ref_noise) * lo["spp"] / hi["spp"] + ref_noise
+            agrees = hi["relmse"] <= 1.5 * predicted and abs(hi["mean_ratio"] - 1) < 0.02
+            lines.append("  %s agreement at %d spp: relMSE %.3g (noise alone predicts %.3g from "
+                         "%d spp), mean over the medium %.3f of ours: %s" %
+                         (peer, hi["spp"], hi["relmse"], predicted, lo["spp"], hi["mean_ratio"],
+                          "agrees" if agrees else "DOES NOT AGREE (not comparable)"))
+            fr = pareto(runs)
+            ratios = []
             for t, e in fp:
                 ep = error_at_time(fr, t)
                 if ep is None:
@@ -361,6 +407,12 @@ def summarise(scenes, rows, out):
                 else:
                     lines.append("  %s at %.2f s: relMSE %.3g vs photon %.3g: photon %.2fx lower"
                                  % (peer, t, ep, e, ep / e))
+                    ratios.append((ep / e, t))
+            if ratios:
+                lines.append("  VS %s at equal time: photon relMSE %.2fx lower at best (%.2f s), "
+                             "%.2fx at worst (%.2f s)%s" %
+                             (peer.upper(), max(ratios)[0], max(ratios)[1], min(ratios)[0],
+                              min(ratios)[1], "" if agrees else " -- NOT COMPARABLE"))
     text = "\n".join(lines)
     with open(os.path.join(out, "summary.txt"), "w") as f:
         f.write(text + "\n")
@@ -416,6 +468,24 @@ def check_outputs(csv_path, png_path, methods):
             fail(4, "%s: not a PNG" % png_path)
 
 
+def replot(args):
+    with open(args.from_csv) as f:
+        rows = list(csv.DictReader(f))
+    for r in rows:
+        for k in ("wall_s", "relmse", "rmse", "p99", "peak_rss_mib", "mean_ratio"):
+            r[k] = float(r[k])
+        for k in ("photons_stored", "gather_k", "photons", "spp"):
+            r[k] = int(r[k]) if r.get(k) not in (None, "") else 0
+        r["step"] = float(r["step"]) if r.get("step") not in (None, "") else 0.0
+    out = os.path.abspath(args.out)
+    os.makedirs(out, exist_ok=True)
+    known = {s[0]: s for s in scene_list("full", out) + scene_list("ci", out)}
+    names = list(dict.fromkeys(r["scene"] for r in rows))
+    scenes = [known.get(n, (n, "", None, 0, False, n)) for n in names]
+    plot(scenes, rows, os.path.join(out, "bench.png"))
+    print(summarise(scenes, rows, out))
+
+
 def find_tools(args):
     build = os.path.abspath(args.build)
     tools = {"vdb_photon": os.path.join(build, "vdb_photon"),
@@ -437,8 +507,15 @@ def main():
     ap.add_argument("--scenes", default="", help="comma-separated subset of the scene names")
     ap.add_argument("--peers", default="auto", help="auto | none | cycles,mitsuba")
     ap.add_argument("--methods", default="photon,path", help="which of ours to sweep")
+    ap.add_argument("--from-csv", default="",
+                    help="no rendering: redo the plot and summary of a bench.csv into --out")
+    ap.add_argument("--repeat", type=int, default=1,
+                    help="run each of ours N times and keep the shortest wall time")
     args = ap.parse_args()
 
+    if args.from_csv:
+        replot(args)
+        return
     tools = find_tools(args)
     out = os.path.abspath(args.out)
     work = os.path.join(out, "work")
@@ -469,17 +546,19 @@ def main():
         ref = reference(tools, os.path.join(out, "refs"), name, scene, res, ref_spp)
         if "path" in methods:
             for spp in path_sweep(args.config):
-                rows.append(measure_ours(tools, work, name, scene, res, ref, "path", {"spp": spp}))
+                rows.append(measure_ours(tools, work, name, scene, res, ref, "path", {"spp": spp},
+                                         args.repeat))
                 print("  path   %-32s %7.2f s  relMSE %.3e" %
                       (rows[-1]["label"], rows[-1]["wall_s"], rows[-1]["relmse"]), flush=True)
         if "photon" in methods:
             for params in photon_sweep(args.config):
-                rows.append(measure_ours(tools, work, name, scene, res, ref, "photon", params))
+                rows.append(measure_ours(tools, work, name, scene, res, ref, "photon", params,
+                                         args.repeat))
                 print("  photon %-32s %7.2f s  relMSE %.3e  %5.0f MiB" %
                       (rows[-1]["label"], rows[-1]["wall_s"], rows[-1]["relmse"],
                        rows[-1]["peak_rss_mib"]), flush=True)
         for peer in peers if peers_ok else []:
-            for r in peer.sweep(tools, work, name, scene, res, ref, peer_sweep(args.config),
+            for r in peer.sweep(tools, work, name, scene, res, ref, peer_sweep(args.config, peer.name),
                                 run_child, read_exr, errors):
                 r["load_avg"] = load_average()
                 rows.append(r)
