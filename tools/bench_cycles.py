@@ -7,7 +7,7 @@ Volume Absorption (black, so its coefficient is its density), a sun (strength = 
 angle 0, pointing along our direction of travel) and the world background (environment
 radiance), the camera with a vertical field of view. Cycles CPU, no denoising, no adaptive
 sampling, no clamping, 1024 volume bounces, a 0.01-pixel filter (close to our box), Standard view
-(the EXR is scene linear either way). Prints BENCH_TIMES {"spp": seconds} of each render call.
+(the EXR is scene linear either way). Prints BENCH_TIMES and BENCH_CPU {"spp": seconds}: wall and process CPU time of each render call.
 """
 import json
 import math
@@ -143,15 +143,17 @@ def main():
     with open(job_path) as f:
         job = json.load(f)
     sc = build(job)
-    times = {}
+    times, cpus = {}, {}
     for i, spp in enumerate([1] + job["spps"]):
         sc.cycles.samples = spp
         sc.render.filepath = job["out"] % spp
-        t0 = time.perf_counter()
+        t0, c0 = time.perf_counter(), time.process_time()
         bpy.ops.render.render(write_still=True)
         if i > 0:  # the first render is the warm-up
             times[str(spp)] = time.perf_counter() - t0
+            cpus[str(spp)] = time.process_time() - c0
     print("BENCH_TIMES " + json.dumps(times), flush=True)
+    print("BENCH_CPU " + json.dumps(cpus), flush=True)
 
 
 main()

@@ -45,7 +45,7 @@ sys.path.insert(0, HERE)
 import bench_peers  # noqa: E402  (tools/bench_peers.py: Cycles and Mitsuba 3)
 
 CSV_FIELDS = ["scene", "method", "label", "photons", "photons_stored", "gather_k", "step", "spp",
-              "wall_s",
+              "wall_s", "cpu_s",
               "render_s", "peak_rss_mib", "relmse", "rmse", "p99", "mean_ratio", "load_avg"]
 
 
@@ -135,7 +135,7 @@ def peer_sweep(config, peer):
 
 def run_child(cmd, env=None, nice=0):
     """Runs cmd; returns (wall s, peak RSS MiB of this child alone (os.wait4), stdout, stderr,
-    exit code)."""
+    exit code, CPU s (user + system) of the child)."""
     if nice:
         cmd = ["nice", "-n", str(nice)] + cmd
     outf = open(_tmpname("stdout"), "w+b")
@@ -150,7 +150,7 @@ def run_child(cmd, env=None, nice=0):
     out, err = outf.read().decode(errors="replace"), errf.read().decode(errors="replace")
     outf.close()
     errf.close()
-    return wall, ru.ru_maxrss / 1024.0, out, err, p.returncode
+    return wall, ru.ru_maxrss / 1024.0, out, err, p.returncode, ru.ru_utime + ru.ru_stime
 
 
 _TMP = {"dir": None}
@@ -238,7 +238,7 @@ def reference(tools, cache_dir, name, scene, res, spp):
     exr = pfm[:-4] + ".exr"
     print("  reference: path tracer, %d spp at %dx%d (once; cached by content)..." %
           (spp, res[0], res[1]), flush=True)
-    wall, rss, _, err, rc = run_child(ours_cmd(tools, scene, res, exr, "path", spp, seed=7))
+    wall, rss, _, err, rc, _ = run_child(ours_cmd(tools, scene, res, exr, "path", spp, seed=7))
     if rc != 0:
         fail(4, "%s: reference render failed (%d): %s" % (name, rc, err.strip()))
     img, _ = read_exr(tools, exr, pfm + ".tmp")
@@ -267,18 +267,19 @@ def measure_ours(tools, work, name, scene, res, ref, method, params, repeat=1):
         label = "spp=%d" % params["spp"]
     # The shortest of `repeat` runs (the same seed, so the same image): on a shared machine the
     # minimum is the least disturbed figure.
-    wall = math.inf
+    wall = cpu = math.inf
     for _ in range(max(1, repeat)):
-        w, rss, _, err, rc = run_child(cmd)
+        w, rss, _, err, rc, c = run_child(cmd)
         if rc != 0:
             fail(4, "%s: %s %s failed (%d): %s" % (name, method, label, rc, err.strip()))
-        wall = min(wall, w)
+        wall, cpu = min(wall, w), min(cpu, c)
     img, attrs = read_exr(tools, exr, os.path.join(work, "run.pfm"))
     render_s = sum(float(attrs.get("vdbp/time_%s_s" % k, 0)) for k in ("photons", "render"))
     row = {"scene": name, "method": method, "label": label, "spp": params["spp"],
            "photons": params.get("photons", ""), "gather_k": params.get("gather_k", ""),
            "photons_stored": int(attrs.get("vdbp/photons_stored", 0)),
-           "step": params.get("step", ""), "wall_s": round(wall, 3), "render_s": round(render_s, 3),
+           "step": params.get("step", ""), "wall_s": round(wall, 3), "cpu_s": round(cpu, 3),
+           "render_s": round(render_s, 3),
            "peak_rss_mib": round(rss, 1), "load_avg": load_average()}
     row.update(errors(img, ref))
     return row
@@ -288,9 +289,12 @@ def measure_ours(tools, work, name, scene, res, ref, method, params, repeat=1):
 # Pareto fronts and the summary
 # ---------------------------------------------------------------------------------------------
 
+TIME = {"key": "wall_s"}  # the time the fronts, the plot and the summary use (--time)
+
+
 def pareto(rows):
     """Points (time, relMSE) no other point beats in both, sorted by time."""
-    pts = sorted((r["wall_s"], r["relmse"]) for r in rows)
+    pts = sorted((r[TIME["key"]], r["relmse"]) for r in rows)
     front, best = [], math.inf
     for t, e in pts:
         if e < best:
@@ -324,7 +328,7 @@ def error_at_time(front, t):
 def path_time_fit(rows, e):
     """Path tracing is unbiased: relMSE ~ c / time once above the reference noise. Fit c on the
     slowest half of the runs and return the time to reach e (an extrapolation)."""
-    pts = sorted((r["wall_s"], r["relmse"]) for r in rows)
+    pts = sorted((r[TIME["key"]], r["relmse"]) for r in rows)
     top = pts[len(pts) // 2:]
     c = math.exp(sum(math.log(t * er) for t, er in top) / len(top))
     return c / e
@@ -348,11 +352,11 @@ def summarise(scenes, rows, out):
         lines.append("  path front:   " + ", ".join("%.2fs:%.2e" % p for p in fq))
         best = min(photon, key=lambda r: r["relmse"])
         lines.append("  photon best relMSE %.3g (%s, %.2f s, peak %.0f MiB); path best %.3g "
-                     "(%s, %.2f s)" % (best["relmse"], best["label"], best["wall_s"],
+                     "(%s, %.2f s)" % (best["relmse"], best["label"], best[TIME["key"]],
                                        best["peak_rss_mib"],
                                        min(r["relmse"] for r in path),
                                        min(path, key=lambda r: r["relmse"])["label"],
-                                       min(path, key=lambda r: r["relmse"])["wall_s"]))
+                                       min(path, key=lambda r: r["relmse"])[TIME["key"]]))
         # Memory per stored photon: the slope of peak RSS over the stored count (same k, step).
         mem = sorted((r["photons_stored"], r["peak_rss_mib"]) for r in photon
                      if r["gather_k"] == PHOTON_BASE["gather_k"] and r["step"] == PHOTON_BASE["step"])
@@ -432,14 +436,19 @@ def plot(scenes, rows, path):
         for method in sorted({r["method"] for r in mine}, key=list(colours).index):
             pts = [r for r in mine if r["method"] == method]
             c = colours.get(method, "black")
-            ax.scatter([r["wall_s"] for r in pts], [r["relmse"] for r in pts], s=12, color=c,
+            ax.scatter([r[TIME["key"]] for r in pts], [r["relmse"] for r in pts], s=12, color=c,
                        alpha=0.6)
             f = pareto(pts)
             ax.plot([p[0] for p in f], [p[1] for p in f], "-", color=c, label=method)
+        ours_path = [r for r in mine if r["method"] == "path"]
+        if ours_path:  # the reference's own noise, in every error (see summarise)
+            c_path = sorted(r["relmse"] * r["spp"] for r in ours_path)[len(ours_path) // 2]
+            ax.axhline(c_path / ref_spp_of(scenes, name), color="gray", ls=":", lw=1,
+                       label="reference noise")
         ax.set_xscale("log")
         ax.set_yscale("log")
         ax.set_title(name, fontsize=10)
-        ax.set_xlabel("wall time (s)")
+        ax.set_xlabel("wall time (s)" if TIME["key"] == "wall_s" else "CPU time (s)")
         ax.grid(True, which="both", alpha=0.3)
         ax.legend(fontsize=8)
     axes[0][0].set_ylabel("relMSE vs path reference")
@@ -472,8 +481,8 @@ def replot(args):
     with open(args.from_csv) as f:
         rows = list(csv.DictReader(f))
     for r in rows:
-        for k in ("wall_s", "relmse", "rmse", "p99", "peak_rss_mib", "mean_ratio"):
-            r[k] = float(r[k])
+        for k in ("wall_s", "cpu_s", "relmse", "rmse", "p99", "peak_rss_mib", "mean_ratio"):
+            r[k] = float(r[k]) if r.get(k) not in (None, "") else math.nan
         for k in ("photons_stored", "gather_k", "photons", "spp"):
             r[k] = int(r[k]) if r.get(k) not in (None, "") else 0
         r["step"] = float(r["step"]) if r.get("step") not in (None, "") else 0.0
@@ -509,9 +518,13 @@ def main():
     ap.add_argument("--methods", default="photon,path", help="which of ours to sweep")
     ap.add_argument("--from-csv", default="",
                     help="no rendering: redo the plot and summary of a bench.csv into --out")
+    ap.add_argument("--time", choices=["wall", "cpu"], default="wall",
+                    help="the time of the fronts, plot and summary (CPU: user + system of the "
+                         "process, steadier on a shared machine)")
     ap.add_argument("--repeat", type=int, default=1,
                     help="run each of ours N times and keep the shortest wall time")
     args = ap.parse_args()
+    TIME["key"] = args.time + "_s"
 
     if args.from_csv:
         replot(args)

@@ -6,7 +6,8 @@ Mitsuba reads no VDB: the density grid is written densely as a .vol by vdb_photo
 (scale = (sigma_a + sigma_s) * density_scale, albedo sigma_s / (sigma_a + sigma_s)) of a
 `heterogeneous` medium inside a null-BSDF cube over the same box; HG phase; `volpath` with
 unbounded depth; `directional` (irradiance, direction of travel) and `constant` emitters; a
-perspective camera with a vertical fov, box filter. Prints BENCH_TIMES {"spp": seconds}.
+perspective camera with a vertical fov, box filter. Prints BENCH_TIMES and BENCH_CPU
+{"spp": seconds}: wall and process CPU time of each render call.
 """
 import json
 import os
@@ -76,17 +77,19 @@ def main():
     with open(sys.argv[1]) as f:
         job = json.load(f)
     scene = build(job)
-    times = {}
+    times, cpus = {}, {}
     for i, spp in enumerate([1] + job["spps"]):
-        t0 = time.perf_counter()
+        t0, c0 = time.perf_counter(), time.process_time()
         img = mi.render(scene, spp=spp, seed=1)
         dr.eval(img)
         dr.sync_thread()
-        dt = time.perf_counter() - t0
+        dt, dc = time.perf_counter() - t0, time.process_time() - c0
         if i > 0:  # the first render is the warm-up (JIT compilation)
             mi.util.write_bitmap(job["out"] % spp, img)
             times[str(spp)] = dt
+            cpus[str(spp)] = dc
     print("BENCH_TIMES " + json.dumps(times), flush=True)
+    print("BENCH_CPU " + json.dumps(cpus), flush=True)
 
 
 main()

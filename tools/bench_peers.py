@@ -61,11 +61,13 @@ class Peer:
         job_path = os.path.join(work, self.name + "_job.json")
         with open(job_path, "w") as f:
             json.dump(job, f)
-        wall, rss, out, err, rc = run_child(self.command(job_path), env=self.env(), nice=10)
-        times = None
+        wall, rss, out, err, rc, _ = run_child(self.command(job_path), env=self.env(), nice=10)
+        times = cpus = None
         for line in out.splitlines():
             if line.startswith("BENCH_TIMES "):
                 times = json.loads(line[len("BENCH_TIMES "):])
+            if line.startswith("BENCH_CPU "):
+                cpus = json.loads(line[len("BENCH_CPU "):])
         if rc != 0 or times is None:
             tail = "\n".join((err + out).strip().splitlines()[-8:])
             print("  %s: failed (exit %d):\n%s" % (self.name, rc, tail), flush=True)
@@ -76,6 +78,7 @@ class Peer:
             row = {"scene": name, "method": self.name, "label": "spp=%d" % spp, "spp": spp,
                    "photons": "", "gather_k": "", "step": "",
                    "wall_s": round(times[str(spp)], 3), "render_s": round(times[str(spp)], 3),
+                   "cpu_s": round(cpus[str(spp)], 3) if cpus else "",
                    "peak_rss_mib": round(rss, 1)}
             row.update(errors(img, ref))
             rows.append(row)
