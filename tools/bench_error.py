@@ -338,7 +338,7 @@ def ref_spp_of(scenes, name):
     return next((s[3] for s in scenes if s[0] == name and s[3]), 1024)
 
 
-def summarise(scenes, rows, out):
+def summarise(scenes, rows):
     lines = []
     for name, _, _, _, _, note in scenes:
         mine = [r for r in rows if r["scene"] == name]
@@ -394,12 +394,17 @@ def summarise(scenes, rows, out):
             runs = sorted((r for r in mine if r["method"] == peer), key=lambda r: r["spp"])
             # Agreement: an unbiased peer's relMSE keeps falling as 1/spp down to the reference
             # noise; a bias (units, camera, density scale) shows as a floor above it.
+            # The excess over that prediction bounds the peer's bias (its relMSE floor); the peer
+            # is comparable where its floor is well below the errors compared (the photon
+            # integrator's lowest) and its mean over the medium matches ours within 2%.
             hi, lo = runs[-1], runs[-2] if len(runs) > 1 else runs[-1]
             predicted = (lo["relmse"] - ref_noise) * lo["spp"] / hi["spp"] + ref_noise
-            agrees = hi["relmse"] <= 1.5 * predicted and abs(hi["mean_ratio"] - 1) < 0.02
+            floor = max(0.0, hi["relmse"] - predicted)
+            agrees = floor < 0.2 * best["relmse"] and abs(hi["mean_ratio"] - 1) < 0.02
             lines.append("  %s agreement at %d spp: relMSE %.3g (noise alone predicts %.3g from "
-                         "%d spp), mean over the medium %.3f of ours: %s" %
-                         (peer, hi["spp"], hi["relmse"], predicted, lo["spp"], hi["mean_ratio"],
+                         "%d spp; bias floor <= %.2g), mean over the medium %.3f of ours: %s" %
+                         (peer, hi["spp"], hi["relmse"], predicted, lo["spp"], floor,
+                          hi["mean_ratio"],
                           "agrees" if agrees else "DOES NOT AGREE (not comparable)"))
             fr = pareto(runs)
             ratios = []
@@ -417,6 +422,22 @@ def summarise(scenes, rows, out):
                              "%.2fx at worst (%.2f s)%s" %
                              (peer.upper(), max(ratios)[0], max(ratios)[1], min(ratios)[0],
                               min(ratios)[1], "" if agrees else " -- NOT COMPARABLE"))
+    return lines
+
+
+def summary(scenes, rows, out):
+    """The summary in the chosen time (--time), then its headlines in the other one; written to
+    OUT/summary.txt too."""
+    key = TIME["key"]
+    lines = ["times: %s" % ("wall" if key == "wall_s" else "CPU (user + system)")]
+    lines += summarise(scenes, rows)
+    other = "cpu_s" if key == "wall_s" else "wall_s"
+    if all(isinstance(r.get(other), float) and math.isfinite(r[other]) for r in rows):
+        TIME["key"] = other
+        lines.append("headlines in %s time:" % ("CPU" if other == "cpu_s" else "wall"))
+        lines += [l for l in summarise(scenes, rows)
+                  if l.startswith(("  SPEED-UP", "  VS")) or not l.startswith(" ")]
+        TIME["key"] = key
     text = "\n".join(lines)
     with open(os.path.join(out, "summary.txt"), "w") as f:
         f.write(text + "\n")
@@ -492,7 +513,7 @@ def replot(args):
     names = list(dict.fromkeys(r["scene"] for r in rows))
     scenes = [known.get(n, (n, "", None, 0, False, n)) for n in names]
     plot(scenes, rows, os.path.join(out, "bench.png"))
-    print(summarise(scenes, rows, out))
+    print(summary(scenes, rows, out))
 
 
 def find_tools(args):
@@ -592,7 +613,7 @@ def main():
         fail(4, "non-finite error in %d run(s), e.g. %s %s" % (len(bad), bad[0]["scene"],
                                                                bad[0]["label"]))
     plot(scenes, rows, os.path.join(out, "bench.png"))
-    print("\n" + summarise(scenes, rows, out))
+    print("\n" + summary(scenes, rows, out))
     check_outputs(csv_path, os.path.join(out, "bench.png"), methods)
     print("\nwrote %s, %s, %s" % (csv_path, os.path.join(out, "bench.png"),
                                   os.path.join(out, "summary.txt")))
