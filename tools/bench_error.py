@@ -334,6 +334,27 @@ def path_time_fit(rows, e):
     return c / e
 
 
+def reference_noise(scenes, name, path_rows):
+    """The reference's own relMSE, from the path runs (relMSE ~ c / spp): every error measured
+    against the reference contains it once."""
+    c_path = sorted(r["relmse"] * r["spp"] for r in path_rows)[len(path_rows) // 2]
+    return c_path / ref_spp_of(scenes, name)
+
+
+def agreement(runs, ref_noise, photon_best):
+    """Whether a peer's image agrees with our reference: an unbiased peer's relMSE keeps falling
+    as 1/spp down to the reference noise, so the excess of its highest-spp relMSE over what its
+    next run predicts bounds its bias (a floor from units, camera, density scale or its own
+    approximations). It is comparable when that floor is under a fifth of the errors compared (the
+    photon integrator's lowest) and its mean over the medium is within 2% of ours.
+    Returns (agrees, highest run, the run before, predicted relMSE, floor)."""
+    hi, lo = runs[-1], runs[-2] if len(runs) > 1 else runs[-1]
+    predicted = (lo["relmse"] - ref_noise) * lo["spp"] / hi["spp"] + ref_noise
+    floor = max(0.0, hi["relmse"] - predicted)
+    agrees = floor < 0.2 * photon_best and abs(hi["mean_ratio"] - 1) < 0.02
+    return agrees, hi, lo, predicted, floor
+
+
 def ref_spp_of(scenes, name):
     return next((s[3] for s in scenes if s[0] == name and s[3]), 1024)
 
@@ -384,23 +405,12 @@ def summarise(scenes, rows):
             lines.append("  SPEED-UP over path at equal relMSE: best %.2fx (at relMSE %.3g); "
                          "%.2fx at the photon integrator's lowest relMSE %.3g" %
                          (top[0], top[1], ups[-1][0], ups[-1][1]))
-        # The reference's own noise, from the path runs (relMSE ~ c / spp): every error above
-        # contains it once.
-        c_path = sorted(r["relmse"] * r["spp"] for r in path)[len(path) // 2]
-        ref_noise = c_path / ref_spp_of(scenes, name)
-        lines.append("  reference noise: relMSE ~ %.2g (path: relMSE x spp ~ %.3g, reference "
-                     "%d spp)" % (ref_noise, c_path, ref_spp_of(scenes, name)))
+        ref_noise = reference_noise(scenes, name, path)
+        lines.append("  reference noise: relMSE ~ %.2g (path runs' relMSE x spp / reference "
+                     "%d spp)" % (ref_noise, ref_spp_of(scenes, name)))
         for peer in sorted({r["method"] for r in mine} - {"photon", "path"}):
             runs = sorted((r for r in mine if r["method"] == peer), key=lambda r: r["spp"])
-            # Agreement: an unbiased peer's relMSE keeps falling as 1/spp down to the reference
-            # noise; a bias (units, camera, density scale) shows as a floor above it.
-            # The excess over that prediction bounds the peer's bias (its relMSE floor); the peer
-            # is comparable where its floor is well below the errors compared (the photon
-            # integrator's lowest) and its mean over the medium matches ours within 2%.
-            hi, lo = runs[-1], runs[-2] if len(runs) > 1 else runs[-1]
-            predicted = (lo["relmse"] - ref_noise) * lo["spp"] / hi["spp"] + ref_noise
-            floor = max(0.0, hi["relmse"] - predicted)
-            agrees = floor < 0.2 * best["relmse"] and abs(hi["mean_ratio"] - 1) < 0.02
+            agrees, hi, lo, predicted, floor = agreement(runs, ref_noise, best["relmse"])
             lines.append("  %s agreement at %d spp: relMSE %.3g (noise alone predicts %.3g from "
                          "%d spp; bias floor <= %.2g), mean over the medium %.3f of ours: %s" %
                          (peer, hi["spp"], hi["relmse"], predicted, lo["spp"], floor,
@@ -460,11 +470,17 @@ def plot(scenes, rows, path):
             ax.scatter([r[TIME["key"]] for r in pts], [r["relmse"] for r in pts], s=12, color=c,
                        alpha=0.6)
             f = pareto(pts)
-            ax.plot([p[0] for p in f], [p[1] for p in f], "-", color=c, label=method)
+            label, style = method, "-"
+            ours = [r for r in mine if r["method"] in ("photon", "path")]
+            if method not in ("photon", "path") and {"photon", "path"} <= {r["method"] for r in ours}:
+                noise = reference_noise(scenes, name, [r for r in ours if r["method"] == "path"])
+                best = min(r["relmse"] for r in ours if r["method"] == "photon")
+                if not agreement(sorted(pts, key=lambda r: r["spp"]), noise, best)[0]:
+                    label, style = method + " (disagrees: not comparable)", "--"
+            ax.plot([p[0] for p in f], [p[1] for p in f], style, color=c, label=label)
         ours_path = [r for r in mine if r["method"] == "path"]
-        if ours_path:  # the reference's own noise, in every error (see summarise)
-            c_path = sorted(r["relmse"] * r["spp"] for r in ours_path)[len(ours_path) // 2]
-            ax.axhline(c_path / ref_spp_of(scenes, name), color="gray", ls=":", lw=1,
+        if ours_path:
+            ax.axhline(reference_noise(scenes, name, ours_path), color="gray", ls=":", lw=1,
                        label="reference noise")
         ax.set_xscale("log")
         ax.set_yscale("log")
