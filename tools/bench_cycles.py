@@ -11,6 +11,7 @@ sampling, no clamping, 1024 volume bounces, a 0.01-pixel filter (close to our bo
 """
 import json
 import math
+import os
 import sys
 import time
 
@@ -35,7 +36,9 @@ def build(job):
     cy.volume_bounces = 1024
     cy.diffuse_bounces = cy.glossy_bounces = cy.transmission_bounces = 0
     cy.transparent_max_bounces = 1024
-    cy.volume_step_rate = 1.0
+    # Cycles ray-marches heterogeneous volumes with steps of this many voxels (its default 1);
+    # VDBP_CYCLES_STEP_RATE overrides it to measure the bias that step leaves in dense media.
+    cy.volume_step_rate = float(os.environ.get("VDBP_CYCLES_STEP_RATE", "1.0"))
     cy.volume_max_steps = 1024
     cy.filter_width = 0.01
     cy.seed = 1
@@ -68,7 +71,6 @@ def build(job):
     sc.camera = cam_obj
 
     # The volume and its material.
-    import os
     v = s["volumes"][0]
     vdb = os.path.join(os.path.dirname(job["scene"]), v["file"])
     vol = bpy.data.volumes.new("vol")

@@ -2,7 +2,8 @@
 """vdb_photon time-against-error benchmark (issue 5).
 
 For each scene it renders a reference once with the path integrator at high spp (cached on disk,
-keyed by the scene's bytes, the VDB files' bytes, the binary's version and the settings), then
+keyed by the scene's bytes, the VDB files' bytes, the binary's version with the git tree of src/
+and the settings), then
 sweeps the photon integrator (photon count, gather k, step, spp) and the path integrator (spp),
 and, when they are installed (tools/bench_setup.sh), Blender Cycles and Mitsuba 3 on the same
 scene. Each run records wall time, peak memory (the child's maximum resident set, from wait4) and
@@ -541,8 +542,22 @@ def find_tools(args):
         if not os.access(tools[k], os.X_OK):
             fail(3, "%s: not built (cmake --build %s)" % (tools[k], args.build))
     r = subprocess.run([tools["vdb_photon"], "--version"], capture_output=True, text=True)
-    tools["version"] = r.stdout
+    tools["version"] = r.stdout + source_version()
     return tools
+
+
+def source_version():
+    """The renderer's sources as git sees them (the tree of src/ at HEAD plus any uncommitted
+    change to it), so that a cached reference is not reused after the renderer changed while
+    `vdb_photon --version` stayed the same. '' outside a git checkout."""
+    try:
+        tree = subprocess.run(["git", "-C", ROOT, "rev-parse", "HEAD:src"], capture_output=True,
+                              text=True, check=True).stdout.strip()
+        diff = subprocess.run(["git", "-C", ROOT, "diff", "HEAD", "--", "src"],
+                              capture_output=True, check=True).stdout
+    except (OSError, subprocess.CalledProcessError):
+        return ""
+    return "src " + tree + (" + " + hashlib.sha256(diff).hexdigest()[:16] if diff else "")
 
 
 def main():
