@@ -562,9 +562,12 @@ def source_version():
 
 def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    ap.add_argument("--config", choices=["full", "ci"], default="full")
-    ap.add_argument("--out", default=os.path.join(ROOT, "out", "bench"))
-    ap.add_argument("--build", default=os.path.join(ROOT, "build"))
+    ap.add_argument("--config", choices=["full", "ci"], default="full",
+                    help="full: every scene and sweep, peers when installed; ci: the tiny one")
+    ap.add_argument("--out", default=os.path.join(ROOT, "out", "bench"),
+                    help="bench.csv, bench.png, summary.txt and refs/ (the cached references)")
+    ap.add_argument("--build", default=os.path.join(ROOT, "build"),
+                    help="the CMake build folder with vdb_photon and tools/")
     ap.add_argument("--scenes", default="", help="comma-separated subset of the scene names")
     ap.add_argument("--peers", default="auto", help="auto | none | cycles,mitsuba")
     ap.add_argument("--methods", default="photon,path", help="which of ours to sweep")
