@@ -1,7 +1,8 @@
 """Blender Cycles peer of the benchmark: `blender -b --factory-startup -P bench_cycles.py -- JOB`.
 
 JOB (written by tools/bench_peers.py) names our scene JSON, the resolution, the spp values and
-the output pattern. The scene is built from scratch: the VDB as a volume object (OpenVDB import),
+the output pattern. The scene is built from scratch: the VDB as a volume object (OpenVDB import,
+moved by -0.5 voxel to match OpenVDB's voxel-centre convention, see build()),
 a material sigma_s * density -> Volume Scatter (white, anisotropy g) plus sigma_a * density ->
 Volume Absorption (black, so its coefficient is its density), a sun (strength = irradiance W/m²,
 angle 0, pointing along our direction of travel) and the world background (environment
@@ -75,7 +76,23 @@ def build(job):
     vdb = os.path.join(os.path.dirname(job["scene"]), v["file"])
     vol = bpy.data.volumes.new("vol")
     vol.filepath = vdb
+    # Cycles stores grids as NanoVDB in half floats by default; full precision, as we read them.
+    vol.render.precision = "FULL"
     vol_obj = bpy.data.objects.new("vol", vol)
+    # Blender puts a VDB half a voxel off OpenVDB's convention (voxel values at integer index
+    # coordinates, which we and Mitsuba's .vol follow): measured on the Mantaflow smoke at 256
+    # spp, relMSE 9.9e-4 as loaded, 3.3e-4 moved by -0.5 voxel (noise alone 4.8e-4), 2.4e-3 moved
+    # by +0.5. So the object is moved by -0.5 voxel along each index axis.
+    vol.grids.load()
+    grid = vol.grids.get(v.get("density_grid", "density"))
+    if grid is None:
+        raise SystemExit("bench_cycles: %s: Blender finds no grid %s" %
+                         (vdb, v.get("density_grid", "density")))
+    axes = grid.matrix_object.to_3x3()
+    vol_obj.location = -0.5 * (axes @ mathutils.Vector((1.0, 1.0, 1.0)))
+    # Diagnostics: VDBP_CYCLES_OFFSET="dx,dy,dz" moves the volume by that instead (world units).
+    if os.environ.get("VDBP_CYCLES_OFFSET"):
+        vol_obj.location = [float(c) for c in os.environ["VDBP_CYCLES_OFFSET"].split(",")]
     sc.collection.objects.link(vol_obj)
     mat = bpy.data.materials.new("medium")
     mat.use_nodes = True
@@ -154,6 +171,8 @@ def main():
         if i > 0:  # the first render is the warm-up
             times[str(spp)] = time.perf_counter() - t0
             cpus[str(spp)] = time.process_time() - c0
+            if cpus[str(spp)] > job.get("budget_cpu_s", 1e30):  # the next would take too long
+                break
     print("BENCH_TIMES " + json.dumps(times), flush=True)
     print("BENCH_CPU " + json.dumps(cpus), flush=True)
 

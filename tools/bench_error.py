@@ -222,16 +222,20 @@ def ours_cmd(tools, scene, res, exr, integrator, spp, photons=None, gather_k=Non
     return cmd
 
 
-def reference(tools, cache_dir, name, scene, res, spp):
-    """The path reference at `spp`, rendered once per key; returns the (H, W, 3) array."""
+def reference_key(version, scene, res, spp):
     h = hashlib.sha256()
     file_digest(scene, h)
     for vdb in scene_vdbs(scene)[1]:
         if "#" not in vdb:
             file_digest(vdb, h)
-    h.update(tools["version"].encode())
+    h.update(version.encode())
     h.update(json.dumps({"res": res, "spp": spp, "seed": 7, "integrator": "path"}).encode())
-    key = h.hexdigest()[:20]
+    return h.hexdigest()[:20]
+
+
+def reference(tools, cache_dir, name, scene, res, spp):
+    """The path reference at `spp`, rendered once per key; returns the (H, W, 3) array."""
+    key = reference_key(tools["version"], scene, res, spp)
     pfm = os.path.join(cache_dir, "%s-%s.pfm" % (name, key))
     if os.path.exists(pfm):
         print("  reference: cached %s" % os.path.relpath(pfm), flush=True)
@@ -600,7 +604,7 @@ def main():
         scenes = [s for s in scenes if s[0] in wanted]
     peers = [] if args.config == "ci" or args.peers == "none" else \
         bench_peers.available(args.peers, out)
-    methods = args.methods.split(",")
+    methods = [m for m in args.methods.split(",") if m]
     print("bench_error: %d scene(s), ours: %s, peers: %s; load average %s" %
           (len(scenes), ", ".join(methods), ", ".join(p.name for p in peers) or "none",
            load_average()), flush=True)

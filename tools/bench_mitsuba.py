@@ -5,7 +5,7 @@ Mitsuba reads no VDB: the density grid is written densely as a .vol by vdb_photo
 (one voxel of background around the active box) and becomes a `gridvolume` sigma_t texture
 (scale = (sigma_a + sigma_s) * density_scale, albedo sigma_s / (sigma_a + sigma_s)) of a
 `heterogeneous` medium inside a null-BSDF cube over the same box; HG phase; `volpath` with
-unbounded depth; `directional` (irradiance, direction of travel) and `constant` emitters; a
+unbounded depth and no Russian roulette (see build()); `directional` (irradiance, direction of travel) and `constant` emitters; a
 perspective camera with a vertical fov, box filter. Prints BENCH_TIMES and BENCH_CPU
 {"spp": seconds}: wall and process CPU time of each render call.
 """
@@ -32,7 +32,12 @@ def build(job):
     w, h = job["res"]
     T = mi.ScalarTransform4f
     d = {"type": "scene",
-         "integrator": {"type": "volpath", "max_depth": -1},
+         # No Russian roulette (rr_depth past any real path; VDBP_MITSUBA_RR_DEPTH overrides):
+         # with volpath's default rr_depth 5 the dense, albedo-0.95 smoke's error fell irregularly
+         # (relMSE 0.19, 0.19, 0.35, 0.031 at 1, 4, 16, 64 spp: survivors of a low survival
+         # probability); without it 0.016, 0.0046, 0.0012 at 4, 16, 64 spp, as 1/spp should.
+         "integrator": {"type": "volpath", "max_depth": -1,
+                        "rr_depth": int(os.environ.get("VDBP_MITSUBA_RR_DEPTH", "100000"))},
          "sensor": {"type": "perspective", "fov": c.get("fov", 40), "fov_axis": "y",
                     "near_clip": 1e-3, "far_clip": 1e6,
                     "to_world": T().look_at(origin=c["position"], target=c["look_at"],
@@ -88,6 +93,8 @@ def main():
             mi.util.write_bitmap(job["out"] % spp, img)
             times[str(spp)] = dt
             cpus[str(spp)] = dc
+            if dc > job.get("budget_cpu_s", 1e30):  # the next (4x the spp) would take too long
+                break
     print("BENCH_TIMES " + json.dumps(times), flush=True)
     print("BENCH_CPU " + json.dumps(cpus), flush=True)
 

@@ -3,7 +3,7 @@
 Each peer builds the same scene from our scene JSON (tools/bench_cycles.py, tools/bench_mitsuba.py) and
 renders it at several spp in one process, timing each render call inside that process (Blender's
 start-up, scene build and VDB read, and Mitsuba's import and first JIT compile are not counted:
-one warm-up render at 1 spp comes first). Peak memory is that process's peak over all its renders.
+one warm-up render at 1 spp comes first). A render that takes over 30 CPU seconds ends the sweep. Peak memory is that process's peak over all its renders.
 Peers run under `nice -n 10`. Installed by tools/bench_setup.sh; never needed by the tests.
 
 What is translated: the camera (position, look_at, up, vertical fov, resolution), one volume
@@ -57,7 +57,9 @@ class Peer:
             return []
         job = {"scene": os.path.abspath(scene), "res": list(res), "spps": spps,
                "out": os.path.join(work, self.name + "_%d.exr"), "work": work,
-               "vdb_to_vol": tools["vdb_to_vol"], "threads": os.cpu_count() or 2}
+               "vdb_to_vol": tools["vdb_to_vol"], "threads": os.cpu_count() or 2,
+               # A render past this much CPU ends the sweep (the next has 4x the spp).
+               "budget_cpu_s": 30.0}
         job_path = os.path.join(work, self.name + "_job.json")
         with open(job_path, "w") as f:
             json.dump(job, f)
@@ -73,7 +75,7 @@ class Peer:
             print("  %s: failed (exit %d):\n%s" % (self.name, rc, tail), flush=True)
             return []
         rows = []
-        for spp in spps:
+        for spp in [s for s in spps if str(s) in times]:
             img, _ = read_exr(tools, job["out"] % spp, os.path.join(work, "peer.pfm"))
             row = {"scene": name, "method": self.name, "label": "spp=%d" % spp, "spp": spp,
                    "photons": "", "gather_k": "", "step": "",
