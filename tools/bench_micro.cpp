@@ -233,9 +233,9 @@ const std::vector<Photon> &syntheticPhotons(size_t n) {
         const double u = 2 * rng.uniform() - 1, phi = 2 * kPi * rng.uniform();
         const double sz = std::sqrt(std::max(0.0, 1 - u * u));
         Photon ph;
-        for (int c = 0; c < 3; ++c) ph.pos[c] = float(p[c]), ph.power[c] = float(1.0 / double(n));
-        ph.dir[0] = float(sz * std::cos(phi)), ph.dir[1] = float(sz * std::sin(phi)),
-        ph.dir[2] = float(u);
+        for (int c = 0; c < 3; ++c) ph.pos[c] = float(p[c]);
+        ph.setFlux(RGB(1.0 / double(n)));
+        ph.setDirection(Vec3(sz * std::cos(phi), sz * std::sin(phi), u));
         v.push_back(ph);
     }
     return v;

@@ -4,6 +4,14 @@
 #include <flann/algorithms/kdtree_single_index.h>
 #include <flann/util/result_set.h>
 
+#include "core/error.h"
+
+#include <tbb/parallel_for.h>
+#include <tbb/parallel_sort.h>
+
+#include <algorithm>
+#include <string>
+
 namespace vdbp {
 
 using KdTree = flann::KDTreeSingleIndex<flann::L2_Simple<float>>;
@@ -27,25 +35,87 @@ PhotonMap::~PhotonMap() = default;
 PhotonMap::PhotonMap(PhotonMap &&) noexcept = default;
 PhotonMap &PhotonMap::operator=(PhotonMap &&) noexcept = default;
 
+namespace {
+
+/// Interleaves the low 21 bits of x with two zero bits between each (for a 63-bit Morton code).
+uint64_t spreadBits(uint64_t x) {
+    x &= 0x1fffff;
+    x = (x | x << 32) & 0x1f00000000ffffULL;
+    x = (x | x << 16) & 0x1f0000ff0000ffULL;
+    x = (x | x << 8) & 0x100f00f00f00f00fULL;
+    x = (x | x << 4) & 0x10c30c30c30c30c3ULL;
+    x = (x | x << 2) & 0x1249249249249249ULL;
+    return x;
+}
+
+/// Reorders the photons along a Morton (Z-order) curve of their positions, in place: the
+/// kd-tree's leaves then hold photons that are also neighbours in memory. Deterministic (ties
+/// by the original index). Takes 12 bytes a photon while it runs (codes and a permutation).
+void sortAlongMortonCurve(std::vector<Photon> &photons) {
+    const size_t n = photons.size();
+    if (n < 2) return;
+    float lo[3], hi[3];
+    for (int c = 0; c < 3; ++c) lo[c] = hi[c] = photons[0].pos[c];
+    for (const Photon &p : photons)
+        for (int c = 0; c < 3; ++c) lo[c] = std::min(lo[c], p.pos[c]), hi[c] = std::max(hi[c], p.pos[c]);
+    std::vector<uint32_t> order(n);
+    {
+        std::vector<uint64_t> code(n);
+        tbb::parallel_for(size_t(0), n, [&](size_t i) {
+            uint64_t m = 0;
+            for (int c = 0; c < 3; ++c) {
+                const double extent = double(hi[c]) - double(lo[c]);
+                const double u = extent > 0 ? (double(photons[i].pos[c]) - lo[c]) / extent : 0.0;
+                m |= spreadBits(uint64_t(std::clamp(u, 0.0, 1.0) * double(0x1fffff))) << c;
+            }
+            code[i] = m;
+            order[i] = uint32_t(i);
+        });
+        tbb::parallel_sort(order.begin(), order.end(), [&](uint32_t a, uint32_t b) {
+            return code[a] != code[b] ? code[a] < code[b] : a < b;
+        });
+    }
+    // photons[j] = old photons[order[j]], cycle by cycle; a visited slot's entry gets the top bit.
+    constexpr uint32_t kDone = 0x80000000u;
+    for (size_t i = 0; i < n; ++i) {
+        if (order[i] & kDone) continue;
+        const Photon first = photons[i];
+        size_t j = i;
+        for (;;) {
+            const size_t k = order[j];
+            order[j] |= kDone;
+            if (k == i) { photons[j] = first; break; }
+            photons[j] = photons[k];
+            j = k;
+        }
+    }
+}
+
+}  // namespace
+
 PhotonMap::PhotonMap(std::vector<Photon> photons, const Vec3 &origin)
     : photons_(std::move(photons)), origin_(origin) {
     if (photons_.empty()) return;
-    points_.resize(photons_.size() * 3);
-    for (size_t i = 0; i < photons_.size(); ++i)
-        for (int c = 0; c < 3; ++c) points_[i * 3 + c] = photons_[i].pos[c];
+    if (photons_.size() >= size_t(0x7fffffff))
+        throw Error(kExitOutOfMemory, "photon map: " + std::to_string(photons_.size()) +
+                                          " photons stored, more than the kd-tree indexes (2^31 - 1)");
+    sortAlongMortonCurve(photons_);
     index_ = std::make_unique<Index>();
-    // reorder=true: FLANN keeps its own copy of the points in tree order, so a query walks
-    // contiguous memory (1.5–2.6× faster k-NN queries than reorder=false in tools/bench_micro,
-    // for 12 more bytes per photon); the indices it returns are still positions in photons_.
-    flann::KDTreeSingleIndexParams params(/*leaf_max_size=*/12, /*reorder=*/true);
+    // FLANN's exact single kd-tree, indexing the photons' positions in place (a row stride of
+    // sizeof(Photon); reorder=false, so it keeps no copy of the points): with the photons in
+    // Morton order a leaf's photons are neighbours in memory anyway. Memory per stored photon:
+    // 20 (the photon) + 8 (FLANN's row pointer) + 4 (its index permutation) + the nodes.
+    flann::KDTreeSingleIndexParams params(/*leaf_max_size=*/kLeafSize, /*reorder=*/false);
     index_->tree = std::make_unique<KdTree>(
-        flann::Matrix<float>(points_.data(), photons_.size(), 3), params);
+        flann::Matrix<float>(photons_.data()->pos, photons_.size(), 3, sizeof(Photon)), params);
     index_->tree->buildIndex();
 }
 
 size_t PhotonMap::memoryBytes() const {
-    return photons_.capacity() * sizeof(Photon) + points_.capacity() * sizeof(float) +
-           (index_ ? index_->tree->usedMemory() : 0);
+    if (!index_) return photons_.capacity() * sizeof(Photon);
+    // FLANN's usedMemory counts its node pool and permutation, not its row pointers.
+    return photons_.capacity() * sizeof(Photon) + size_t(index_->tree->usedMemory()) +
+           photons_.size() * sizeof(float *);
 }
 
 RGB PhotonMap::estimate(const Vec3 &x, const Vec3 &dOut, const PhaseMix &phase, int k,

@@ -31,8 +31,11 @@ public:
 
     PhotonMap();
     ~PhotonMap();
-    /// Takes the photons, whose positions are relative to `origin` (photonOrigin()), and
-    /// builds the kd-tree.
+    /// Photons a kd-tree leaf holds at most (FLANN's leaf_max_size).
+    static constexpr int kLeafSize = 32;
+
+    /// Takes the photons, whose positions are relative to `origin` (photonOrigin()), puts them
+    /// in Morton order (photons() is in that order) and builds the kd-tree over them.
     PhotonMap(std::vector<Photon> photons, const Vec3 &origin);
     PhotonMap(PhotonMap &&) noexcept;
     PhotonMap &operator=(PhotonMap &&) noexcept;
@@ -53,7 +56,6 @@ private:
     struct Index;
     std::vector<Photon> photons_;
     Vec3 origin_{0, 0, 0};
-    std::vector<float> points_;
     std::unique_ptr<Index> index_;
 };
 

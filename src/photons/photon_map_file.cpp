@@ -18,7 +18,7 @@ constexpr char kMagic[8] = {'V', 'D', 'B', 'P', 'P', 'M', 'A', 'P'};
 constexpr uint64_t kByteOrderMark = 0x0102030405060708ULL;
 constexpr size_t kHashBytes = 64;
 constexpr size_t kHeaderBytes = 136;
-static_assert(sizeof(Photon) == 36 && std::is_trivially_copyable_v<Photon>,
+static_assert(sizeof(Photon) == 20 && std::is_trivially_copyable_v<Photon>,
               "the photon-map file stores Photon as 9 packed floats");
 
 /// A header built or parsed field by field at fixed offsets.

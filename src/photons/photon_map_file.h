@@ -11,14 +11,15 @@
 // |--------|-------|--------------------------------------------------------------------|
 // | 0      | 8     | magic "VDBPPMAP"                                                   |
 // | 8      | 4     | u32 format version (kPhotonMapVersion)                             |
-// | 12     | 4     | u32 bytes per photon (36: position, direction, power, 3 f32 each)  |
+// | 12     | 4     | u32 bytes per photon (20: photon.h — position 3 f32, power RGBE u32, |
+// |        |       | direction 2 u16 octahedral)                                        |
 // | 16     | 8     | u64 byte-order mark 0x0102030405060708                             |
 // | 24     | 64    | scene hash, ASCII, NUL-padded (scene/scene_hash.h photonSceneHash) |
 // | 88     | 24    | f64 ×3 photon origin (positions are relative to it)                |
 // | 112    | 8     | u64 photons stored (N)                                             |
 // | 120    | 8     | u64 photons emitted                                                |
 // | 128    | 8     | f64 seconds the pass took                                          |
-// | 136    | 36·N  | the photons, in the order pass 1 stored them                       |
+// | 136    | 20·N  | the photons, in the order pass 1 stored them                       |
 // | end−4  | 4     | u32 zlib crc32 of every byte before it                             |
 #pragma once
 
@@ -31,7 +32,8 @@
 
 namespace vdbp {
 
-constexpr uint32_t kPhotonMapVersion = 1;
+/// 2: 20-byte photons (RGBE power, octahedral direction); 1 had 36 (3 f32 each).
+constexpr uint32_t kPhotonMapVersion = 2;
 
 /// @brief The contents of a photon-map file.
 struct PhotonMapFile {

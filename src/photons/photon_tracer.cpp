@@ -72,11 +72,10 @@ void PhotonTracer::traceOne(uint64_t index, uint64_t count, uint64_t seed, Media
         // Store all but the first scattering of a light's photon (pass 2 does direct light).
         if (bounce > 0 || storeFirst) {
             Photon p;
-            for (int c = 0; c < 3; ++c) {
-                p.pos[c] = float(pos[c] - origin_[c]);
-                p.dir[c] = float(ray.dir[c]);
-                p.power[c] = float(beta[c]);
-            }
+            for (int c = 0; c < 3; ++c) p.pos[c] = float(pos[c] - origin_[c]);
+            p.setDirection(ray.dir);
+            // The power's rounding dither from (photon, bounce), not from the path's stream.
+            p.setFlux(beta, double(mix64(index * 0x9e3779b97f4a7c15ULL + uint64_t(bounce)) >> 11) * 0x1p-53);
             out.push_back(p);
         }
         const double u1 = rng.uniform(), u2 = rng.uniform();

@@ -45,12 +45,12 @@ struct PhotonPassStats {
 class PhotonTracer {
 public:
     /// Bytes one stored photon costs at the peak of the pass and of the map built from it, with
-    /// a margin: 36 in the concatenated array while the per-block copies (36, trimmed) are still
-    /// alive; then 36 + 12 (the kd-tree's point array) + 12 (FLANN's copy of the points in tree
-    /// order, reorder=true) + ~21 (FLANN's index, point pointers and nodes). Measured: 84 bytes a
-    /// photon at the peak for 1e6 photons (tests/stress/test_stress.cpp,
-    /// PhotonMapMemoryMatchesTheEstimate).
-    static constexpr uint64_t kBytesPerStoredPhoton = 92;
+    /// a margin: 20 (photon.h) in the concatenated array while the per-block copies (20, trimmed)
+    /// are still alive; then 20 + 12 while the map sorts them (Morton codes and a permutation);
+    /// then 20 + ~16 (FLANN's row pointer, permutation and nodes; leaves of 32). Measured: 37
+    /// bytes a photon at the peak for 1e6 photons (tests/stress/test_stress.cpp,
+    /// PhotonMapMemoryMatchesTheEstimate), 36 in the finished map.
+    static constexpr uint64_t kBytesPerStoredPhoton = 48;
     /// What a map of `stored` photons needs (the estimate `render` checks before the pass).
     static uint64_t memoryForPhotons(uint64_t stored) { return stored * kBytesPerStoredPhoton; }
 

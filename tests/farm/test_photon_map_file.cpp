@@ -51,10 +51,15 @@ TEST(PhotonMapFile, RoundTripsAndRefusesDamage) {
     m.origin = Vec3(1.5, -2, 1e5);
     m.emitted = 99;
     m.seconds = 0.25;
-    for (int i = 0; i < 5; ++i) m.photons.push_back(Photon{{float(i), 1, 2}, {0, 0, 1}, {0.5f, 0.25f, float(i)}});
+    for (int i = 0; i < 5; ++i) {
+        Photon p{{float(i), 1, 2}};
+        p.setDirection(Vec3(0, 0, 1));
+        p.setFlux(RGB(0.5, 0.25, double(i)));
+        m.photons.push_back(p);
+    }
     const std::string path = dir.file("m.photons");
     writePhotonMapFile(path, m);
-    EXPECT_EQ(fs::file_size(path), 136u + 5 * 36 + 4);
+    EXPECT_EQ(fs::file_size(path), 136u + 5 * 20 + 4);
     const PhotonMapFile r = readPhotonMapFile(path);
     EXPECT_EQ(r.sceneHash, m.sceneHash);
     EXPECT_EQ(r.origin.z(), 1e5);

@@ -10,11 +10,11 @@
 //
 // Measured (Release, seed 0, 8×8 photon image, 4e6 photons, k = 64, 16 shadow rays per step):
 //   photon g=0    tau=0.01 final  64 spp: mean 1.000, min 0.997, max 1.003
-//   photon g=0    tau=1    final 128 spp: see the test output (64 spp: 0.983 … 1.029)
+//   photon g=0    tau=1    final 128 spp: mean 1.000, min 0.986, max 1.015
 //   photon g=0    tau=4    plain 128 spp: mean 0.999, min 0.986, max 1.011
 //                          (final, 128 spp: 0.971 … 1.025; 256 spp: 0.985 … 1.015)
-//   photon g=-0.9 tau=1    final: 64 spp 0.982 … 1.017   (plain: 0.966 … 1.028)
-//   photon g=0.9  tau=1    final: 64 spp 0.983 … 1.018   (plain: 0.953 … 1.041)
+//   photon g=-0.9 tau=1    final 128 spp: 0.989 … 1.010   (plain 64 spp: 0.966 … 1.028)
+//   photon g=0.9  tau=1    final 128 spp: 0.988 … 1.015   (plain 64 spp: 0.953 … 1.041)
 //   photon g=0.9  tau=4    final 128 spp: 0.956 … 1.033; 256 spp: 0.966 … 1.032
 //                          (plain 64 spp: 0.923 … 1.107)
 // What made g = 0 fit (it was 0.965 … 1.068 at depth 4 with 1e6 photons): per camera sample the

@@ -304,8 +304,8 @@ TEST(Stress, EveryPhotonAtOnePoint) {
     // The k nearest photons all at distance 0: the gather radius is 0, and the estimate must be
     // 0 rather than k/0.
     Photon p{};
-    p.dir[2] = 1.0f;
-    for (float &c : p.power) c = 1e-3f;
+    p.setDirection(Vec3(0, 0, 1));
+    p.setFlux(RGB(1e-3));
     const PhotonMap map(std::vector<Photon>(500, p), Vec3(0, 0, 0));
     PhotonMap::Scratch scratch(16);
     PhaseMix phase;
@@ -369,8 +369,9 @@ TEST(Stress, PhotonMapOutgrowingTheBudgetIsRefused) {
 TEST(Stress, PhotonMapMemoryMatchesTheEstimate) {
     // PhotonTracer::kBytesPerStoredPhoton must not underestimate the peak of the pass and the
     // map built from it. Measured in a fresh process (this test alone, Release): 995000 stored
-    // photons, peak growth 79.7 MiB = 84 bytes a photon, 0.91 of the estimate (92 bytes; 73 before
-    // FLANN kept its own reordered copy of the points).
+    // photons, peak growth 35.3 MiB = 37 bytes a photon, 0.77 of the estimate (48 bytes; it was
+    // 84 with 36-byte photons, a copy of the points and FLANN's reordered copy of them). The
+    // finished map holds 36 bytes a photon (PhotonMap::memoryBytes, checked below).
     // ASan's allocator adds redzones and keeps freed memory in quarantine (hundreds of MiB):
     // its peak says nothing about a Release build.
     if (builtWithAddressSanitizer()) GTEST_SKIP() << "memory use under AddressSanitizer is not representative";
@@ -392,6 +393,9 @@ TEST(Stress, PhotonMapMemoryMatchesTheEstimate) {
               << ")\n";
     EXPECT_GT(stats.stored, 500000u);
     EXPECT_LE(peak, estimate + (uint64_t(2) << 20));
+    const double mapBytesPerPhoton = double(map.memoryBytes()) / double(map.size());
+    std::cout << "map: " << mapBytesPerPhoton << " bytes a stored photon\n";
+    EXPECT_LE(mapBytesPerPhoton, 40.0);
 }
 
 // ---------------------------------------------------------------------------------------------
