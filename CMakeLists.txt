@@ -79,3 +79,6 @@ install(DIRECTORY docs/ DESTINATION share/doc/vdb_photon OPTIONAL)
 configure_file(src/color/vdb_photon.ocio
                ${CMAKE_CURRENT_BINARY_DIR}/share/vdb_photon/ocio/config.ocio COPYONLY)
 install(FILES src/color/vdb_photon.ocio DESTINATION share/vdb_photon/ocio RENAME config.ocio)
+# The plots of `vdb_photon compare` (python3-matplotlib), found the same way as the OCIO config.
+configure_file(tools/compare_plots.py ${CMAKE_CURRENT_BINARY_DIR}/share/vdb_photon/compare_plots.py COPYONLY)
+install(PROGRAMS tools/compare_plots.py DESTINATION share/vdb_photon)

@@ -13,6 +13,7 @@ PACKAGES=(
   libopenvdb-dev libboost-iostreams-dev libembree-dev libopenexr-dev libopencolorio-dev
   libflann-dev liblz4-dev libtbb-dev nlohmann-json3-dev libcli11-dev
   libgtest-dev libbenchmark-dev libpng-dev python3
+  python3-matplotlib
   clang-14 libclang-rt-14-dev
 )
 

@@ -1,4 +1,5 @@
 // vdb_photon — command-line front end. The one place that catches errors and sets the exit code.
+#include "cli/cmd_compare.h"
 #include "cli/commands.h"
 
 #include "core/error.h"
@@ -16,7 +17,7 @@ namespace {
 const char *kExitCodes =
     "Exit codes: 0 success, 2 usage error, 3 bad input (file, grid, scene key), 4 render failure,\n"
     "5 output could not be written, 6 out of memory (over --max-memory or the machine's memory),\n"
-    "130/143 interrupted.";
+    "7 compare: a --fail-above limit exceeded, 130/143 interrupted.";
 
 void addRenderOptions(CLI::App &cmd, vdbp::RenderOptions &o) {
     const vdbp::RenderSettings defaults;
@@ -69,6 +70,11 @@ int main(int argc, char **argv) {
     CLI::App *info = app.add_subcommand("info", "List the grids of a .vdb file");
     info->add_option("file", infoFile, "OpenVDB file")->required();
 
+    vdbp::CompareOptions compareOpts;
+    CLI::App *compare = app.add_subcommand("compare", "Compare two caches: grid statistics and differences per frame, matched renders");
+    vdbp::addCompareOptions(*compare, compareOpts);
+    compare->footer(kExitCodes);
+
     try {
         app.parse(argc, argv);
     } catch (const CLI::CallForHelp &e) {
@@ -89,6 +95,7 @@ int main(int argc, char **argv) {
             return vdbp::runRender(renderOpts);
         }
         if (*info) return vdbp::runInfo(infoFile);
+        if (*compare) return vdbp::runCompare(compareOpts);
         std::cout << app.help();
         return vdbp::kExitUsage;
     } catch (const vdbp::Error &e) {

@@ -17,6 +17,7 @@ enum ExitCode : int {
     kExitRenderFailure = 4,///< internal failure while rendering
     kExitOutputFailure = 5,///< the output could not be written
     kExitOutOfMemory = 6,  ///< the work would exceed --max-memory, or allocation failed
+    kExitThresholdExceeded = 7,  ///< compare: a --fail-above limit was exceeded
     kExitInterrupted = 130,///< SIGINT (143 for SIGTERM)
 };
 

@@ -351,6 +351,27 @@ ScalarGrid readScalarGridDirect(const std::string &file, const std::string &grid
     return result;
 }
 
+std::vector<GridHeader> readGridHeadersDirect(const std::string &file) {
+    auto vdb = openVdbFile(file);
+    std::vector<GridHeader> headers;
+    for (auto it = vdb->beginName(); it != vdb->endName(); ++it) {
+        auto meta = readGridChecked(*vdb, file, it.gridName(), /*metadataOnly=*/true);
+        headers.push_back({meta->getName(), meta->valueType(),
+                           openvdb::GridBase::gridClassToString(meta->getGridClass())});
+    }
+    vdb->close();
+    return headers;
+}
+
+openvdb::GridBase::Ptr readGridAsStoredDirect(const std::string &file, const std::string &gridName) {
+    auto vdb = openVdbFile(file);
+    if (!vdb->hasGrid(gridName))
+        throw inputError(file, "no grid named '" + gridName + "' (" + listGridNames(*vdb) + ")");
+    auto grid = readGridChecked(*vdb, file, gridName, /*metadataOnly=*/false);
+    vdb->close();
+    return grid;
+}
+
 // ---------------------------------------------------------------------------------------------
 // The sandbox: policy, limits, and turning a child's end into one error line
 // ---------------------------------------------------------------------------------------------
@@ -388,7 +409,8 @@ std::string gibText(uint64_t bytes) {
     return buf;
 }
 
-/// Runs @p request ("info FILE" or "scalar FILE GRID KEY AS_FOG") for @p file in a sandbox
+/// Runs @p request ("info FILE", "headers FILE", "grid FILE GRID" or
+/// "scalar FILE GRID KEY AS_FOG") for @p file in a sandbox
 /// child exec'd afresh (runSandboxed; sandboxChildEntry() below does the work); returns its
 /// payload when it succeeded, else throws the one-line error for what happened. @p what names
 /// the grid(s) ("grid 'density'").
@@ -456,6 +478,23 @@ template <class Io> void fields(GridInfo &g, Io &&io) {
     io(g.activeVoxels), io(g.memoryBytes), io(g.savedAsHalf);
 }
 
+std::string encodeHeaders(const std::vector<GridHeader> &headers) {
+    std::string out;
+    put(out, uint64_t(headers.size()));
+    for (const GridHeader &h : headers) put(out, h.name), put(out, h.type), put(out, h.gridClass);
+    return out;
+}
+
+std::vector<GridHeader> decodeHeaders(const std::string &in) {
+    size_t at = 0;
+    uint64_t n = 0;
+    get(in, at, n);
+    if (n > in.size()) throw Error(kExitRenderFailure, "short sandbox report");
+    std::vector<GridHeader> headers(n);
+    for (GridHeader &h : headers) get(in, at, h.name), get(in, at, h.type), get(in, at, h.gridClass);
+    return headers;
+}
+
 std::string encodeInfos(std::vector<GridInfo> infos) {
     std::string out;
     put(out, uint64_t(infos.size()));
@@ -485,6 +524,12 @@ __attribute__((constructor)) void sandboxChildEntry() {
         if (request.size() == 5 && request[0] == "scalar") {
             readScalarGridDirect(request[1], request[2], request[3], /*fixValues=*/false,
                                  /*levelSetAsFog=*/request[4] == "levelset-as-fog");
+            return std::string();
+        }
+        if (request.size() == 2 && request[0] == "headers")
+            return encodeHeaders(readGridHeadersDirect(request[1]));
+        if (request.size() == 3 && request[0] == "grid") {
+            readGridAsStoredDirect(request[1], request[2]);
             return std::string();
         }
         throw Error(kExitRenderFailure, "unknown sandbox request");
@@ -529,6 +574,25 @@ ScalarGrid readScalarGrid(const std::string &file, const std::string &gridName,
     std::shared_lock<std::shared_mutex> lock(forkGuard(), std::defer_lock);
     if (!inSandboxChild()) lock.lock();
     return readScalarGridDirect(file, gridName, keyPath, /*fixValues=*/true, asFog);
+}
+
+std::vector<GridHeader> readGridHeaders(const std::string &file) {
+    initializeOpenVdb();
+    if (inSandboxChild() || !vdbReadPolicy().sandbox) {
+        std::shared_lock<std::shared_mutex> lock(forkGuard(), std::defer_lock);
+        if (!inSandboxChild()) lock.lock();
+        return readGridHeadersDirect(file);
+    }
+    return decodeHeaders(readInSandbox(file, "", {"headers", file}));
+}
+
+openvdb::GridBase::Ptr readGridAsStored(const std::string &file, const std::string &gridName) {
+    initializeOpenVdb();
+    if (!inSandboxChild() && vdbReadPolicy().sandbox)
+        readInSandbox(file, "grid '" + gridName + "'", {"grid", file, gridName});
+    std::shared_lock<std::shared_mutex> lock(forkGuard(), std::defer_lock);
+    if (!inSandboxChild()) lock.lock();
+    return readGridAsStoredDirect(file, gridName);
 }
 
 void printVdbInfo(const std::string &file, std::ostream &out) {

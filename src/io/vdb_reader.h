@@ -99,6 +99,25 @@ struct ScalarGrid {
 ScalarGrid readScalarGrid(const std::string &file, const std::string &gridName,
                           const std::string &keyPath);
 
+/// @brief Name, value type and class of one grid, from the file's metadata alone.
+struct GridHeader {
+    std::string name;       ///< as stored ("" for an unnamed grid)
+    std::string type;       ///< "float", "double", "vec3s", ...
+    std::string gridClass;  ///< "fog volume", "level set", ...
+};
+
+/// @brief The grids of @p file from their metadata (no voxels are read; sandboxed like the
+/// other reads). For `vdb_photon compare`, which then reads only the grids it compares.
+/// @throw vdbp::Error(kExitBadInput) as readGridInfo().
+std::vector<GridHeader> readGridHeaders(const std::string &file);
+
+/// @brief Reads only the grid named @p gridName from @p file as it is stored: any value type,
+/// values, class and metadata untouched (no sanitising, no level-set conversion). For
+/// comparing caches, where a negative or odd value is a difference to report, not to hide.
+/// @throw vdbp::Error(kExitBadInput) naming the file and grid as readScalarGrid() (missing
+///        grid: the message lists the grids).
+openvdb::GridBase::Ptr readGridAsStored(const std::string &file, const std::string &gridName);
+
 /// @brief Prints the `vdb_photon info FILE.vdb` table: one row per grid with name, type, class,
 /// voxel size, active voxels, memory, value range, active bounding box in index and world space.
 /// Empty grids show "empty" instead of a box.

@@ -1,0 +1,24 @@
+// vdb_photon — one frame of `vdb_photon compare`: read the grids of A and B, compare them.
+#pragma once
+
+#include "compare/compare.h"
+
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace vdbp {
+
+/// @brief Compares the grids named in @p grids (all grids of A and B when empty: A's in file
+/// order, then those only B has) of the files @p fileA and @p fileB.
+///
+/// Only the grids compared are read, one at a time, through io/vdb_reader (sandboxed, values as
+/// stored). A grid missing from one file gets a note and the other's statistics; a mismatch of
+/// type, class, voxel size or transform gets a note (B is resampled onto A's index space, see
+/// diffGrids()).
+/// @throw vdbp::Error(kExitBadInput) naming the file when A or B cannot be read, or when a
+///        grid of @p grids is in neither file (the message lists both files' grids).
+FrameComparison compareFrame(const std::string &fileA, const std::string &fileB,
+                             const std::vector<std::string> &grids, std::optional<int> frame);
+
+}  // namespace vdbp
