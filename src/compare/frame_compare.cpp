@@ -52,26 +52,28 @@ FrameComparison compareFrame(const std::string &fileA, const std::string &fileB,
     fc.frame = frame;
     fc.fileA = fileA, fc.fileB = fileB;
 
-    // Step 1: which grids (from the files' metadata alone).
-    const std::vector<GridHeader> inA = readGridHeaders(fileA), inB = readGridHeaders(fileB);
-    std::vector<std::string> names = grids;
-    if (names.empty()) {
-        for (const GridHeader &h : inA) names.push_back(h.name);
-        for (const GridHeader &h : inB)
-            if (!hasGrid(inA, h.name)) names.push_back(h.name);
-    }
+    // Step 1: the grids asked for (all of both files when none), read as stored.
+    const StoredGrids inA = readGridsAsStored(fileA, grids), inB = readGridsAsStored(fileB, grids);
+    std::vector<std::string> names = inA.names;
+    for (const std::string &n : inB.names)
+        if (std::find(names.begin(), names.end(), n) == names.end()) names.push_back(n);
     for (const std::string &n : names)
-        if (!hasGrid(inA, n) && !hasGrid(inB, n))
-            throw inputError(fileA, "no grid named '" + n + "' in A (" + gridList(inA) + ") nor in B " +
-                                        fileB + " (" + gridList(inB) + "); check --grids");
+        if (!hasGrid(inA.headers, n) && !hasGrid(inB.headers, n))
+            throw inputError(fileA, "no grid named '" + n + "' in A (" + gridList(inA.headers) +
+                                        ") nor in B " + fileB + " (" + gridList(inB.headers) +
+                                        "); check --grids");
 
-    // Step 2: each grid, read, measured and compared, then released.
+    // Step 2: each grid, measured and compared.
+    const auto find = [](const StoredGrids &s, const std::string &n) {
+        const auto it = std::find(s.names.begin(), s.names.end(), n);
+        return it == s.names.end() ? openvdb::GridBase::Ptr() : s.grids[size_t(it - s.names.begin())];
+    };
     for (const std::string &n : names) {
         GridComparison g;
         g.name = n;
-        openvdb::GridBase::Ptr a, b;
-        if (hasGrid(inA, n)) a = readGridAsStored(fileA, n), g.a = computeGridStats(*a);
-        if (hasGrid(inB, n)) b = readGridAsStored(fileB, n), g.b = computeGridStats(*b);
+        const openvdb::GridBase::Ptr a = find(inA, n), b = find(inB, n);
+        if (a) g.a = computeGridStats(*a);
+        if (b) g.b = computeGridStats(*b);
         if (!a || !b) {
             g.notes.push_back(std::string("missing in ") + (a ? "B" : "A"));
         } else {

@@ -12,8 +12,8 @@ namespace vdbp {
 /// @brief Compares the grids named in @p grids (all grids of A and B when empty: A's in file
 /// order, then those only B has) of the files @p fileA and @p fileB.
 ///
-/// Only the grids compared are read, one at a time, through io/vdb_reader (sandboxed, values as
-/// stored). A grid missing from one file gets a note and the other's statistics; a mismatch of
+/// Only the grids compared are read, through io/vdb_reader (readGridsAsStored: one sandbox child
+/// a file, values as stored; the grids of A and of B are in memory together). A grid missing from one file gets a note and the other's statistics; a mismatch of
 /// type, class, voxel size or transform gets a note (B is resampled onto A's index space, see
 /// diffGrids()).
 /// @throw vdbp::Error(kExitBadInput) naming the file when A or B cannot be read, or when a

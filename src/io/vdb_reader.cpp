@@ -351,25 +351,22 @@ ScalarGrid readScalarGridDirect(const std::string &file, const std::string &grid
     return result;
 }
 
-std::vector<GridHeader> readGridHeadersDirect(const std::string &file) {
+StoredGrids readGridsAsStoredDirect(const std::string &file, const std::vector<std::string> &names) {
     auto vdb = openVdbFile(file);
-    std::vector<GridHeader> headers;
+    StoredGrids out;
     for (auto it = vdb->beginName(); it != vdb->endName(); ++it) {
         auto meta = readGridChecked(*vdb, file, it.gridName(), /*metadataOnly=*/true);
-        headers.push_back({meta->getName(), meta->valueType(),
-                           openvdb::GridBase::gridClassToString(meta->getGridClass())});
+        out.headers.push_back({meta->getName(), meta->valueType(),
+                               openvdb::GridBase::gridClassToString(meta->getGridClass())});
+        if (names.empty()) out.names.push_back(meta->getName());
     }
+    if (!names.empty()) out.names = names;
+    for (const std::string &name : out.names)
+        out.grids.push_back(vdb->hasGrid(name)
+                                ? readGridChecked(*vdb, file, name, /*metadataOnly=*/false)
+                                : openvdb::GridBase::Ptr());
     vdb->close();
-    return headers;
-}
-
-openvdb::GridBase::Ptr readGridAsStoredDirect(const std::string &file, const std::string &gridName) {
-    auto vdb = openVdbFile(file);
-    if (!vdb->hasGrid(gridName))
-        throw inputError(file, "no grid named '" + gridName + "' (" + listGridNames(*vdb) + ")");
-    auto grid = readGridChecked(*vdb, file, gridName, /*metadataOnly=*/false);
-    vdb->close();
-    return grid;
+    return out;
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -409,8 +406,7 @@ std::string gibText(uint64_t bytes) {
     return buf;
 }
 
-/// Runs @p request ("info FILE", "headers FILE", "grid FILE GRID" or
-/// "scalar FILE GRID KEY AS_FOG") for @p file in a sandbox
+/// Runs @p request ("info FILE", "stored FILE GRID...", or "scalar FILE GRID KEY AS_FOG") for @p file in a sandbox
 /// child exec'd afresh (runSandboxed; sandboxChildEntry() below does the work); returns its
 /// payload when it succeeded, else throws the one-line error for what happened. @p what names
 /// the grid(s) ("grid 'density'").
@@ -478,23 +474,6 @@ template <class Io> void fields(GridInfo &g, Io &&io) {
     io(g.activeVoxels), io(g.memoryBytes), io(g.savedAsHalf);
 }
 
-std::string encodeHeaders(const std::vector<GridHeader> &headers) {
-    std::string out;
-    put(out, uint64_t(headers.size()));
-    for (const GridHeader &h : headers) put(out, h.name), put(out, h.type), put(out, h.gridClass);
-    return out;
-}
-
-std::vector<GridHeader> decodeHeaders(const std::string &in) {
-    size_t at = 0;
-    uint64_t n = 0;
-    get(in, at, n);
-    if (n > in.size()) throw Error(kExitRenderFailure, "short sandbox report");
-    std::vector<GridHeader> headers(n);
-    for (GridHeader &h : headers) get(in, at, h.name), get(in, at, h.type), get(in, at, h.gridClass);
-    return headers;
-}
-
 std::string encodeInfos(std::vector<GridInfo> infos) {
     std::string out;
     put(out, uint64_t(infos.size()));
@@ -526,10 +505,9 @@ __attribute__((constructor)) void sandboxChildEntry() {
                                  /*levelSetAsFog=*/request[4] == "levelset-as-fog");
             return std::string();
         }
-        if (request.size() == 2 && request[0] == "headers")
-            return encodeHeaders(readGridHeadersDirect(request[1]));
-        if (request.size() == 3 && request[0] == "grid") {
-            readGridAsStoredDirect(request[1], request[2]);
+        if (request.size() >= 2 && request[0] == "stored") {
+            const std::vector<std::string> names(request.begin() + 2, request.end());
+            readGridsAsStoredDirect(request[1], names);
             return std::string();
         }
         throw Error(kExitRenderFailure, "unknown sandbox request");
@@ -576,23 +554,16 @@ ScalarGrid readScalarGrid(const std::string &file, const std::string &gridName,
     return readScalarGridDirect(file, gridName, keyPath, /*fixValues=*/true, asFog);
 }
 
-std::vector<GridHeader> readGridHeaders(const std::string &file) {
+StoredGrids readGridsAsStored(const std::string &file, const std::vector<std::string> &names) {
     initializeOpenVdb();
-    if (inSandboxChild() || !vdbReadPolicy().sandbox) {
-        std::shared_lock<std::shared_mutex> lock(forkGuard(), std::defer_lock);
-        if (!inSandboxChild()) lock.lock();
-        return readGridHeadersDirect(file);
+    if (!inSandboxChild() && vdbReadPolicy().sandbox) {
+        std::vector<std::string> request = {"stored", file};
+        request.insert(request.end(), names.begin(), names.end());
+        readInSandbox(file, "", request);
     }
-    return decodeHeaders(readInSandbox(file, "", {"headers", file}));
-}
-
-openvdb::GridBase::Ptr readGridAsStored(const std::string &file, const std::string &gridName) {
-    initializeOpenVdb();
-    if (!inSandboxChild() && vdbReadPolicy().sandbox)
-        readInSandbox(file, "grid '" + gridName + "'", {"grid", file, gridName});
     std::shared_lock<std::shared_mutex> lock(forkGuard(), std::defer_lock);
     if (!inSandboxChild()) lock.lock();
-    return readGridAsStoredDirect(file, gridName);
+    return readGridsAsStoredDirect(file, names);
 }
 
 void printVdbInfo(const std::string &file, std::ostream &out) {

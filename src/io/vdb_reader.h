@@ -106,17 +106,21 @@ struct GridHeader {
     std::string gridClass;  ///< "fog volume", "level set", ...
 };
 
-/// @brief The grids of @p file from their metadata (no voxels are read; sandboxed like the
-/// other reads). For `vdb_photon compare`, which then reads only the grids it compares.
-/// @throw vdbp::Error(kExitBadInput) as readGridInfo().
-std::vector<GridHeader> readGridHeaders(const std::string &file);
+/// @brief What readGridsAsStored() read from one file.
+struct StoredGrids {
+    std::vector<GridHeader> headers;          ///< every grid of the file, in file order
+    /// The grids asked for, in the order asked; null where the file has no grid of that name.
+    std::vector<openvdb::GridBase::Ptr> grids;
+    std::vector<std::string> names;           ///< the names asked for (every grid when none)
+};
 
-/// @brief Reads only the grid named @p gridName from @p file as it is stored: any value type,
-/// values, class and metadata untouched (no sanitising, no level-set conversion). For
-/// comparing caches, where a negative or odd value is a difference to report, not to hide.
-/// @throw vdbp::Error(kExitBadInput) naming the file and grid as readScalarGrid() (missing
-///        grid: the message lists the grids).
-openvdb::GridBase::Ptr readGridAsStored(const std::string &file, const std::string &gridName);
+/// @brief Reads the grids named @p names from @p file as they are stored: any value type, values,
+/// class and metadata untouched (no sanitising, no level-set conversion), for comparing caches,
+/// where a negative or odd value is a difference to report, not to hide. Only those grids are
+/// read (io::File::readGrid); an empty @p names reads every grid. One sandbox child checks the
+/// headers and all the grids at once, then this process reads them.
+/// @throw vdbp::Error(kExitBadInput) naming the file (and grid) as readScalarGrid().
+StoredGrids readGridsAsStored(const std::string &file, const std::vector<std::string> &names);
 
 /// @brief Prints the `vdb_photon info FILE.vdb` table: one row per grid with name, type, class,
 /// voxel size, active voxels, memory, value range, active bounding box in index and world space.
