@@ -27,6 +27,7 @@ def main(argv):
         import matplotlib
         matplotlib.use("Agg")
         import matplotlib.pyplot as plt
+        from matplotlib.ticker import MaxNLocator
     except ImportError:
         print("python3-matplotlib is not installed (apt-get install python3-matplotlib); "
               "frames.csv has the numbers")
@@ -62,6 +63,8 @@ def main(argv):
         return xs, ys
 
     def save(fig, name):
+        for ax in fig.axes:
+            ax.xaxis.set_major_locator(MaxNLocator(integer=True))
         path = os.path.join(out_dir, name)
         tmp = os.path.join(out_dir, f".{name}.tmp-{os.getpid()}.png")
         try:

@@ -3,6 +3,19 @@
 // with JSON, CSV, images and plots over frames; --fail-above gates for CI. docs/compare.md.
 #include "cli/cmd_compare.h"
 
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <CLI/CLI.hpp>
+#include <algorithm>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <nlohmann/json.hpp>
+#include <set>
+#include <sstream>
+
 #include "cli/commands.h"
 #include "color/color_manager.h"
 #include "compare/frame_compare.h"
@@ -21,20 +34,6 @@
 #include "io/vdb_reader.h"
 #include "scene/scene_loader.h"
 
-#include <CLI/CLI.hpp>
-#include <nlohmann/json.hpp>
-
-#include <sys/wait.h>
-#include <unistd.h>
-
-#include <algorithm>
-#include <cstdio>
-#include <filesystem>
-#include <fstream>
-#include <iostream>
-#include <set>
-#include <sstream>
-
 namespace vdbp {
 
 namespace fs = std::filesystem;
@@ -46,40 +45,61 @@ std::string CompareOptions::validate() const {
         return "compare: --scene writes renders and images: give a report folder with -o DIR";
     if (!(pixelThreshold > 0)) return "compare: --pixel-threshold must be > 0";
     if (spp && (*spp < 1 || *spp > 1000000)) return "compare: --spp must be in 1..1000000";
-    if (photons && (*photons < 0 || *photons > 4000000000LL)) return "compare: --photons must be in 0..4e9";
+    if (photons && (*photons < 0 || *photons > 4000000000LL))
+        return "compare: --photons must be in 0..4e9";
     if (threads && *threads < 0) return "compare: --threads must be >= 0 (0 = all)";
     if (integrator && *integrator != "photon" && *integrator != "path" && *integrator != "single")
-        return "compare: --integrator must be 'photon', 'path' or 'single', not '" + *integrator + "'";
+        return "compare: --integrator must be 'photon', 'path' or 'single', not '" + *integrator +
+               "'";
     if (resolution && (resolution->size() != 2 || (*resolution)[0] < 1 || (*resolution)[1] < 1 ||
                        (*resolution)[0] > 65536 || (*resolution)[1] > 65536))
         return "compare: --resolution takes two integers W H in 1..65536";
     if (scene.empty() && (spp || photons || seed || integrator || resolution || !sets.empty()))
-        return "compare: --spp, --photons, --seed, --integrator, --resolution and --set need --scene";
+        return "compare: --spp, --photons, --seed, --integrator, --resolution and --set need "
+               "--scene";
     if (!maxMemory.empty() && !parseByteSize(maxMemory))
         return "compare: --max-memory " + maxMemory + ": not a size (bytes, or 8G, 512M, ...)";
     return "";
 }
 
 void addCompareOptions(CLI::App &cmd, CompareOptions &o) {
-    cmd.add_option("a", o.a, "Cache A, the reference: a .vdb file or a frame pattern (fluid_####.vdb, %04d, $F4)")->required();
-    cmd.add_option("b", o.b, "Cache B, measured against A: a .vdb file or a frame pattern")->required();
-    cmd.add_option("--frames", o.frames, "Frames, OpenCue syntax: 1-100, 1-100x2, 1,5,10-20 [the frames both patterns have on disk]");
-    cmd.add_option("--grids", o.grids, "Grids to compare, e.g. density,temperature [every grid of A and B]")->delimiter(',');
-    cmd.add_option("--scene", o.scene, "Scene file: render A and B with it (every volume reads the cache) and compare the images");
-    cmd.add_option("-o,--output", o.outDir, "Report folder: report.txt, report.json, frames.csv, plots, renders and difference images");
+    cmd.add_option(
+           "a", o.a,
+           "Cache A, the reference: a .vdb file or a frame pattern (fluid_####.vdb, %04d, $F4)")
+        ->required();
+    cmd.add_option("b", o.b, "Cache B, measured against A: a .vdb file or a frame pattern")
+        ->required();
+    cmd.add_option("--frames", o.frames,
+                   "Frames, OpenCue syntax: 1-100, 1-100x2, 1,5,10-20 [the frames both patterns "
+                   "have on disk]");
+    cmd.add_option("--grids", o.grids,
+                   "Grids to compare, e.g. density,temperature [every grid of A and B]")
+        ->delimiter(',');
+    cmd.add_option(
+        "--scene", o.scene,
+        "Scene file: render A and B with it (every volume reads the cache) and compare the images");
+    cmd.add_option(
+        "-o,--output", o.outDir,
+        "Report folder: report.txt, report.json, frames.csv, plots, renders and difference images");
     cmd.add_flag("--json", o.json, "Print the report as one JSON document instead of the table");
     cmd.add_flag("--csv", o.csv, "Print the per-frame metrics as CSV instead of the table");
-    cmd.add_option("--fail-above", o.failAbove, "METRIC=VALUE: exit 7 when the metric exceeds VALUE in any frame, e.g. density.rms=0.01, density.mass_change=0.05, image.relmse=0.02 (repeatable)");
+    cmd.add_option("--fail-above", o.failAbove,
+                   "METRIC=VALUE: exit 7 when the metric exceeds VALUE in any frame, e.g. "
+                   "density.rms=0.01, density.mass_change=0.05, image.relmse=0.02 (repeatable)");
     cmd.add_flag("--no-plots", o.noPlots, "Do not draw the plots over frames (python3-matplotlib)");
-    cmd.add_option("--pixel-threshold", o.pixelThreshold, "Relative error |B-A|/sqrt(A^2+0.01) that makes a pixel count as over")->capture_default_str();
+    cmd.add_option("--pixel-threshold", o.pixelThreshold,
+                   "Relative error |B-A|/sqrt(A^2+0.01) that makes a pixel count as over")
+        ->capture_default_str();
     cmd.add_option("--spp", o.spp, "--scene: camera samples per pixel [scene]");
     cmd.add_option("--photons", o.photons, "--scene: photons emitted in pass 1 [scene]");
     cmd.add_option("--seed", o.seed, "--scene: random seed, the same for A and B [scene, else 0]");
-    cmd.add_option("--integrator", o.integrator, "--scene: photon, path or single [scene, else photon]");
+    cmd.add_option("--integrator", o.integrator,
+                   "--scene: photon, path or single [scene, else photon]");
     cmd.add_option("--resolution", o.resolution, "--scene: image size W H [scene]")->expected(2);
     cmd.add_option("--set", o.sets, "--scene: override a scene value, key.path=JSON (repeatable)");
     cmd.add_option("--threads", o.threads, "Worker threads, 0 = all available [0]");
-    cmd.add_option("--max-memory", o.maxMemory, "Memory budget for the reads and renders, e.g. 8G [the machine's memory]");
+    cmd.add_option("--max-memory", o.maxMemory,
+                   "Memory budget for the reads and renders, e.g. 8G [the machine's memory]");
     cmd.add_flag("-v,--verbose", o.verbose, "Say what is read and done");
     cmd.add_flag("-q,--quiet", o.quiet, "No progress, errors only");
 }
@@ -107,14 +127,16 @@ FramePlan planFrames(const CompareOptions &o) {
     FramePlan plan;
     if (!o.frames.empty()) {
         if (!patA && !patB)
-            throw Error(kExitUsage, "compare: --frames needs a frame pattern in A or B (####, %04d, $F4)");
+            throw Error(kExitUsage,
+                        "compare: --frames needs a frame pattern in A or B (####, %04d, $F4)");
         for (int f : parseFrameRange(o.frames, "--frames")) plan.frames.push_back(f);
         // Every file asked for must exist before any work.
         for (const auto &f : plan.frames)
             for (const std::string *p : {&o.a, &o.b}) {
                 const std::string file = substituteFrame(*p, *f);
                 if (!fs::exists(file))
-                    throw inputError(file, "no such file (frame " + std::to_string(*f) + " of " + *p + ")");
+                    throw inputError(
+                        file, "no such file (frame " + std::to_string(*f) + " of " + *p + ")");
             }
         return plan;
     }
@@ -126,19 +148,25 @@ FramePlan planFrames(const CompareOptions &o) {
     const std::vector<int> inB = patB ? framesOnDisk(o.b) : std::vector<int>{};
     std::vector<int> both, onlyA, onlyB;
     if (patA && patB) {
-        std::set_intersection(inA.begin(), inA.end(), inB.begin(), inB.end(), std::back_inserter(both));
-        std::set_difference(inA.begin(), inA.end(), inB.begin(), inB.end(), std::back_inserter(onlyA));
-        std::set_difference(inB.begin(), inB.end(), inA.begin(), inA.end(), std::back_inserter(onlyB));
+        std::set_intersection(inA.begin(), inA.end(), inB.begin(), inB.end(),
+                              std::back_inserter(both));
+        std::set_difference(inA.begin(), inA.end(), inB.begin(), inB.end(),
+                            std::back_inserter(onlyA));
+        std::set_difference(inB.begin(), inB.end(), inA.begin(), inA.end(),
+                            std::back_inserter(onlyB));
     } else {
         both = patA ? inA : inB;
     }
     if (both.empty())
-        throw inputError(patA ? o.a : o.b, patA && patB ? "A and B have no frame in common on disk (A: " +
-                                                   (inA.empty() ? "none" : listFrames(inA)) + "; B: " +
-                                                   (inB.empty() ? "none" : listFrames(inB)) + ")"
-                                             : "no file matches the frame pattern");
-    if (!onlyA.empty()) plan.notes.push_back("frames only in A, not compared: " + listFrames(onlyA));
-    if (!onlyB.empty()) plan.notes.push_back("frames only in B, not compared: " + listFrames(onlyB));
+        throw inputError(patA ? o.a : o.b,
+                         patA && patB ? "A and B have no frame in common on disk (A: " +
+                                            (inA.empty() ? "none" : listFrames(inA)) +
+                                            "; B: " + (inB.empty() ? "none" : listFrames(inB)) + ")"
+                                      : "no file matches the frame pattern");
+    if (!onlyA.empty())
+        plan.notes.push_back("frames only in A, not compared: " + listFrames(onlyA));
+    if (!onlyB.empty())
+        plan.notes.push_back("frames only in B, not compared: " + listFrames(onlyB));
     for (int f : both) plan.frames.push_back(f);
     return plan;
 }
@@ -197,13 +225,15 @@ std::string shellQuote(const std::string &s) {
 void drawPlots(const std::string &csv, const std::string &dir, CompareReport &report) {
     const std::string script = plotScript();
     if (script.empty()) {
-        report.notes.push_back("plots skipped: compare_plots.py not found beside the executable (share/vdb_photon/)");
+        report.notes.push_back(
+            "plots skipped: compare_plots.py not found beside the executable (share/vdb_photon/)");
         return;
     }
     // Debian's interpreter first: python3-matplotlib is installed for it, and a python3 found
     // first on PATH (pyenv, a virtualenv) may not have it.
     const std::string python = fs::exists("/usr/bin/python3") ? "/usr/bin/python3" : "python3";
-    const std::string cmd = python + " " + shellQuote(script) + " " + shellQuote(csv) + " " + shellQuote(dir) + " 2>&1";
+    const std::string cmd =
+        python + " " + shellQuote(script) + " " + shellQuote(csv) + " " + shellQuote(dir) + " 2>&1";
     verbose("plots: ", cmd);
     FILE *pipe = ::popen(cmd.c_str(), "r");
     if (!pipe) {
@@ -225,8 +255,14 @@ void drawPlots(const std::string &csv, const std::string &dir, CompareReport &re
             firstOther = line;
         }
     }
-    if (code == 127) report.notes.push_back("plots skipped: python3 is not installed (frames.csv has the numbers)");
-    else if (code != 0) report.notes.push_back("plots skipped: " + (firstOther.empty() ? "compare_plots.py failed (exit " + std::to_string(code) + ")" : firstOther));
+    if (code == 127)
+        report.notes.push_back(
+            "plots skipped: python3 is not installed (frames.csv has the numbers)");
+    else if (code != 0)
+        report.notes.push_back("plots skipped: " +
+                               (firstOther.empty()
+                                    ? "compare_plots.py failed (exit " + std::to_string(code) + ")"
+                                    : firstOther));
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -244,7 +280,8 @@ SceneSetup prepareScene(const CompareOptions &o, const std::optional<int> &first
     if (desc.volumes.empty())
         throw inputError(o.scene, "volumes: the scene has no volume to read A and B into");
     SceneSetup s{desc.volumes.size(), ColorManager::load("", ""), "", "", ""};
-    s.renderingSpace = s.color.requireRenderingSpace(desc.color.renderingSpace, o.scene + ": color.rendering_space");
+    s.renderingSpace = s.color.requireRenderingSpace(desc.color.renderingSpace,
+                                                     o.scene + ": color.rendering_space");
     s.display = s.color.defaultDisplay();
     s.view = s.color.defaultView(s.display);
     return s;
@@ -260,7 +297,8 @@ void renderWith(const CompareOptions &o, const SceneSetup &s, const std::optiona
     r.frame = frame.value_or(1);
     r.sets = o.sets;
     const std::string path = nlohmann::json(fs::absolute(file).lexically_normal().string()).dump();
-    for (size_t i = 0; i < s.volumes; ++i) r.sets.push_back("volumes." + std::to_string(i) + ".file=" + path);
+    for (size_t i = 0; i < s.volumes; ++i)
+        r.sets.push_back("volumes." + std::to_string(i) + ".file=" + path);
     r.photons = o.photons, r.spp = o.spp, r.threads = o.threads, r.seed = o.seed;
     r.integrator = o.integrator;
     r.resolution = o.resolution;
@@ -272,7 +310,9 @@ void renderWith(const CompareOptions &o, const SceneSetup &s, const std::optiona
 
 ImageMetrics renderPair(const CompareOptions &o, const SceneSetup &s, const FrameComparison &fc) {
     const std::string tag = frameTag(fc.frame);
-    const auto out = [&](const std::string &name) { return (fs::path(o.outDir) / (name + tag)).string(); };
+    const auto out = [&](const std::string &name) {
+        return (fs::path(o.outDir) / (name + tag)).string();
+    };
     const std::string exrA = out("a") + ".exr", exrB = out("b") + ".exr";
     const std::string pngA = out("a") + ".png", pngB = out("b") + ".png";
     renderWith(o, s, fc.frame, fc.fileA, exrA, pngA);
@@ -286,17 +326,24 @@ ImageMetrics renderPair(const CompareOptions &o, const SceneSetup &s, const Fram
     const Image diff = signedDifference(a, b);
     m.heatmapScale = heatmapScale(diff);
     ExrWriteOptions w;
-    w.metadata = {{"vdbp/compare", "B - A"}, {"vdbp/compare_a", fc.fileA}, {"vdbp/compare_b", fc.fileB}};
+    w.metadata = {
+        {"vdbp/compare", "B - A"}, {"vdbp/compare_a", fc.fileA}, {"vdbp/compare_b", fc.fileB}};
     const std::string exrDiff = out("diff") + ".exr", pngHeat = out("heatmap") + ".png",
                       pngSide = out("side_by_side") + ".png";
     writeExr(exrDiff, diff, w);
     writeRgb8(pngHeat, differenceHeatmap(diff, m.heatmapScale));
     const auto display = [&](const Image &img) {
-        return Rgb8Image{img.width, img.height, s.color.toDisplay8(img, s.renderingSpace, s.display, s.view)};
+        return Rgb8Image{img.width, img.height,
+                         s.color.toDisplay8(img, s.renderingSpace, s.display, s.view)};
     };
     writeRgb8(pngSide, sideBySide(display(a), display(b)));
-    m.files = {{"a", exrA}, {"b", exrB}, {"a_png", pngA}, {"b_png", pngB},
-               {"difference", exrDiff}, {"heatmap", pngHeat}, {"side_by_side", pngSide}};
+    m.files = {{"a", exrA},
+               {"b", exrB},
+               {"a_png", pngA},
+               {"b_png", pngB},
+               {"difference", exrDiff},
+               {"heatmap", pngHeat},
+               {"side_by_side", pngSide}};
     return m;
 }
 
@@ -325,7 +372,9 @@ int runCompare(const CompareOptions &o) {
     if (!o.outDir.empty()) {
         std::error_code ec;
         fs::create_directories(o.outDir, ec);
-        if (ec) throw Error(kExitOutputFailure, o.outDir + ": cannot create the report folder: " + ec.message());
+        if (ec)
+            throw Error(kExitOutputFailure,
+                        o.outDir + ": cannot create the report folder: " + ec.message());
         detail::checkOutputPath((fs::path(o.outDir) / "report.json").string());
     }
     std::optional<SceneSetup> scene;
@@ -351,7 +400,8 @@ int runCompare(const CompareOptions &o) {
         printCsv(report, csv);
         writeTextFile((dir / "frames.csv").string(), csv.str());
         report.files.push_back({"csv", (dir / "frames.csv").string()});
-        if (report.frames.size() > 1 && !o.noPlots) drawPlots((dir / "frames.csv").string(), o.outDir, report);
+        if (report.frames.size() > 1 && !o.noPlots)
+            drawPlots((dir / "frames.csv").string(), o.outDir, report);
         report.files.push_back({"json", (dir / "report.json").string()});
         report.files.push_back({"table", (dir / "report.txt").string()});
         std::ostringstream json, table;
@@ -364,9 +414,12 @@ int runCompare(const CompareOptions &o) {
         if (n.rfind("plots skipped", 0) == 0) warn(n);
 
     // Step 4: stdout.
-    if (o.json) printJson(report, std::cout);
-    else if (o.csv) printCsv(report, std::cout);
-    else printTable(report, std::cout);
+    if (o.json)
+        printJson(report, std::cout);
+    else if (o.csv)
+        printCsv(report, std::cout);
+    else
+        printTable(report, std::cout);
     std::cout.flush();
     return failed ? kExitThresholdExceeded : kExitOk;
 }

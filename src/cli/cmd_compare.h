@@ -12,15 +12,15 @@ class App;
 namespace vdbp {
 
 struct CompareOptions {
-    std::string a, b;                 ///< .vdb files or frame patterns
-    std::string frames;               ///< --frames, OpenCue syntax ("" = the frames on disk)
-    std::vector<std::string> grids;   ///< --grids (empty = every grid of A and B)
-    std::string scene;                ///< --scene S.json: render A and B with it
-    std::string outDir;               ///< -o report_dir
-    bool json = false, csv = false;   ///< stdout as JSON / CSV instead of the table
+    std::string a, b;                    ///< .vdb files or frame patterns
+    std::string frames;                  ///< --frames, OpenCue syntax ("" = the frames on disk)
+    std::vector<std::string> grids;      ///< --grids (empty = every grid of A and B)
+    std::string scene;                   ///< --scene S.json: render A and B with it
+    std::string outDir;                  ///< -o report_dir
+    bool json = false, csv = false;      ///< stdout as JSON / CSV instead of the table
     std::vector<std::string> failAbove;  ///< --fail-above METRIC=VALUE
-    bool noPlots = false;             ///< --no-plots
-    double pixelThreshold = 0.05;     ///< --pixel-threshold
+    bool noPlots = false;                ///< --no-plots
+    double pixelThreshold = 0.05;        ///< --pixel-threshold
     // Render settings for --scene, the same for A and B (scene values otherwise).
     std::optional<int> spp, threads;
     std::optional<long long> photons;

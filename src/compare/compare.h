@@ -28,37 +28,37 @@ using Vec3d3 = std::array<double, 3>;
 
 /// @brief Statistics of one grid of one file (grid_stats.h).
 struct GridStats {
-    bool present = false;         ///< the file has a grid of that name
-    std::string type;             ///< "float", "double", "vec3s", ...
-    std::string gridClass;        ///< "fog volume", "level set", ...
-    bool savedAsHalf = false;     ///< stored as 16-bit floats in the file
+    bool present = false;      ///< the file has a grid of that name
+    std::string type;          ///< "float", "double", "vec3s", ...
+    std::string gridClass;     ///< "fog volume", "level set", ...
+    bool savedAsHalf = false;  ///< stored as 16-bit floats in the file
     /// Values this comparison understands: float/double scalars and vec3 (as magnitudes).
     bool numeric = false;
-    bool vector = false;          ///< vec3: min / max / mean are of |v|, no mass
-    Vec3d3 voxelSize{0, 0, 0};    ///< world units
-    double voxelVolume = 0;       ///< world units³
+    bool vector = false;        ///< vec3: min / max / mean are of |v|, no mass
+    Vec3d3 voxelSize{0, 0, 0};  ///< world units
+    double voxelVolume = 0;     ///< world units³
     /// Index-to-world as a 4x4 row-major matrix with column vectors (a point p maps to M·p);
     /// absent when the transform is not affine (frustum).
     std::optional<std::array<double, 16>> indexToWorld;
-    uint64_t activeVoxels = 0;    ///< active tiles count every voxel they cover
+    uint64_t activeVoxels = 0;  ///< active tiles count every voxel they cover
     std::array<int, 3> indexMin{0, 0, 0}, indexMax{0, 0, 0};  ///< active box (if any voxels)
-    Vec3d3 worldMin{0, 0, 0}, worldMax{0, 0, 0};             ///< its cells in world space
+    Vec3d3 worldMin{0, 0, 0}, worldMax{0, 0, 0};              ///< its cells in world space
     std::optional<double> min, max, mean;  ///< of the active values (absent when empty)
     std::optional<double> sum, mass;       ///< scalars: Σ active values, and × voxel volume
 };
 
 /// @brief The difference B − A of two grids over the union of their active voxels (grid_diff.h).
 struct GridDiff {
-    bool compared = false;        ///< false: the note says why (types differ, not numeric)
-    bool resampled = false;       ///< B was resampled onto A's index space (box filter)
-    uint64_t unionVoxels = 0;     ///< voxels active in A or (resampled) B
-    uint64_t differingVoxels = 0; ///< of those, where A and B differ at all
-    double l1 = 0;                ///< mean |B − A| over the union (|·| of the vector for vec3)
-    double rms = 0;               ///< sqrt(mean |B − A|²) over the union
-    double maxAbs = 0;            ///< max |B − A|
-    std::optional<Vec3d3> maxAt;  ///< world position of the voxel centre where it is largest
+    bool compared = false;         ///< false: the note says why (types differ, not numeric)
+    bool resampled = false;        ///< B was resampled onto A's index space (box filter)
+    uint64_t unionVoxels = 0;      ///< voxels active in A or (resampled) B
+    uint64_t differingVoxels = 0;  ///< of those, where A and B differ at all
+    double l1 = 0;                 ///< mean |B − A| over the union (|·| of the vector for vec3)
+    double rms = 0;                ///< sqrt(mean |B − A|²) over the union
+    double maxAbs = 0;             ///< max |B − A|
+    std::optional<Vec3d3> maxAt;   ///< world position of the voxel centre where it is largest
     std::optional<std::array<int, 3>> maxAtIndex;  ///< the same voxel in A's index space
-    double maxValueA = 0, maxValueB = 0;  ///< A and B there (magnitudes for vec3)
+    double maxValueA = 0, maxValueB = 0;           ///< A and B there (magnitudes for vec3)
 };
 
 /// @brief One grid of one frame, in A and in B.
@@ -75,15 +75,15 @@ struct ImageMetrics {
     int width = 0, height = 0;
     /// Mean over pixels and RGB of (b − a)² / (a² + 0.01).
     double relMse = 0;
-    double mse = 0;               ///< mean over pixels and RGB of (b − a)²
+    double mse = 0;  ///< mean over pixels and RGB of (b − a)²
     /// 10·log10(peak² / mse), peak the largest RGB value of A (at least 1e-6); absent when the
     /// images are identical (PSNR infinite).
     std::optional<double> psnr;
-    double maxAbs = 0;            ///< largest |b − a| over pixels and RGB
-    double threshold = 0.05;      ///< per-channel relative error that makes a pixel "over"
+    double maxAbs = 0;        ///< largest |b − a| over pixels and RGB
+    double threshold = 0.05;  ///< per-channel relative error that makes a pixel "over"
     /// Fraction of pixels where some channel has |b − a| / sqrt(a² + 0.01) > threshold.
     double overThreshold = 0;
-    double heatmapScale = 0;      ///< the ± luminance difference at the ends of the heatmap
+    double heatmapScale = 0;  ///< the ± luminance difference at the ends of the heatmap
     /// Files written for this frame (key → path): a, b, a_png, b_png, difference, side_by_side,
     /// heatmap.
     std::vector<std::pair<std::string, std::string>> files;
@@ -91,7 +91,7 @@ struct ImageMetrics {
 
 /// @brief One frame of the comparison.
 struct FrameComparison {
-    std::optional<int> frame;     ///< absent when A and B are single files, not patterns
+    std::optional<int> frame;  ///< absent when A and B are single files, not patterns
     std::string fileA, fileB;
     std::vector<GridComparison> grids;
     std::optional<ImageMetrics> image;
@@ -99,7 +99,7 @@ struct FrameComparison {
 
 /// @brief A `--fail-above METRIC=VALUE` gate and what it found.
 struct Gate {
-    std::string metric;           ///< "density.rms", "image.relmse", ...
+    std::string metric;  ///< "density.rms", "image.relmse", ...
     double limit = 0;
     bool exceeded = false;
     std::optional<double> worst;  ///< the largest value over the frames (absent: never measured)
@@ -108,7 +108,7 @@ struct Gate {
 
 /// @brief The whole comparison.
 struct CompareReport {
-    std::string a, b;             ///< as given (files or frame patterns)
+    std::string a, b;  ///< as given (files or frame patterns)
     std::vector<FrameComparison> frames;
     std::vector<Gate> gates;
     std::vector<std::string> notes;  ///< about the run (frames only in A, plots skipped, ...)

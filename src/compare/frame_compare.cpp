@@ -1,13 +1,13 @@
 // vdb_photon — comparing one frame (see frame_compare.h).
 #include "compare/frame_compare.h"
 
+#include <algorithm>
+#include <cstdio>
+
 #include "compare/grid_diff.h"
 #include "compare/grid_stats.h"
 #include "core/error.h"
 #include "io/vdb_reader.h"
-
-#include <algorithm>
-#include <cstdio>
 
 namespace vdbp {
 
@@ -20,7 +20,8 @@ bool hasGrid(const std::vector<GridHeader> &headers, const std::string &name) {
 
 std::string gridList(const std::vector<GridHeader> &headers) {
     std::string s;
-    for (const GridHeader &h : headers) s += (s.empty() ? "" : ", ") + (h.name.empty() ? "''" : h.name);
+    for (const GridHeader &h : headers)
+        s += (s.empty() ? "" : ", ") + (h.name.empty() ? "''" : h.name);
     return s.empty() ? "no grids" : s;
 }
 
@@ -37,11 +38,13 @@ void noteMismatches(GridComparison &g) {
     if (a.gridClass != b.gridClass)
         g.notes.push_back("class differs: A " + a.gridClass + ", B " + b.gridClass);
     if (a.voxelSize != b.voxelSize)
-        g.notes.push_back("voxel size differs: A " + vecText(a.voxelSize) + ", B " + vecText(b.voxelSize));
+        g.notes.push_back("voxel size differs: A " + vecText(a.voxelSize) + ", B " +
+                          vecText(b.voxelSize));
     else if (!g.transformsMatch)
         g.notes.push_back("transform differs (same voxel size: offset or rotation)");
     if (a.savedAsHalf != b.savedAsHalf)
-        g.notes.push_back(std::string("stored as half floats in ") + (a.savedAsHalf ? "A" : "B") + " only");
+        g.notes.push_back(std::string("stored as half floats in ") + (a.savedAsHalf ? "A" : "B") +
+                          " only");
 }
 
 }  // namespace
@@ -66,7 +69,8 @@ FrameComparison compareFrame(const std::string &fileA, const std::string &fileB,
     // Step 2: each grid, measured and compared.
     const auto find = [](const StoredGrids &s, const std::string &n) {
         const auto it = std::find(s.names.begin(), s.names.end(), n);
-        return it == s.names.end() ? openvdb::GridBase::Ptr() : s.grids[size_t(it - s.names.begin())];
+        return it == s.names.end() ? openvdb::GridBase::Ptr()
+                                   : s.grids[size_t(it - s.names.begin())];
     };
     for (const std::string &n : names) {
         GridComparison g;

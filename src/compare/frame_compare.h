@@ -1,11 +1,11 @@
 // vdb_photon — one frame of `vdb_photon compare`: read the grids of A and B, compare them.
 #pragma once
 
-#include "compare/compare.h"
-
 #include <optional>
 #include <string>
 #include <vector>
+
+#include "compare/compare.h"
 
 namespace vdbp {
 
@@ -13,9 +13,9 @@ namespace vdbp {
 /// order, then those only B has) of the files @p fileA and @p fileB.
 ///
 /// Only the grids compared are read, through io/vdb_reader (readGridsAsStored: one sandbox child
-/// a file, values as stored; the grids of A and of B are in memory together). A grid missing from one file gets a note and the other's statistics; a mismatch of
-/// type, class, voxel size or transform gets a note (B is resampled onto A's index space, see
-/// diffGrids()).
+/// a file, values as stored; the grids of A and of B are in memory together). A grid missing from
+/// one file gets a note and the other's statistics; a mismatch of type, class, voxel size or
+/// transform gets a note (B is resampled onto A's index space, see diffGrids()).
 /// @throw vdbp::Error(kExitBadInput) naming the file when A or B cannot be read, or when a
 ///        grid of @p grids is in neither file (the message lists both files' grids).
 FrameComparison compareFrame(const std::string &fileA, const std::string &fileB,

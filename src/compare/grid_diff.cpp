@@ -1,21 +1,24 @@
 // vdb_photon — grid differences (see grid_diff.h).
 #include "compare/grid_diff.h"
 
-#include "compare/grid_stats.h"
-
 #include <openvdb/tools/GridTransformer.h>
 #include <openvdb/tree/LeafManager.h>
 
 #include <vector>
+
+#include "compare/grid_stats.h"
 
 namespace vdbp {
 
 namespace {
 
 /// |b − a| in double precision, for scalars and vectors.
-template <class V> double differenceOf(const V &a, const V &b) {
-    if constexpr (openvdb::VecTraits<V>::IsVec) return (openvdb::Vec3d(b) - openvdb::Vec3d(a)).length();
-    else return std::abs(double(b) - double(a));
+template <class V>
+double differenceOf(const V &a, const V &b) {
+    if constexpr (openvdb::VecTraits<V>::IsVec)
+        return (openvdb::Vec3d(b) - openvdb::Vec3d(a)).length();
+    else
+        return std::abs(double(b) - double(a));
 }
 
 /// What one leaf of the union contributes.
@@ -26,7 +29,8 @@ struct LeafPart {
 };
 
 /// B − A for two grids of one type; B already converted to A's type.
-template <class GridT> GridDiff diffSameType(const GridT &a, const GridT &b, std::vector<std::string> &notes) {
+template <class GridT>
+GridDiff diffSameType(const GridT &a, const GridT &b, std::vector<std::string> &notes) {
     GridDiff d;
     d.compared = true;
 
@@ -52,7 +56,7 @@ template <class GridT> GridDiff diffSameType(const GridT &a, const GridT &b, std
     // Step 3: one partial per leaf of the union, in parallel.
     openvdb::tree::LeafManager<const openvdb::MaskTree> leaves(mask.tree());
     std::vector<LeafPart> parts(leaves.leafCount());
-    leaves.foreach([&](const openvdb::MaskTree::LeafNodeType &leaf, size_t i) {
+    leaves.foreach ([&](const openvdb::MaskTree::LeafNodeType &leaf, size_t i) {
         auto accA = a.getConstAccessor();
         auto accB = onA->getConstAccessor();
         LeafPart &p = parts[i];
@@ -64,7 +68,8 @@ template <class GridT> GridDiff diffSameType(const GridT &a, const GridT &b, std
             p.l1 += e;
             p.l2 += e * e;
             if (e > 0) ++p.differing;
-            if (e > p.maxAbs) p.maxAbs = e, p.maxAt = ijk, p.maxA = magnitudeOf(va), p.maxB = magnitudeOf(vb);
+            if (e > p.maxAbs)
+                p.maxAbs = e, p.maxAt = ijk, p.maxA = magnitudeOf(va), p.maxB = magnitudeOf(vb);
         }
     });
 
@@ -73,7 +78,8 @@ template <class GridT> GridDiff diffSameType(const GridT &a, const GridT &b, std
     for (const LeafPart &p : parts) {
         all.voxels += p.voxels, all.differing += p.differing;
         all.l1 += p.l1, all.l2 += p.l2;
-        if (p.maxAbs > all.maxAbs) all.maxAbs = p.maxAbs, all.maxAt = p.maxAt, all.maxA = p.maxA, all.maxB = p.maxB;
+        if (p.maxAbs > all.maxAbs)
+            all.maxAbs = p.maxAbs, all.maxAt = p.maxAt, all.maxA = p.maxA, all.maxB = p.maxB;
     }
     d.unionVoxels = all.voxels;
     d.differingVoxels = all.differing;
@@ -92,30 +98,36 @@ template <class GridT> GridDiff diffSameType(const GridT &a, const GridT &b, std
 }
 
 /// @p src as a grid of type GridT (value-converting copy; transform, class and metadata kept).
-template <class GridT, class SrcT> typename GridT::Ptr convertedCopy(const SrcT &src) {
+template <class GridT, class SrcT>
+typename GridT::Ptr convertedCopy(const SrcT &src) {
     auto tree = std::make_shared<typename GridT::TreeType>(src.tree());
     auto grid = GridT::create(tree);
     grid->setTransform(src.transform().copy());
-    for (auto meta = src.beginMeta(); meta != src.endMeta(); ++meta) grid->insertMeta(meta->first, *meta->second);
+    for (auto meta = src.beginMeta(); meta != src.endMeta(); ++meta)
+        grid->insertMeta(meta->first, *meta->second);
     return grid;
 }
 
 /// B as GridT when it is GridT or @p OtherT (converted, with a note); null otherwise.
 template <class GridT, class OtherT>
-typename GridT::ConstPtr asTypeOf(const openvdb::GridBase::ConstPtr &b, std::vector<std::string> &notes) {
+typename GridT::ConstPtr asTypeOf(const openvdb::GridBase::ConstPtr &b,
+                                  std::vector<std::string> &notes) {
     if (auto same = openvdb::GridBase::constGrid<GridT>(b)) return same;
     if (auto other = openvdb::GridBase::constGrid<OtherT>(b)) {
         notes.push_back("B holds " + b->valueType() + " values: converted to " +
-                        std::string(openvdb::typeNameAsString<typename GridT::ValueType>()) + " to compare");
+                        std::string(openvdb::typeNameAsString<typename GridT::ValueType>()) +
+                        " to compare");
         return convertedCopy<GridT>(*other);
     }
     return nullptr;
 }
 
 template <class GridT, class OtherT>
-GridDiff diffAs(const GridT &a, const openvdb::GridBase::ConstPtr &b, std::vector<std::string> &notes) {
+GridDiff diffAs(const GridT &a, const openvdb::GridBase::ConstPtr &b,
+                std::vector<std::string> &notes) {
     if (auto bb = asTypeOf<GridT, OtherT>(b, notes)) return diffSameType(a, *bb, notes);
-    notes.push_back("types differ (A " + a.valueType() + ", B " + b->valueType() + "): not compared");
+    notes.push_back("types differ (A " + a.valueType() + ", B " + b->valueType() +
+                    "): not compared");
     return GridDiff{};
 }
 
@@ -124,11 +136,16 @@ GridDiff diffAs(const GridT &a, const openvdb::GridBase::ConstPtr &b, std::vecto
 GridDiff diffGrids(const openvdb::GridBase::ConstPtr &a, const openvdb::GridBase::ConstPtr &b,
                    std::vector<std::string> &notes) {
     using openvdb::GridBase;
-    if (auto f = GridBase::constGrid<openvdb::FloatGrid>(a)) return diffAs<openvdb::FloatGrid, openvdb::DoubleGrid>(*f, b, notes);
-    if (auto d = GridBase::constGrid<openvdb::DoubleGrid>(a)) return diffAs<openvdb::DoubleGrid, openvdb::FloatGrid>(*d, b, notes);
-    if (auto v = GridBase::constGrid<openvdb::Vec3SGrid>(a)) return diffAs<openvdb::Vec3SGrid, openvdb::Vec3DGrid>(*v, b, notes);
-    if (auto v = GridBase::constGrid<openvdb::Vec3DGrid>(a)) return diffAs<openvdb::Vec3DGrid, openvdb::Vec3SGrid>(*v, b, notes);
-    notes.push_back(a->valueType() + " values are not compared (float, double, vec3s and vec3d are)");
+    if (auto f = GridBase::constGrid<openvdb::FloatGrid>(a))
+        return diffAs<openvdb::FloatGrid, openvdb::DoubleGrid>(*f, b, notes);
+    if (auto d = GridBase::constGrid<openvdb::DoubleGrid>(a))
+        return diffAs<openvdb::DoubleGrid, openvdb::FloatGrid>(*d, b, notes);
+    if (auto v = GridBase::constGrid<openvdb::Vec3SGrid>(a))
+        return diffAs<openvdb::Vec3SGrid, openvdb::Vec3DGrid>(*v, b, notes);
+    if (auto v = GridBase::constGrid<openvdb::Vec3DGrid>(a))
+        return diffAs<openvdb::Vec3DGrid, openvdb::Vec3SGrid>(*v, b, notes);
+    notes.push_back(a->valueType() +
+                    " values are not compared (float, double, vec3s and vec3d are)");
     return GridDiff{};
 }
 

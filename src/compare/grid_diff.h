@@ -1,12 +1,12 @@
 // vdb_photon — the difference of two grids for `vdb_photon compare` (see compare.h).
 #pragma once
 
-#include "compare/compare.h"
-
 #include <openvdb/openvdb.h>
 
 #include <string>
 #include <vector>
+
+#include "compare/compare.h"
 
 namespace vdbp {
 

@@ -31,12 +31,14 @@ struct Accum {
 struct ValueStats {
     GridStats &out;
 
-    template <class GridT> void operator()(const GridT &grid) const {
+    template <class GridT>
+    void operator()(const GridT &grid) const {
         using TreeT = typename GridT::TreeType;
         using V = typename GridT::ValueType;
         constexpr bool kScalar = std::is_floating_point_v<V>;
-        constexpr bool kVector = openvdb::VecTraits<V>::IsVec && openvdb::VecTraits<V>::Size == 3 &&
-                                 std::is_floating_point_v<typename openvdb::VecTraits<V>::ElementType>;
+        constexpr bool kVector =
+            openvdb::VecTraits<V>::IsVec && openvdb::VecTraits<V>::Size == 3 &&
+            std::is_floating_point_v<typename openvdb::VecTraits<V>::ElementType>;
         if constexpr (kScalar || kVector) {
             out.numeric = true;
             out.vector = kVector;
@@ -44,7 +46,7 @@ struct ValueStats {
             // Step 1: leaves in parallel, one partial each (added in leaf order below).
             openvdb::tree::LeafManager<const TreeT> leaves(grid.tree());
             std::vector<Accum> parts(leaves.leafCount());
-            leaves.foreach([&](const typename TreeT::LeafNodeType &leaf, size_t i) {
+            leaves.foreach ([&](const typename TreeT::LeafNodeType &leaf, size_t i) {
                 for (auto it = leaf.cbeginValueOn(); it; ++it) parts[i].add(magnitudeOf(*it), 1);
             });
             Accum all;

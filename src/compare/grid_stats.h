@@ -1,9 +1,9 @@
 // vdb_photon — statistics of one grid for `vdb_photon compare` (see compare.h).
 #pragma once
 
-#include "compare/compare.h"
-
 #include <openvdb/openvdb.h>
+
+#include "compare/compare.h"
 
 namespace vdbp {
 
@@ -15,9 +15,12 @@ namespace vdbp {
 GridStats computeGridStats(const openvdb::GridBase &grid);
 
 /// The magnitude of a value: itself for a scalar, the length for a vector.
-template <class T> double magnitudeOf(const T &v) {
-    if constexpr (openvdb::VecTraits<T>::IsVec) return double(v.length());
-    else return double(v);
+template <class T>
+double magnitudeOf(const T &v) {
+    if constexpr (openvdb::VecTraits<T>::IsVec)
+        return double(v.length());
+    else
+        return double(v);
 }
 
 }  // namespace vdbp

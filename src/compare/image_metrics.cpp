@@ -1,10 +1,10 @@
 // vdb_photon — image metrics and difference images (see image_metrics.h).
 #include "compare/image_metrics.h"
 
-#include "core/error.h"
-
 #include <algorithm>
 #include <cmath>
+
+#include "core/error.h"
 
 namespace vdbp {
 
@@ -16,15 +16,16 @@ constexpr double kRelEps = 0.01;
 void checkSameSize(const Image &a, const Image &b) {
     if (a.width <= 0 || a.height <= 0 || a.width != b.width || a.height != b.height ||
         a.rgba.size() != b.rgba.size() || a.rgba.size() != size_t(a.width) * a.height * 4)
-        throw Error(kExitRenderFailure, "compare: the two renders differ in size (" +
-                                            std::to_string(a.width) + "x" + std::to_string(a.height) +
-                                            " and " + std::to_string(b.width) + "x" +
-                                            std::to_string(b.height) + ")");
+        throw Error(kExitRenderFailure,
+                    "compare: the two renders differ in size (" + std::to_string(a.width) + "x" +
+                        std::to_string(a.height) + " and " + std::to_string(b.width) + "x" +
+                        std::to_string(b.height) + ")");
 }
 
 /// ColorBrewer RdBu (7 classes), from blue (−1) through white (0) to red (+1).
-constexpr uint8_t kDiverging[7][3] = {{33, 102, 172}, {103, 169, 207}, {209, 229, 240}, {247, 247, 247},
-                                      {253, 219, 199}, {239, 138, 98},  {178, 24, 43}};
+constexpr uint8_t kDiverging[7][3] = {{33, 102, 172},  {103, 169, 207}, {209, 229, 240},
+                                      {247, 247, 247}, {253, 219, 199}, {239, 138, 98},
+                                      {178, 24, 43}};
 
 void divergingColour(double t, uint8_t *out) {
     const double x = (std::clamp(t, -1.0, 1.0) + 1.0) * 3.0;  // 0..6
@@ -34,7 +35,9 @@ void divergingColour(double t, uint8_t *out) {
         out[c] = uint8_t(std::lround(kDiverging[i][c] * (1 - f) + kDiverging[i + 1][c] * f));
 }
 
-double meanRgb(const float *px) { return (double(px[0]) + px[1] + px[2]) / 3.0; }
+double meanRgb(const float *px) {
+    return (double(px[0]) + px[1] + px[2]) / 3.0;
+}
 
 }  // namespace
 
@@ -101,7 +104,8 @@ Rgb8Image differenceHeatmap(const Image &diff, double scale) {
     // Step 2: the colour scale, left −scale, middle 0, right +scale, with black ticks below.
     for (int y = h + gap; y < h + gap + strip; ++y)
         for (int x = 0; x < w; ++x)
-            divergingColour(w > 1 ? 2.0 * x / (w - 1) - 1.0 : 0.0, &out.rgb[(size_t(y) * w + x) * 3]);
+            divergingColour(w > 1 ? 2.0 * x / (w - 1) - 1.0 : 0.0,
+                            &out.rgb[(size_t(y) * w + x) * 3]);
     for (int x : {0, 1, w / 2 - 1, w / 2, w - 2, w - 1}) {
         if (x < 0 || x >= w) continue;
         for (int y = h + gap + strip; y < out.height; ++y) {

@@ -1,11 +1,11 @@
 // vdb_photon — comparing two renders for `vdb_photon compare --scene` (see compare.h).
 #pragma once
 
-#include "compare/compare.h"
-#include "film/image.h"
-
 #include <cstdint>
 #include <vector>
+
+#include "compare/compare.h"
+#include "film/image.h"
 
 namespace vdbp {
 

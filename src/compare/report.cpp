@@ -1,15 +1,14 @@
 // vdb_photon — the comparison report (see report.h).
 #include "compare/report.h"
 
-#include "core/error.h"
-
-#include <nlohmann/json.hpp>
-
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <nlohmann/json.hpp>
 #include <ostream>
+
+#include "core/error.h"
 
 namespace vdbp {
 
@@ -22,7 +21,9 @@ std::string num(double v) {
     std::snprintf(buf, sizeof buf, "%.6g", v);
     return buf;
 }
-std::string num(const Opt &v) { return v ? num(*v) : "-"; }
+std::string num(const Opt &v) {
+    return v ? num(*v) : "-";
+}
 
 /// CSV cells keep more digits (voxel counts, masses to compare across frames).
 std::string csvNum(double v) {
@@ -31,7 +32,9 @@ std::string csvNum(double v) {
     return buf;
 }
 
-std::string vec(const Vec3d3 &v) { return "(" + num(v[0]) + ", " + num(v[1]) + ", " + num(v[2]) + ")"; }
+std::string vec(const Vec3d3 &v) {
+    return "(" + num(v[0]) + ", " + num(v[1]) + ", " + num(v[2]) + ")";
+}
 
 std::string sizeText(const Vec3d3 &v) {
     return v[0] == v[1] && v[1] == v[2] ? num(v[0]) : vec(v);
@@ -78,8 +81,8 @@ std::vector<Metric> gridMetrics(const GridComparison &g) {
         return s.present ? Opt(double(s.activeVoxels)) : std::nullopt;
     };
     std::vector<Metric> m = {
-        {"active_a", count(a)}, {"active_b", count(b)}, {"min_a", a.min},   {"max_a", a.max},
-        {"mean_a", a.mean},     {"min_b", b.min},       {"max_b", b.max},   {"mean_b", b.mean},
+        {"active_a", count(a)}, {"active_b", count(b)}, {"min_a", a.min}, {"max_a", a.max},
+        {"mean_a", a.mean},     {"min_b", b.min},       {"max_b", b.max}, {"mean_b", b.mean},
         {"mass_a", a.mass},     {"mass_b", b.mass},
     };
     Opt delta, change;
@@ -99,8 +102,10 @@ std::vector<Metric> gridMetrics(const GridComparison &g) {
 }
 
 std::vector<Metric> imageMetrics(const ImageMetrics &im) {
-    return {{"relmse", im.relMse},  {"mse", im.mse},
-            {"psnr", im.psnr},      {"max_abs", im.maxAbs},
+    return {{"relmse", im.relMse},
+            {"mse", im.mse},
+            {"psnr", im.psnr},
+            {"max_abs", im.maxAbs},
             {"over_threshold", im.overThreshold}};
 }
 
@@ -110,7 +115,9 @@ std::vector<Metric> imageMetrics(const ImageMetrics &im) {
 
 using ojson = nlohmann::ordered_json;
 
-ojson optJson(const Opt &v) { return v ? ojson(*v) : ojson(nullptr); }
+ojson optJson(const Opt &v) {
+    return v ? ojson(*v) : ojson(nullptr);
+}
 
 ojson statsJson(const GridStats &s) {
     ojson j;
@@ -169,8 +176,8 @@ void printFrame(const FrameComparison &f, std::ostream &out) {
     out << frameLabel(f) << "\n  A " << f.fileA << "\n  B " << f.fileB << "\n\n";
 
     // Step 1: the statistics of each grid in A and B.
-    std::vector<std::vector<std::string>> rows = {
-        {"grid", "", "type", "class", "voxel", "active", "min", "max", "mean", "mass", "world bbox"}};
+    std::vector<std::vector<std::string>> rows = {{"grid", "", "type", "class", "voxel", "active",
+                                                   "min", "max", "mean", "mass", "world bbox"}};
     for (const GridComparison &g : f.grids) {
         for (const auto *side : {&g.a, &g.b}) {
             const GridStats &s = *side;
@@ -220,7 +227,8 @@ void printFrame(const FrameComparison &f, std::ostream &out) {
             << "%: " << num(im.overThreshold * 100) << "%\n"
             << "  heatmap: blue = B darker, white = equal, red = B brighter; ends at +-"
             << num(im.heatmapScale) << " (mean RGB)\n";
-        for (const auto &file : im.files) out << "    " << file.first << ": " << file.second << '\n';
+        for (const auto &file : im.files)
+            out << "    " << file.first << ": " << file.second << '\n';
     }
     out << '\n';
 }
@@ -310,17 +318,19 @@ Gate parseGate(const std::string &arg) {
     const std::string value = arg.substr(eq + 1);
     char *end = nullptr;
     g.limit = std::strtod(value.c_str(), &end);
-    if (value.empty() || *end != '\0' || !std::isfinite(g.limit)) throw bad("'" + value + "' is not a number");
+    if (value.empty() || *end != '\0' || !std::isfinite(g.limit))
+        throw bad("'" + value + "' is not a number");
     const size_t dot = g.metric.rfind('.');
     if (dot == std::string::npos || dot == 0 || dot + 1 == g.metric.size())
         throw bad("the metric is GRID.NAME or image.NAME (e.g. density.rms, image.relmse)");
     const std::string subject = g.metric.substr(0, dot), name = g.metric.substr(dot + 1);
-    const std::vector<std::string> &known = subject == "image" ? imageMetricNames() : gridMetricNames();
+    const std::vector<std::string> &known =
+        subject == "image" ? imageMetricNames() : gridMetricNames();
     if (std::find(known.begin(), known.end(), name) == known.end()) {
         std::string list;
         for (const std::string &k : known) list += (list.empty() ? "" : ", ") + k;
-        throw bad("unknown metric '" + name + "' for " + (subject == "image" ? "the render" : "a grid") +
-                  " (" + list + ")");
+        throw bad("unknown metric '" + name + "' for " +
+                  (subject == "image" ? "the render" : "a grid") + " (" + list + ")");
     }
     return g;
 }
@@ -343,7 +353,8 @@ void printTable(const CompareReport &r, std::ostream &out) {
     out << "vdb_photon compare\n  A " << r.a << "\n  B " << r.b << '\n';
     if (r.frames.size() > 1 || (!r.frames.empty() && r.frames[0].frame)) {
         std::string list;
-        for (const FrameComparison &f : r.frames) list += (list.empty() ? "" : ", ") + std::to_string(f.frame.value_or(0));
+        for (const FrameComparison &f : r.frames)
+            list += (list.empty() ? "" : ", ") + std::to_string(f.frame.value_or(0));
         out << "  frames " << list << " (" << r.frames.size() << ")\n";
     }
     for (const std::string &n : r.notes) out << "  note: " << n << '\n';
@@ -409,7 +420,8 @@ void printCsv(const CompareReport &r, std::ostream &out) {
     for (const FrameComparison &f : r.frames) {
         perFrame.push_back(frameMetrics(f));
         for (const Metric &m : perFrame.back())
-            if (std::find(columns.begin(), columns.end(), m.first) == columns.end()) columns.push_back(m.first);
+            if (std::find(columns.begin(), columns.end(), m.first) == columns.end())
+                columns.push_back(m.first);
     }
     out << "frame,file_a,file_b";
     for (const std::string &c : columns) out << ',' << csvCell(c);

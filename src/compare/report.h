@@ -1,13 +1,13 @@
 // vdb_photon — the comparison report: metrics by name, --fail-above gates, table, JSON, CSV.
 #pragma once
 
-#include "compare/compare.h"
-
 #include <iosfwd>
 #include <optional>
 #include <string>
 #include <utility>
 #include <vector>
+
+#include "compare/compare.h"
 
 namespace vdbp {
 

@@ -1,12 +1,12 @@
 // vdb_photon — frame patterns on disk (see sequence.h).
 #include "compare/sequence.h"
 
-#include "scene/scene_loader.h"
-
 #include <algorithm>
 #include <cctype>
 #include <filesystem>
 #include <system_error>
+
+#include "scene/scene_loader.h"
 
 namespace vdbp {
 
@@ -17,7 +17,9 @@ constexpr int kProbe = 123456789;
 constexpr const char *kProbeText = "123456789";
 }  // namespace
 
-bool isFramePattern(const std::string &path) { return substituteFrame(path, kProbe) != path; }
+bool isFramePattern(const std::string &path) {
+    return substituteFrame(path, kProbe) != path;
+}
 
 std::vector<int> framesOnDisk(const std::string &pattern) {
     namespace fs = std::filesystem;
@@ -35,10 +37,12 @@ std::vector<int> framesOnDisk(const std::string &pattern) {
     std::error_code ec;
     for (fs::directory_iterator it(dir, ec), end; !ec && it != end; it.increment(ec)) {
         const std::string name = it->path().filename().string();
-        if (name.size() <= prefix.size() + suffix.size() || name.compare(0, prefix.size(), prefix) != 0 ||
+        if (name.size() <= prefix.size() + suffix.size() ||
+            name.compare(0, prefix.size(), prefix) != 0 ||
             name.compare(name.size() - suffix.size(), suffix.size(), suffix) != 0)
             continue;
-        const std::string middle = name.substr(prefix.size(), name.size() - prefix.size() - suffix.size());
+        const std::string middle =
+            name.substr(prefix.size(), name.size() - prefix.size() - suffix.size());
         const size_t digits = middle[0] == '-' ? 1 : 0;
         if (middle.size() == digits || middle.size() > 9 + digits ||
             !std::all_of(middle.begin() + long(digits), middle.end(),

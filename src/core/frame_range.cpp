@@ -1,13 +1,13 @@
 // vdb_photon — frame lists (see frame_range.h).
 #include "core/frame_range.h"
 
-#include "core/error.h"
-
 #include <cctype>
 #include <cerrno>
 #include <cstdlib>
 #include <limits>
 #include <set>
+
+#include "core/error.h"
 
 namespace vdbp {
 
@@ -27,7 +27,8 @@ bool readInt(const std::string &s, size_t &at, long long &out) {
     while (i < s.size() && std::isdigit(static_cast<unsigned char>(s[i]))) ++i;
     if (i - at > 11) return false;
     out = std::strtoll(s.substr(at, i - at).c_str(), nullptr, 10);
-    if (out < std::numeric_limits<int>::min() || out > std::numeric_limits<int>::max()) return false;
+    if (out < std::numeric_limits<int>::min() || out > std::numeric_limits<int>::max())
+        return false;
     at = i;
     return true;
 }
@@ -42,8 +43,8 @@ std::vector<int> parseFrameRange(const std::string &text, const std::string &whe
     size_t start = 0;
     while (start <= text.size()) {
         const size_t comma = text.find(',', start);
-        const std::string item =
-            trim(text.substr(start, comma == std::string::npos ? std::string::npos : comma - start));
+        const std::string item = trim(
+            text.substr(start, comma == std::string::npos ? std::string::npos : comma - start));
         start = comma == std::string::npos ? text.size() + 1 : comma + 1;
         const auto bad = [&](const std::string &why) {
             return Error(kExitUsage, shown + ": '" + item + "' " + why +
@@ -61,7 +62,8 @@ std::vector<int> parseFrameRange(const std::string &text, const std::string &whe
             if (!readInt(item, at, last)) throw bad("does not end in a frame number");
             if (at < item.size() && item[at] == 'x') {
                 ++at;
-                if (!readInt(item, at, step) || step < 1) throw bad("needs a step of 1 or more after x");
+                if (!readInt(item, at, step) || step < 1)
+                    throw bad("needs a step of 1 or more after x");
             }
         }
         if (at != item.size()) throw bad("has unexpected text");
@@ -70,7 +72,8 @@ std::vector<int> parseFrameRange(const std::string &text, const std::string &whe
         const long long dir = last >= first ? 1 : -1;
         const long long count = (last - first) * dir / step + 1;
         if (count + static_cast<long long>(frames.size()) > kMaxFrames)
-            throw Error(kExitUsage, shown + ": more than " + std::to_string(kMaxFrames) + " frames");
+            throw Error(kExitUsage,
+                        shown + ": more than " + std::to_string(kMaxFrames) + " frames");
         for (long long i = 0; i < count; ++i) {
             const int f = int(first + dir * i * step);
             if (seen.insert(f).second) frames.push_back(f);

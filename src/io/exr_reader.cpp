@@ -1,13 +1,13 @@
 // vdb_photon — OpenEXR reading (see exr_reader.h).
 #include "io/exr_reader.h"
 
-#include "core/error.h"
-
 #include <OpenEXR/ImfFrameBuffer.h>
 #include <OpenEXR/ImfHeader.h>
 #include <OpenEXR/ImfInputFile.h>
 
 #include <exception>
+
+#include "core/error.h"
 
 namespace vdbp {
 
@@ -21,9 +21,9 @@ Image readExrRgba(const std::string &path) {
         Imf::FrameBuffer fb;
         const char *names[4] = {"R", "G", "B", "A"};
         for (int c = 0; c < 4; ++c)
-            fb.insert(names[c], Imf::Slice::Make(Imf::FLOAT, &img.rgba[size_t(c)], dw,
-                                                 4 * sizeof(float), size_t(w) * 4 * sizeof(float),
-                                                 1, 1, c == 3 ? 1.0 : 0.0));
+            fb.insert(names[c],
+                      Imf::Slice::Make(Imf::FLOAT, &img.rgba[size_t(c)], dw, 4 * sizeof(float),
+                                       size_t(w) * 4 * sizeof(float), 1, 1, c == 3 ? 1.0 : 0.0));
         file.setFrameBuffer(fb);
         file.readPixels(dw.min.y, dw.max.y);
         return img;

@@ -1,9 +1,9 @@
 // vdb_photon — reading an OpenEXR image back (the renders `vdb_photon compare --scene` measures).
 #pragma once
 
-#include "film/image.h"
-
 #include <string>
+
+#include "film/image.h"
 
 namespace vdbp {
 

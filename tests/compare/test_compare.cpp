@@ -2,6 +2,14 @@
 // (identical, +0.1 in a region, one voxel, a half-float copy, another voxel size), the CLI's
 // report, exit codes and --fail-above gate, matched renders with --scene, and two real Blender
 // caches over their frames (skipped without ../shared/vdb).
+#include <gtest/gtest.h>
+#include <openvdb/io/File.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+
 #include "compare/frame_compare.h"
 #include "compare/grid_diff.h"
 #include "compare/image_metrics.h"
@@ -11,14 +19,6 @@
 #include "core/frame_range.h"
 #include "support/run_cli.h"
 #include "support/test_scenes.h"
-
-#include <gtest/gtest.h>
-#include <nlohmann/json.hpp>
-#include <openvdb/io/File.h>
-
-#include <cmath>
-#include <filesystem>
-#include <fstream>
 
 namespace fs = std::filesystem;
 using namespace vdbp;
@@ -53,7 +53,9 @@ const GridComparison &gridNamed(const FrameComparison &f, const std::string &nam
     throw std::runtime_error("no grid " + name);
 }
 
-nlohmann::json parseJson(const std::string &text) { return nlohmann::json::parse(text); }
+nlohmann::json parseJson(const std::string &text) {
+    return nlohmann::json::parse(text);
+}
 
 bool hasNote(const GridComparison &g, const std::string &part) {
     for (const std::string &n : g.notes)
@@ -119,8 +121,9 @@ TEST(CompareGrids, FindsAddedRegionWithItsMaxPositionAndMass) {
     writeVdb(dir.file("region.vdb"), {region});
     writeVdb(dir.file("single.vdb"), {single});
 
-    const GridComparison g =
-        gridNamed(compareFrame(dir.file("a.vdb"), dir.file("region.vdb"), {"density"}, std::nullopt), "density");
+    const GridComparison g = gridNamed(
+        compareFrame(dir.file("a.vdb"), dir.file("region.vdb"), {"density"}, std::nullopt),
+        "density");
     const double n = double(kN) * kN * kN + 64, voxelVolume = kVoxel * kVoxel * kVoxel;
     ASSERT_TRUE(g.diff.compared);
     EXPECT_EQ(g.diff.unionVoxels, uint64_t(n));
@@ -131,15 +134,17 @@ TEST(CompareGrids, FindsAddedRegionWithItsMaxPositionAndMass) {
     EXPECT_NEAR(*g.b.mass - *g.a.mass, 0.1 * 128 * voxelVolume, 1e-6);
     ASSERT_TRUE(g.diff.maxAtIndex && g.diff.maxAt);
     const auto &ijk = *g.diff.maxAtIndex;
-    EXPECT_TRUE(ijk[0] >= 28 && ijk[0] <= 35 && ijk[1] >= 4 && ijk[1] <= 7 && ijk[2] >= 4 && ijk[2] <= 7)
+    EXPECT_TRUE(ijk[0] >= 28 && ijk[0] <= 35 && ijk[1] >= 4 && ijk[1] <= 7 && ijk[2] >= 4 &&
+                ijk[2] <= 7)
         << ijk[0] << "," << ijk[1] << "," << ijk[2];
     const openvdb::Vec3d w = a->transform().indexToWorld(openvdb::Coord(ijk[0], ijk[1], ijk[2]));
     EXPECT_NEAR((*g.diff.maxAt)[0], w.x(), 1e-12);
     EXPECT_EQ(g.b.activeVoxels, g.a.activeVoxels + 64);
 
     // One voxel: the position is exact, and it is the world centre of voxel (9, 13, 13).
-    const GridComparison s =
-        gridNamed(compareFrame(dir.file("a.vdb"), dir.file("single.vdb"), {"density"}, std::nullopt), "density");
+    const GridComparison s = gridNamed(
+        compareFrame(dir.file("a.vdb"), dir.file("single.vdb"), {"density"}, std::nullopt),
+        "density");
     ASSERT_TRUE(s.diff.maxAt);
     EXPECT_EQ(*s.diff.maxAtIndex, (std::array<int, 3>{9, 13, 13}));
     const openvdb::Vec3d c = a->transform().indexToWorld(openvdb::Coord(9, 13, 13));
@@ -155,8 +160,8 @@ TEST(CompareGrids, HalfFloatCopyHasSmallNonZeroRms) {
     auto half = a->deepCopy();
     half->setSaveFloatAsHalf(true);
     writeVdb(dir.file("half.vdb"), {half});
-    const GridComparison g =
-        gridNamed(compareFrame(dir.file("a.vdb"), dir.file("half.vdb"), {}, std::nullopt), "density");
+    const GridComparison g = gridNamed(
+        compareFrame(dir.file("a.vdb"), dir.file("half.vdb"), {}, std::nullopt), "density");
     EXPECT_TRUE(g.b.savedAsHalf);
     EXPECT_FALSE(g.a.savedAsHalf);
     EXPECT_TRUE(hasNote(g, "half floats in B only"));
@@ -237,14 +242,15 @@ TEST(CompareImages, MetricsOfKnownImages) {
     const Rgb8Image heat = differenceHeatmap(d, 0.1);
     EXPECT_GT(heat.height, 2);  // the image and the colour scale under it
     const uint8_t *hot = &heat.rgb[(1 * 4 + 1) * 3], *zero = &heat.rgb[0];
-    EXPECT_GT(hot[0], hot[2]);   // red where B is brighter
-    EXPECT_EQ(zero[0], zero[2]); // white-grey where equal
+    EXPECT_GT(hot[0], hot[2]);    // red where B is brighter
+    EXPECT_EQ(zero[0], zero[2]);  // white-grey where equal
 }
 
 TEST(CompareGates, ParseAndEvaluate) {
     EXPECT_EQ(parseGate("density.rms=0.01").limit, 0.01);
     EXPECT_EQ(parseGate("my.grid.mass_change=0.5").metric, "my.grid.mass_change");
-    for (const char *bad : {"density.rms", "density.rsm=1", "image.rms=1", "rms=1", "density.rms=x"})
+    for (const char *bad :
+         {"density.rms", "density.rsm=1", "image.rms=1", "rms=1", "density.rms=x"})
         EXPECT_THROW(parseGate(bad), Error) << bad;
     CompareReport r;
     FrameComparison f;
@@ -268,7 +274,8 @@ TEST(CompareCli, IdenticalFilesExitZeroAndBadUsageIsCodeTwo) {
     TempDir dir;
     const std::string a = dir.file("a.vdb");
     writeVdb(a, {densityCube()});
-    CliResult r = runCli(dir, "compare " + shellQuote(a) + " " + shellQuote(a) + " --json --fail-above density.rms=0");
+    CliResult r = runCli(dir, "compare " + shellQuote(a) + " " + shellQuote(a) +
+                                  " --json --fail-above density.rms=0");
     ASSERT_EQ(r.exitCode, 0) << r.err;
     const nlohmann::json j = parseJson(r.out);
     const auto &d = j["frames"][0]["grids"]["density"]["diff"];
@@ -282,13 +289,22 @@ TEST(CompareCli, IdenticalFilesExitZeroAndBadUsageIsCodeTwo) {
     EXPECT_NE(r.out.find("density"), std::string::npos) << r.out;
     EXPECT_NE(r.out.find("union voxels"), std::string::npos) << r.out;
 
-    EXPECT_EQ(runCli(dir, "compare " + shellQuote(a) + " " + shellQuote(a) + " --fail-above density.rsm=1").exitCode, 2);
-    EXPECT_EQ(runCli(dir, "compare " + shellQuote(a) + " " + shellQuote(a) + " --frames 1-3").exitCode, 2);
-    EXPECT_EQ(runCli(dir, "compare " + shellQuote(a) + " " + shellQuote(a) + " --scene x.json").exitCode, 2);
+    EXPECT_EQ(runCli(dir, "compare " + shellQuote(a) + " " + shellQuote(a) +
+                              " --fail-above density.rsm=1")
+                  .exitCode,
+              2);
+    EXPECT_EQ(
+        runCli(dir, "compare " + shellQuote(a) + " " + shellQuote(a) + " --frames 1-3").exitCode,
+        2);
+    EXPECT_EQ(
+        runCli(dir, "compare " + shellQuote(a) + " " + shellQuote(a) + " --scene x.json").exitCode,
+        2);
     r = runCli(dir, "compare " + shellQuote(a) + " " + shellQuote(dir.file("nope.vdb")));
     EXPECT_EQ(r.exitCode, 3);
     EXPECT_NE(r.err.find("nope.vdb"), std::string::npos) << r.err;
-    EXPECT_EQ(runCli(dir, "compare " + shellQuote(a) + " " + shellQuote(a) + " --grids nope").exitCode, 3);
+    EXPECT_EQ(
+        runCli(dir, "compare " + shellQuote(a) + " " + shellQuote(a) + " --grids nope").exitCode,
+        3);
 }
 
 TEST(CompareCli, MatchedRendersOfIdenticalCachesAreIdentical) {
@@ -306,18 +322,19 @@ TEST(CompareCli, MatchedRendersOfIdenticalCachesAreIdentical) {
   "render": {"photons": 2000, "spp": 1, "gather_k": 8}
 })";
     const std::string out = dir.file("report");
-    CliResult r = runCli(dir, "compare " + shellQuote(a) + " " + shellQuote(a) + " --scene " + shellQuote(scene) +
-                                  " -o " + shellQuote(out) + " --json -q");
+    CliResult r = runCli(dir, "compare " + shellQuote(a) + " " + shellQuote(a) + " --scene " +
+                                  shellQuote(scene) + " -o " + shellQuote(out) + " --json -q");
     ASSERT_EQ(r.exitCode, 0) << r.err;
     nlohmann::json img = parseJson(r.out)["frames"][0]["image"];
     EXPECT_EQ(img["relmse"], 0.0);
     EXPECT_TRUE(img["psnr"].is_null());
-    for (const char *f : {"a.exr", "b.exr", "a.png", "diff.exr", "heatmap.png", "side_by_side.png", "report.json",
-                          "report.txt", "frames.csv"})
+    for (const char *f : {"a.exr", "b.exr", "a.png", "diff.exr", "heatmap.png", "side_by_side.png",
+                          "report.json", "report.txt", "frames.csv"})
         EXPECT_TRUE(fs::exists(fs::path(out) / f)) << f;
 
-    r = runCli(dir, "compare " + shellQuote(a) + " " + shellQuote(b) + " --scene " + shellQuote(scene) + " -o " +
-                        shellQuote(out) + " --json -q --fail-above image.relmse=1e-9");
+    r = runCli(dir, "compare " + shellQuote(a) + " " + shellQuote(b) + " --scene " +
+                        shellQuote(scene) + " -o " + shellQuote(out) +
+                        " --json -q --fail-above image.relmse=1e-9");
     ASSERT_EQ(r.exitCode, 7) << r.err;
     img = parseJson(r.out)["frames"][0]["image"];
     EXPECT_GT(img["relmse"].get<double>(), 1e-4);
@@ -327,19 +344,22 @@ TEST(CompareCli, MatchedRendersOfIdenticalCachesAreIdentical) {
 
 TEST(CompareCli, TwoRealBlenderCachesOverTheirFrames) {
     const std::string root = std::string(VDBP_SHARED_DIR) + "/vdb/";
-    if (!fs::exists(root + "blender_fire_a/fluid_data_0020.vdb") || !fs::exists(root + "blender_fire_b/fluid_data_0040.vdb"))
+    if (!fs::exists(root + "blender_fire_a/fluid_data_0020.vdb") ||
+        !fs::exists(root + "blender_fire_b/fluid_data_0040.vdb"))
         GTEST_SKIP() << "no Blender caches in " << root << " (fresh clone)";
     TempDir dir;
     const std::string out = dir.file("report");
     // Vorticity 0.0 (a, frames 10-60x10) against 0.3 (b, frames 20 and 40): the frames in common.
-    const CliResult r = runCli(dir, "compare " + shellQuote(root + "blender_fire_a/fluid_data_####.vdb") + " " +
-                                        shellQuote(root + "blender_fire_b/fluid_data_####.vdb") +
-                                        " --grids density,temperature,velocity -o " + shellQuote(out) +
-                                        " --fail-above density.rms=0.01 --fail-above density.mass_change=0.5");
+    const CliResult r =
+        runCli(dir, "compare " + shellQuote(root + "blender_fire_a/fluid_data_####.vdb") + " " +
+                        shellQuote(root + "blender_fire_b/fluid_data_####.vdb") +
+                        " --grids density,temperature,velocity -o " + shellQuote(out) +
+                        " --fail-above density.rms=0.01 --fail-above density.mass_change=0.5");
     ASSERT_EQ(r.exitCode, 7) << r.err;  // the re-sim differs by more than 0.01 RMS
     EXPECT_NE(r.out.find("frame 20"), std::string::npos) << r.out;
     EXPECT_NE(r.out.find("frame 40"), std::string::npos) << r.out;
-    EXPECT_NE(r.out.find("frames only in A, not compared: 10, 30, 50, 60"), std::string::npos) << r.out;
+    EXPECT_NE(r.out.find("frames only in A, not compared: 10, 30, 50, 60"), std::string::npos)
+        << r.out;
     EXPECT_NE(r.out.find("density.rms > 0.01: EXCEEDED"), std::string::npos) << r.out;
     EXPECT_NE(r.out.find("density.mass_change > 0.5: ok"), std::string::npos) << r.out;
 

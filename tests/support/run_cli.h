@@ -2,9 +2,9 @@
 // (tests/cli/test_cli.cpp has its own copy of these from before; they can share this one.)
 #pragma once
 
-#include "support/test_scenes.h"
-
 #include <string>
+
+#include "support/test_scenes.h"
 
 namespace vdbp::test {
 
