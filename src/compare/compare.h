@@ -43,8 +43,10 @@ struct GridStats {
     uint64_t activeVoxels = 0;  ///< active tiles count every voxel they cover
     std::array<int, 3> indexMin{0, 0, 0}, indexMax{0, 0, 0};  ///< active box (if any voxels)
     Vec3d3 worldMin{0, 0, 0}, worldMax{0, 0, 0};              ///< its cells in world space
+    uint64_t nonFinite = 0;                ///< active NaN / ±Inf values, left out of min ... mass
     std::optional<double> min, max, mean;  ///< of the active values (absent when empty)
     std::optional<double> sum, mass;       ///< scalars: Σ active values, and × voxel volume
+                                           ///< (no mass for level sets)
 };
 
 /// @brief The difference B − A of two grids over the union of their active voxels (grid_diff.h).
@@ -53,6 +55,7 @@ struct GridDiff {
     bool resampled = false;        ///< B was resampled onto A's index space (box filter)
     uint64_t unionVoxels = 0;      ///< voxels active in A or (resampled) B
     uint64_t differingVoxels = 0;  ///< of those, where A and B differ at all
+    uint64_t nonFiniteVoxels = 0;  ///< of those, where A or B is NaN / ±Inf (left out of L1...)
     double l1 = 0;                 ///< mean |B − A| over the union (|·| of the vector for vec3)
     double rms = 0;                ///< sqrt(mean |B − A|²) over the union
     double maxAbs = 0;             ///< max |B − A|

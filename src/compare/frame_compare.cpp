@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cstdio>
+#include <utility>
 
 #include "compare/grid_diff.h"
 #include "compare/grid_stats.h"
@@ -78,6 +79,10 @@ FrameComparison compareFrame(const std::string &fileA, const std::string &fileB,
         const openvdb::GridBase::Ptr a = find(inA, n), b = find(inB, n);
         if (a) g.a = computeGridStats(*a);
         if (b) g.b = computeGridStats(*b);
+        for (const auto &[side, s] : {std::pair{"A", &g.a}, std::pair{"B", &g.b}})
+            if (s->nonFinite > 0)
+                g.notes.push_back(std::string(side) + " has " + std::to_string(s->nonFinite) +
+                                  " NaN or infinite values, left out of its statistics");
         if (!a || !b) {
             g.notes.push_back(std::string("missing in ") + (a ? "B" : "A"));
         } else {

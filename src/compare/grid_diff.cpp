@@ -4,6 +4,7 @@
 #include <openvdb/tools/GridTransformer.h>
 #include <openvdb/tree/LeafManager.h>
 
+#include <cmath>
 #include <vector>
 
 #include "compare/grid_stats.h"
@@ -25,7 +26,7 @@ double differenceOf(const V &a, const V &b) {
 struct LeafPart {
     double l1 = 0, l2 = 0, maxAbs = -1, maxA = 0, maxB = 0;
     openvdb::Coord maxAt;
-    uint64_t voxels = 0, differing = 0;
+    uint64_t voxels = 0, differing = 0, nonFinite = 0;
 };
 
 /// B − A for two grids of one type; B already converted to A's type.
@@ -65,6 +66,10 @@ GridDiff diffSameType(const GridT &a, const GridT &b, std::vector<std::string> &
             const auto va = accA.getValue(ijk), vb = accB.getValue(ijk);
             const double e = differenceOf(va, vb);
             ++p.voxels;
+            if (!std::isfinite(e)) {
+                ++p.nonFinite;
+                continue;
+            }
             p.l1 += e;
             p.l2 += e * e;
             if (e > 0) ++p.differing;
@@ -76,16 +81,21 @@ GridDiff diffSameType(const GridT &a, const GridT &b, std::vector<std::string> &
     // Step 4: add them in leaf order.
     LeafPart all;
     for (const LeafPart &p : parts) {
-        all.voxels += p.voxels, all.differing += p.differing;
+        all.voxels += p.voxels, all.differing += p.differing, all.nonFinite += p.nonFinite;
         all.l1 += p.l1, all.l2 += p.l2;
         if (p.maxAbs > all.maxAbs)
             all.maxAbs = p.maxAbs, all.maxAt = p.maxAt, all.maxA = p.maxA, all.maxB = p.maxB;
     }
     d.unionVoxels = all.voxels;
     d.differingVoxels = all.differing;
-    if (all.voxels > 0) {
-        d.l1 = all.l1 / double(all.voxels);
-        d.rms = std::sqrt(all.l2 / double(all.voxels));
+    d.nonFiniteVoxels = all.nonFinite;
+    const uint64_t finite = all.voxels - all.nonFinite;
+    if (d.nonFiniteVoxels > 0)
+        notes.push_back(std::to_string(d.nonFiniteVoxels) +
+                        " voxels where A or B is NaN or infinite: left out of L1, RMS and max");
+    if (finite > 0) {
+        d.l1 = all.l1 / double(finite);
+        d.rms = std::sqrt(all.l2 / double(finite));
         d.maxAbs = all.maxAbs;
     }
     if (d.maxAbs > 0) {

@@ -4,6 +4,7 @@
 #include <openvdb/tree/LeafManager.h>
 
 #include <algorithm>
+#include <cmath>
 #include <limits>
 #include <vector>
 
@@ -14,8 +15,12 @@ namespace {
 /// Running min / max / sum of magnitudes and the voxel count behind them.
 struct Accum {
     double lo = std::numeric_limits<double>::infinity(), hi = -lo, sum = 0;
-    uint64_t count = 0;
+    uint64_t count = 0, nonFinite = 0;
     void add(double v, uint64_t n) {
+        if (!std::isfinite(v)) {  // NaN, ±Inf: counted, left out of the statistics
+            nonFinite += n;
+            return;
+        }
         lo = std::min(lo, v), hi = std::max(hi, v);
         sum += v * double(n);
         count += n;
@@ -24,6 +29,7 @@ struct Accum {
         lo = std::min(lo, o.lo), hi = std::max(hi, o.hi);
         sum += o.sum;
         count += o.count;
+        nonFinite += o.nonFinite;
     }
 };
 
@@ -57,11 +63,14 @@ struct ValueStats {
             tile.setMaxDepth(TreeT::ValueOnCIter::LEAF_DEPTH - 1);
             for (; tile; ++tile) all.add(magnitudeOf(*tile), tile.getVoxelCount());
 
+            out.nonFinite = all.nonFinite;
             if (all.count > 0) {
                 out.min = all.lo, out.max = all.hi, out.mean = all.sum / double(all.count);
                 if constexpr (kScalar) {
                     out.sum = all.sum;
-                    out.mass = all.sum * out.voxelVolume;
+                    // A level set holds distances: their sum is no amount of anything.
+                    if (grid.getGridClass() != openvdb::GRID_LEVEL_SET)
+                        out.mass = all.sum * out.voxelVolume;
                 }
             }
         }

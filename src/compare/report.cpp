@@ -130,6 +130,7 @@ ojson statsJson(const GridStats &s) {
     j["voxel_volume"] = s.voxelVolume;
     j["index_to_world"] = s.indexToWorld ? ojson(*s.indexToWorld) : ojson(nullptr);
     j["active_voxels"] = s.activeVoxels;
+    j["non_finite_values"] = s.nonFinite;
     if (s.activeVoxels > 0) {
         j["index_bbox"] = {s.indexMin, s.indexMax};
         j["world_bbox"] = {s.worldMin, s.worldMax};
@@ -152,6 +153,7 @@ ojson gridJson(const GridComparison &g) {
     ojson d;
     d["compared"] = g.diff.compared;
     d["resampled"] = g.diff.resampled;
+    d["non_finite_voxels"] = g.diff.nonFiniteVoxels;
     for (const Metric &m : gridMetrics(g)) d[m.first] = optJson(m.second);
     d["max_at_world"] = g.diff.maxAt ? ojson(*g.diff.maxAt) : ojson(nullptr);
     d["max_at_index"] = g.diff.maxAtIndex ? ojson(*g.diff.maxAtIndex) : ojson(nullptr);

@@ -8,7 +8,10 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <nlohmann/json.hpp>
+#include <regex>
+#include <sstream>
 
 #include "compare/frame_compare.h"
 #include "compare/grid_diff.h"
@@ -223,6 +226,31 @@ TEST(CompareGrids, VectorGridsAndTypeMismatches) {
     }
 }
 
+TEST(CompareGrids, NanValuesAreCountedNotReported) {
+    TempDir dir;
+    auto a = densityCube();
+    auto b = a->deepCopy();
+    b->tree().setValue(openvdb::Coord(3, 4, 5), std::numeric_limits<float>::quiet_NaN());
+    writeVdb(dir.file("a.vdb"), {a});
+    writeVdb(dir.file("b.vdb"), {b});
+    CompareReport r;
+    r.frames.push_back(compareFrame(dir.file("a.vdb"), dir.file("b.vdb"), {}, std::nullopt));
+    const GridComparison &g = gridNamed(r.frames[0], "density");
+    EXPECT_EQ(g.b.nonFinite, 1u);
+    EXPECT_EQ(g.diff.nonFiniteVoxels, 1u);
+    EXPECT_EQ(g.diff.rms, 0.0);
+    EXPECT_TRUE(hasNote(g, "NaN"));
+    std::ostringstream json, table;
+    printJson(r, json);
+    printTable(r, table);
+    for (std::string text : {json.str(), table.str()}) {
+        text = std::regex_replace(text, std::regex("NaN or infinite"), "");  // the notes
+        EXPECT_FALSE(std::regex_search(text, std::regex("\\b(nan|inf)\\b", std::regex::icase)))
+            << text;
+    }
+    EXPECT_NO_THROW(nlohmann::json::parse(json.str()));
+}
+
 TEST(CompareImages, MetricsOfKnownImages) {
     Image a(4, 2), b(4, 2);
     for (size_t i = 0; i < a.rgba.size(); ++i) a.rgba[i] = b.rgba[i] = 0.5f;
@@ -380,6 +408,7 @@ TEST(CompareCli, TwoRealBlenderCachesOverTheirFrames) {
     int lines = 0;
     while (std::getline(csv, line)) ++lines;
     EXPECT_EQ(lines, 3);  // header + 2 frames
-    if (std::system("/usr/bin/python3 -c 'import matplotlib' >/dev/null 2>&1") == 0)
+    if (std::system("/usr/bin/python3 -c 'import matplotlib' >/dev/null 2>&1") == 0) {
         EXPECT_TRUE(fs::exists(fs::path(out) / "plot_rms.png"));
+    }
 }
