@@ -30,6 +30,7 @@ find_package(CLI11 QUIET)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(OCIO REQUIRED IMPORTED_TARGET OpenColorIO)
 find_package(PNG REQUIRED)
+find_package(ZLIB REQUIRED)  # crc32: photon-map checksums, scene hashes (docs/farm.md)
 # FLANN: header-only kd-tree; its pkg-config file drags in unresolvable HDF5/MPI flags, so use the
 # headers and link lz4 only.
 find_path(FLANN_INCLUDE_DIR flann/flann.hpp REQUIRED)
@@ -47,7 +48,7 @@ target_include_directories(vdbphoton_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src
 target_include_directories(vdbphoton_core SYSTEM PUBLIC ${FLANN_INCLUDE_DIR})
 target_link_libraries(vdbphoton_core PUBLIC
   OpenVDB::openvdb embree OpenEXR::OpenEXR TBB::tbb nlohmann_json::nlohmann_json
-  PkgConfig::OCIO PNG::PNG ${LZ4_LIBRARY})
+  PkgConfig::OCIO PNG::PNG ZLIB::ZLIB ${LZ4_LIBRARY})
 configure_file(src/core/version.h.in ${CMAKE_CURRENT_BINARY_DIR}/generated/core/version_config.h @ONLY)
 
 file(GLOB VDB_PHOTON_CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/cli/*.cpp)
@@ -82,3 +83,28 @@ install(FILES src/color/vdb_photon.ocio DESTINATION share/vdb_photon/ocio RENAME
 # The plots of `vdb_photon compare` (python3-matplotlib), found the same way as the OCIO config.
 configure_file(tools/compare_plots.py ${CMAKE_CURRENT_BINARY_DIR}/share/vdb_photon/compare_plots.py COPYONLY)
 install(PROGRAMS tools/compare_plots.py DESTINATION share/vdb_photon)
+# The farm submission tool (docs/farm-slurm.md): bin/vdbp-farm finds its package in
+# share/vdb_photon/pipeline and, by default, the vdb_photon beside it.
+install(PROGRAMS pipeline/vdbp-farm DESTINATION bin)
+install(DIRECTORY pipeline/vdbp_farm DESTINATION share/vdb_photon/pipeline
+        FILES_MATCHING PATTERN "*.py" PATTERN "__pycache__" EXCLUDE)
+install(FILES pipeline/ci/slurm.conf.in DESTINATION share/vdb_photon/pipeline/ci)
+
+# ---------------------------------------------------------------------------
+# Debian package: `cd build && cpack -G DEB` (docs/farm-slurm.md). The runtime dependencies are
+# found by dpkg-shlibdeps (dpkg-dev) from the binary's shared libraries, so the package depends
+# on exactly the Debian libraries it was linked against.
+# ---------------------------------------------------------------------------
+set(CPACK_PACKAGE_NAME vdb-photon)  # Debian package names allow no '_'
+set(CPACK_PACKAGE_VENDOR "vdb_photon")
+set(CPACK_PACKAGE_CONTACT "vdb_photon maintainers <vdb-photon@localhost>")
+set(CPACK_PACKAGE_DESCRIPTION_SUMMARY
+    "Volume photon mapping renderer for OpenVDB smoke and fire (Jensen & Christensen 1998)")
+set(CPACK_PACKAGE_INSTALL_DIRECTORY vdb_photon)
+set(CPACK_PACKAGING_INSTALL_PREFIX /usr)
+set(CPACK_STRIP_FILES ON)
+set(CPACK_DEBIAN_FILE_NAME DEB-DEFAULT)
+set(CPACK_DEBIAN_PACKAGE_SECTION graphics)
+set(CPACK_DEBIAN_PACKAGE_SHLIBDEPS ON)
+set(CPACK_DEBIAN_PACKAGE_RECOMMENDS "python3")  # pipeline/ (the Slurm submission tooling)
+include(CPack)

@@ -129,7 +129,7 @@ FramePlan planFrames(const CompareOptions &o) {
         if (!patA && !patB)
             throw Error(kExitUsage,
                         "compare: --frames needs a frame pattern in A or B (####, %04d, $F4)");
-        for (int f : parseFrameRange(o.frames, "--frames")) plan.frames.push_back(f);
+        for (int f : parseFrameRange(o.frames)) plan.frames.push_back(f);
         // Every file asked for must exist before any work.
         for (const auto &f : plan.frames)
             for (const std::string *p : {&o.a, &o.b}) {

@@ -2,6 +2,7 @@
 #include "cli/cmd_compare.h"
 #include "cli/commands.h"
 
+#include "core/cancel.h"
 #include "core/error.h"
 #include "core/log.h"
 #include "core/progress.h"
@@ -24,7 +25,23 @@ void addRenderOptions(CLI::App &cmd, vdbp::RenderOptions &o) {
     cmd.add_option("input", o.input, "Scene file (.json) or a bare .vdb for a quick look")->required();
     cmd.add_option("-o,--output", o.output, "Output OpenEXR image")->required();
     cmd.add_option("--preview", o.preview, "Also write an 8-bit PNG preview through the display/view");
-    cmd.add_option("--frame", o.frame, "Frame number substituted for #### in file names")->capture_default_str();
+    cmd.add_option("--frame", o.frame, "Frame number substituted for ####, %04d, $F4 in file names")->capture_default_str();
+    cmd.add_option("--frames", o.frames,
+                   "Frames to render in this process, OpenCue syntax: 1-100, 1-100x2, 1,5,10-20 "
+                   "(docs/farm.md); -o and --preview then need a frame pattern");
+    cmd.add_flag("--skip-existing", o.skipExisting, "Leave frames whose output already exists alone");
+    cmd.add_option("--missing-frames", o.missingFrames,
+                   "A frame whose .vdb file is missing: error (exit 3, naming the frame) or skip (a warning)")
+        ->capture_default_str();
+    cmd.add_option("--crop", o.crop,
+                   "Render only pixels x0,y0,x1,y1 (top-left origin, x1 and y1 exclusive); the EXR's data "
+                   "window is the crop, its display window the full image");
+    cmd.add_option("--tile", o.tile,
+                   "Render tile I of N (1 <= I <= N): band I of N equal bands of rows; "
+                   "`vdb_photon merge` assembles them bit for bit");
+    cmd.add_option("--photon-map", o.photonMap,
+                   "Read pass 1 from a file written by `vdb_photon photons` (refused, exit 3, unless it was "
+                   "made for this scene, lights, photon count and seed)");
     cmd.add_option("--photons", o.photons, "Photons emitted in pass 1 [scene, else " +
                                                std::to_string(defaults.photons) + "]");
     cmd.add_option("--spp", o.spp, "Camera samples per pixel [scene, else " + std::to_string(defaults.spp) + "]");
@@ -74,6 +91,16 @@ int main(int argc, char **argv) {
     CLI::App *compare = app.add_subcommand("compare", "Compare two caches: grid statistics and differences per frame, matched renders");
     vdbp::addCompareOptions(*compare, compareOpts);
     compare->footer(kExitCodes);
+    vdbp::RenderOptions photonsOpts;
+    CLI::App *photons = vdbp::addPhotonsCommand(app, photonsOpts);
+    photons->footer(kExitCodes);
+
+    vdbp::MergeOptions mergeOpts;
+    CLI::App *merge = app.add_subcommand("merge", "Assemble the tiles of one render (render --tile/--crop) into one EXR");
+    merge->add_option("tiles", mergeOpts.tiles, "Tile EXRs")->required();
+    merge->add_option("-o,--output", mergeOpts.output, "Output OpenEXR image")->required();
+    merge->add_flag("-q,--quiet", mergeOpts.quiet, "Errors only");
+    merge->footer(kExitCodes);
 
     try {
         app.parse(argc, argv);
@@ -96,9 +123,24 @@ int main(int argc, char **argv) {
         }
         if (*info) return vdbp::runInfo(infoFile);
         if (*compare) return vdbp::runCompare(compareOpts);
+        if (*photons) {
+            vdbp::logLevel() = photonsOpts.quiet ? vdbp::LogLevel::Quiet
+                               : photonsOpts.verbose ? vdbp::LogLevel::Verbose : vdbp::LogLevel::Normal;
+            vdbp::progressEnabled() = !photonsOpts.quiet;
+            return vdbp::runPhotons(photonsOpts);
+        }
+        if (*merge) {
+            if (mergeOpts.quiet) vdbp::logLevel() = vdbp::LogLevel::Quiet;
+            return vdbp::runMerge(mergeOpts);
+        }
         std::cout << app.help();
         return vdbp::kExitUsage;
     } catch (const vdbp::Error &e) {
+        // A signal can make other steps fail first (the VDB read child dies with the group).
+        if (vdbp::cancelExitCode() && e.code() != vdbp::cancelExitCode()) {
+            std::cerr << "vdb_photon: error: interrupted (" << e.what() << "); no output written\n";
+            return vdbp::cancelExitCode();
+        }
         std::cerr << "vdb_photon: error: " << e.what() << "\n";
         return e.code();
     } catch (const std::bad_alloc &) {

@@ -1,84 +1,89 @@
-// vdb_photon — frame lists (see frame_range.h).
 #include "core/frame_range.h"
 
-#include <cctype>
-#include <cerrno>
-#include <cstdlib>
-#include <limits>
-#include <set>
-
 #include "core/error.h"
+
+#include <cctype>
+#include <cstdlib>
+#include <unordered_set>
 
 namespace vdbp {
 
 namespace {
 
-std::string trim(const std::string &s) {
-    const size_t b = s.find_first_not_of(" \t");
-    if (b == std::string::npos) return "";
-    return s.substr(b, s.find_last_not_of(" \t") - b + 1);
+Error rangeError(const std::string &spec, const std::string &part, const std::string &why) {
+    return Error(kExitUsage, "--frames " + spec + ": '" + part + "' " + why +
+                                 " (forms: 7, 1-100, 1-100x2, 1-100y2, 1-100:4, lists 1,5,10-20)");
 }
 
-/// A whole signed integer in int range starting at @p at; advances @p at. False if none.
-bool readInt(const std::string &s, size_t &at, long long &out) {
-    size_t i = at;
+/// Reads an optionally signed integer at s[i], advancing i; false when there is none.
+bool readInt(const std::string &s, size_t &i, long long &out) {
+    const size_t start = i;
     if (i < s.size() && (s[i] == '-' || s[i] == '+')) ++i;
-    if (i >= s.size() || !std::isdigit(static_cast<unsigned char>(s[i]))) return false;
+    const size_t digits = i;
     while (i < s.size() && std::isdigit(static_cast<unsigned char>(s[i]))) ++i;
-    if (i - at > 11) return false;
-    out = std::strtoll(s.substr(at, i - at).c_str(), nullptr, 10);
-    if (out < std::numeric_limits<int>::min() || out > std::numeric_limits<int>::max())
-        return false;
-    at = i;
+    if (i == digits || i - digits > 9) { i = start; return false; }
+    out = std::strtoll(s.substr(start, i - start).c_str(), nullptr, 10);
     return true;
+}
+
+/// The frames of a `first-last` range with step `step` (>0), counting down when last < first.
+std::vector<long long> stepped(long long first, long long last, long long step) {
+    std::vector<long long> out;
+    const long long dir = last >= first ? 1 : -1;
+    for (long long f = first; dir > 0 ? f <= last : f >= last; f += dir * step) out.push_back(f);
+    return out;
 }
 
 }  // namespace
 
-std::vector<int> parseFrameRange(const std::string &text, const std::string &where) {
-    const std::string shown = where + " " + text;
-    if (trim(text).empty()) throw Error(kExitUsage, where + ": empty frame list (e.g. 1-100x2)");
+std::vector<int> parseFrameRange(const std::string &spec) {
+    if (spec.empty()) throw Error(kExitUsage, "--frames: empty frame range");
     std::vector<int> frames;
-    std::set<int> seen;
-    size_t start = 0;
-    while (start <= text.size()) {
-        const size_t comma = text.find(',', start);
-        const std::string item = trim(
-            text.substr(start, comma == std::string::npos ? std::string::npos : comma - start));
-        start = comma == std::string::npos ? text.size() + 1 : comma + 1;
-        const auto bad = [&](const std::string &why) {
-            return Error(kExitUsage, shown + ": '" + item + "' " + why +
-                                         " (frames are F, A-B or A-BxN, comma-separated)");
-        };
-        if (item.empty()) throw bad("is an empty item");
+    std::unordered_set<long long> seen;
+    auto add = [&](long long f) {
+        if (seen.insert(f).second) frames.push_back(int(f));
+    };
+    size_t pos = 0;
+    while (pos <= spec.size()) {
+        const size_t comma = spec.find(',', pos);
+        const std::string part = spec.substr(pos, comma == std::string::npos ? std::string::npos : comma - pos);
+        pos = comma == std::string::npos ? spec.size() + 1 : comma + 1;
+        if (part.empty()) throw rangeError(spec, part, "is empty");
 
-        // Step 1: F, or A-B, or A-BxN.
-        size_t at = 0;
-        long long first = 0, last = 0, step = 1;
-        if (!readInt(item, at, first)) throw bad("is not a frame number");
-        last = first;
-        if (at < item.size() && item[at] == '-') {
-            ++at;
-            if (!readInt(item, at, last)) throw bad("does not end in a frame number");
-            if (at < item.size() && item[at] == 'x') {
-                ++at;
-                if (!readInt(item, at, step) || step < 1)
-                    throw bad("needs a step of 1 or more after x");
-            }
+        size_t i = 0;
+        long long first = 0, last = 0, n = 1;
+        if (!readInt(part, i, first)) throw rangeError(spec, part, "does not start with a frame number");
+        if (i == part.size()) { add(first); continue; }
+        if (part[i] != '-') throw rangeError(spec, part, "is not a frame or a range");
+        ++i;
+        if (!readInt(part, i, last)) throw rangeError(spec, part, "has no last frame after '-'");
+        char mode = 'x';
+        if (i < part.size()) {
+            mode = part[i++];
+            if (mode != 'x' && mode != 'y' && mode != ':')
+                throw rangeError(spec, part, std::string("has an unknown step '") + mode + "'");
+            if (!readInt(part, i, n) || n < 1) throw rangeError(spec, part, "needs a step of at least 1");
+            if (i != part.size()) throw rangeError(spec, part, "has text after the step");
         }
-        if (at != item.size()) throw bad("has unexpected text");
+        const long long count = (last >= first ? last - first : first - last) + 1;
+        if (size_t(count) > kMaxFramesInRange || frames.size() + size_t(count) > kMaxFramesInRange * 2)
+            throw rangeError(spec, part, "names more than " + std::to_string(kMaxFramesInRange) + " frames");
 
-        // Step 2: expand it.
-        const long long dir = last >= first ? 1 : -1;
-        const long long count = (last - first) * dir / step + 1;
-        if (count + static_cast<long long>(frames.size()) > kMaxFrames)
-            throw Error(kExitUsage,
-                        shown + ": more than " + std::to_string(kMaxFrames) + " frames");
-        for (long long i = 0; i < count; ++i) {
-            const int f = int(first + dir * i * step);
-            if (seen.insert(f).second) frames.push_back(f);
+        if (mode == 'x') {
+            for (long long f : stepped(first, last, n)) add(f);
+        } else if (mode == 'y') {  // the complement of xN within the range
+            std::unordered_set<long long> on;
+            for (long long f : stepped(first, last, n)) on.insert(f);
+            for (long long f : stepped(first, last, 1))
+                if (!on.count(f)) add(f);
+        } else {  // ':' staggered: xN, x(N-1), ..., x1, each frame once
+            for (long long s = n; s >= 1; --s)
+                for (long long f : stepped(first, last, s)) add(f);
         }
+        if (frames.size() > kMaxFramesInRange)
+            throw rangeError(spec, part, "brings the list over " + std::to_string(kMaxFramesInRange) + " frames");
     }
+    if (frames.empty()) throw Error(kExitUsage, "--frames " + spec + ": names no frame");
     return frames;
 }
 

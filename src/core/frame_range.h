@@ -1,7 +1,13 @@
-// vdb_photon — frame lists in OpenCue / render-farm syntax: `1-100`, `1-100x2`, `1,5,10-20`.
+// vdb_photon — frame lists in OpenCue's frame-range syntax (`--frames`), see docs/farm.md.
 //
-// Written for `vdb_photon compare --frames`; the `render --frames` parser (another branch) is to
-// be folded into this one pair at merge time.
+// | form      | frames                                                          |
+// |-----------|-----------------------------------------------------------------|
+// | `7`       | 7 (negative numbers allowed: `-3`)                              |
+// | `1-10`    | 1, 2, ..., 10; `10-1` counts down                               |
+// | `1-10x3`  | every 3rd from the start: 1, 4, 7, 10                           |
+// | `1-10y3`  | the complement of `x3` inside the range: 2, 3, 5, 6, 8, 9       |
+// | `1-10:3`  | staggered: x3, then x2, then x1, each frame once: 1,4,7,10,3,5,9,2,6,8 |
+// | `a,b,...` | the parts in order; a frame listed twice is rendered once (first place) |
 #pragma once
 
 #include <string>
@@ -9,16 +15,11 @@
 
 namespace vdbp {
 
-/// @brief Parses a frame list: comma-separated items, each `F` (one frame), `A-B` (A to B,
-/// inclusive; B < A counts down), or `A-BxN` (every Nth frame from A, N >= 1). Frames may be
-/// negative (`-5--1`, `-3`). Spaces around items are ignored. Frames keep the order given;
-/// a frame listed twice is kept once (first place).
-/// @param where names the option in errors ("--frames").
-/// @throw vdbp::Error(kExitUsage, "<where> <text>: ...") naming the bad item, for an empty
-///        list or item, a non-number, a step < 1, or more than kMaxFrames frames.
-std::vector<int> parseFrameRange(const std::string &text, const std::string &where = "--frames");
+/// Largest number of frames one --frames list may name (a typo like 1-1000000000 is refused).
+constexpr size_t kMaxFramesInRange = 1000000;
 
-/// The most frames one list may expand to.
-constexpr long long kMaxFrames = 1000000;
+/// @brief Expands a frame range ("1-100x2,150") into frames in render order.
+/// @throw vdbp::Error(kExitUsage) naming the part that does not parse.
+std::vector<int> parseFrameRange(const std::string &spec);
 
 }  // namespace vdbp

@@ -1,4 +1,4 @@
-// vdb_photon compare: frame lists, grid statistics and differences on grids with known answers
+// vdb_photon compare: frame patterns on disk, grid statistics and differences on grids with known answers
 // (identical, +0.1 in a region, one voxel, a half-float copy, another voxel size), the CLI's
 // report, exit codes and --fail-above gate, matched renders with --scene, and two real Blender
 // caches over their frames (skipped without ../shared/vdb).
@@ -19,7 +19,6 @@
 #include "compare/report.h"
 #include "compare/sequence.h"
 #include "core/error.h"
-#include "core/frame_range.h"
 #include "support/run_cli.h"
 #include "support/test_scenes.h"
 
@@ -67,24 +66,6 @@ bool hasNote(const GridComparison &g, const std::string &part) {
 }
 
 }  // namespace
-
-TEST(FrameRange, ParsesOpenCueSyntax) {
-    EXPECT_EQ(parseFrameRange("1-5"), (std::vector<int>{1, 2, 3, 4, 5}));
-    EXPECT_EQ(parseFrameRange("1-10x3"), (std::vector<int>{1, 4, 7, 10}));
-    EXPECT_EQ(parseFrameRange("1,5,10-12"), (std::vector<int>{1, 5, 10, 11, 12}));
-    EXPECT_EQ(parseFrameRange("3-1"), (std::vector<int>{3, 2, 1}));
-    EXPECT_EQ(parseFrameRange("-3--1"), (std::vector<int>{-3, -2, -1}));
-    EXPECT_EQ(parseFrameRange(" 7 , 7, 1-2 "), (std::vector<int>{7, 1, 2}));
-    for (const char *bad : {"", "1-", "a", "1-10x0", "1,,2", "1-5y2", "99999999999"}) {
-        try {
-            parseFrameRange(bad);
-            ADD_FAILURE() << "accepted '" << bad << "'";
-        } catch (const Error &e) {
-            EXPECT_EQ(e.code(), kExitUsage) << bad;
-            EXPECT_NE(std::string(e.what()).find("--frames"), std::string::npos) << e.what();
-        }
-    }
-}
 
 TEST(CompareSequence, FindsTheFramesOfAPatternOnDisk) {
     TempDir dir;
