@@ -19,7 +19,7 @@
 #include "compare/report.h"
 #include "compare/sequence.h"
 #include "core/error.h"
-#include "support/run_cli.h"
+#include "support/run_binary.h"
 #include "support/test_scenes.h"
 
 namespace fs = std::filesystem;
@@ -283,7 +283,7 @@ TEST(CompareCli, IdenticalFilesExitZeroAndBadUsageIsCodeTwo) {
     TempDir dir;
     const std::string a = dir.file("a.vdb");
     writeVdb(a, {densityCube()});
-    CliResult r = runCli(dir, "compare " + shellQuote(a) + " " + shellQuote(a) +
+    RunResult r = runBinary(dir, "compare " + shellQuote(a) + " " + shellQuote(a) +
                                   " --json --fail-above density.rms=0");
     ASSERT_EQ(r.exitCode, 0) << r.err;
     const nlohmann::json j = parseJson(r.out);
@@ -293,26 +293,26 @@ TEST(CompareCli, IdenticalFilesExitZeroAndBadUsageIsCodeTwo) {
     EXPECT_EQ(d["mass_ratio"], 1.0);
     EXPECT_EQ(j["failed"], false);
 
-    r = runCli(dir, "compare " + shellQuote(a) + " " + shellQuote(a));
+    r = runBinary(dir, "compare " + shellQuote(a) + " " + shellQuote(a));
     EXPECT_EQ(r.exitCode, 0);
     EXPECT_NE(r.out.find("density"), std::string::npos) << r.out;
     EXPECT_NE(r.out.find("union voxels"), std::string::npos) << r.out;
 
-    EXPECT_EQ(runCli(dir, "compare " + shellQuote(a) + " " + shellQuote(a) +
+    EXPECT_EQ(runBinary(dir, "compare " + shellQuote(a) + " " + shellQuote(a) +
                               " --fail-above density.rsm=1")
                   .exitCode,
               2);
     EXPECT_EQ(
-        runCli(dir, "compare " + shellQuote(a) + " " + shellQuote(a) + " --frames 1-3").exitCode,
+        runBinary(dir, "compare " + shellQuote(a) + " " + shellQuote(a) + " --frames 1-3").exitCode,
         2);
     EXPECT_EQ(
-        runCli(dir, "compare " + shellQuote(a) + " " + shellQuote(a) + " --scene x.json").exitCode,
+        runBinary(dir, "compare " + shellQuote(a) + " " + shellQuote(a) + " --scene x.json").exitCode,
         2);
-    r = runCli(dir, "compare " + shellQuote(a) + " " + shellQuote(dir.file("nope.vdb")));
+    r = runBinary(dir, "compare " + shellQuote(a) + " " + shellQuote(dir.file("nope.vdb")));
     EXPECT_EQ(r.exitCode, 3);
     EXPECT_NE(r.err.find("nope.vdb"), std::string::npos) << r.err;
     EXPECT_EQ(
-        runCli(dir, "compare " + shellQuote(a) + " " + shellQuote(a) + " --grids nope").exitCode,
+        runBinary(dir, "compare " + shellQuote(a) + " " + shellQuote(a) + " --grids nope").exitCode,
         3);
 }
 
@@ -331,7 +331,7 @@ TEST(CompareCli, MatchedRendersOfIdenticalCachesAreIdentical) {
   "render": {"photons": 2000, "spp": 1, "gather_k": 8}
 })";
     const std::string out = dir.file("report");
-    CliResult r = runCli(dir, "compare " + shellQuote(a) + " " + shellQuote(a) + " --scene " +
+    RunResult r = runBinary(dir, "compare " + shellQuote(a) + " " + shellQuote(a) + " --scene " +
                                   shellQuote(scene) + " -o " + shellQuote(out) + " --json -q");
     ASSERT_EQ(r.exitCode, 0) << r.err;
     nlohmann::json img = parseJson(r.out)["frames"][0]["image"];
@@ -341,7 +341,7 @@ TEST(CompareCli, MatchedRendersOfIdenticalCachesAreIdentical) {
                           "report.json", "report.txt", "frames.csv"})
         EXPECT_TRUE(fs::exists(fs::path(out) / f)) << f;
 
-    r = runCli(dir, "compare " + shellQuote(a) + " " + shellQuote(b) + " --scene " +
+    r = runBinary(dir, "compare " + shellQuote(a) + " " + shellQuote(b) + " --scene " +
                         shellQuote(scene) + " -o " + shellQuote(out) +
                         " --json -q --fail-above image.relmse=1e-9");
     ASSERT_EQ(r.exitCode, 7) << r.err;
@@ -359,8 +359,8 @@ TEST(CompareCli, TwoRealBlenderCachesOverTheirFrames) {
     TempDir dir;
     const std::string out = dir.file("report");
     // Vorticity 0.0 (a, frames 10-60x10) against 0.3 (b, frames 20 and 40): the frames in common.
-    const CliResult r =
-        runCli(dir, "compare " + shellQuote(root + "blender_fire_a/fluid_data_####.vdb") + " " +
+    const RunResult r =
+        runBinary(dir, "compare " + shellQuote(root + "blender_fire_a/fluid_data_####.vdb") + " " +
                         shellQuote(root + "blender_fire_b/fluid_data_####.vdb") +
                         " --grids density,temperature,velocity -o " + shellQuote(out) +
                         " --fail-above density.rms=0.01 --fail-above density.mass_change=0.5");
