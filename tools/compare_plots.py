@@ -5,7 +5,8 @@ Usage: compare_plots.py FRAMES.csv OUTDIR
 
 Reads the per-frame CSV that `vdb_photon compare -o OUTDIR` writes (one row per frame, columns
 GRID.METRIC and image.METRIC) and draws one PNG per metric, one line per grid:
-  plot_rms.png, plot_max_abs.png, plot_l1.png      B - A over the union of active voxels
+  plot_rms.png, plot_max_abs.png, plot_l1.png      B - A over the union of active voxels,
+                                                   one panel per grid
   plot_mass.png                                    mass of A (solid) and B (dashed) per grid
   plot_mass_ratio.png                              mass B / A
   plot_image.png                                   relMSE and pixels over the threshold (--scene)
@@ -77,21 +78,19 @@ def main(argv):
         print(f"wrote {path}")
 
     def plot(metric, title, ylabel, name):
-        fig, ax = plt.subplots(figsize=(8, 4.5))
-        drawn = False
-        for g in grids:
-            xs, ys = series(f"{g}.{metric}")
-            if xs:
-                ax.plot(xs, ys, marker="o", label=g)
-                drawn = True
-        if not drawn:
-            plt.close(fig)
+        """One panel per grid, each on its own scale (velocity is not on density's)."""
+        lines = [(g, *series(f"{g}.{metric}")) for g in grids]
+        lines = [(g, xs, ys) for g, xs, ys in lines if xs]
+        if not lines:
             return
-        ax.set_title(title)
-        ax.set_xlabel("frame")
-        ax.set_ylabel(ylabel)
-        ax.grid(True, alpha=0.3)
-        ax.legend()
+        fig, axes = plt.subplots(len(lines), 1, sharex=True, squeeze=False,
+                                 figsize=(8, 1.2 + 1.6 * len(lines)))
+        for i, (ax, (g, xs, ys)) in enumerate(zip(axes[:, 0], lines)):
+            ax.plot(xs, ys, marker="o", color=f"C{i % 10}")
+            ax.set_ylabel(g)
+            ax.grid(True, alpha=0.3)
+        axes[0, 0].set_title(f"{title} ({ylabel})")
+        axes[-1, 0].set_xlabel("frame")
         fig.tight_layout()
         save(fig, name)
 
