@@ -351,6 +351,24 @@ ScalarGrid readScalarGridDirect(const std::string &file, const std::string &grid
     return result;
 }
 
+StoredGrids readGridsAsStoredDirect(const std::string &file, const std::vector<std::string> &names) {
+    auto vdb = openVdbFile(file);
+    StoredGrids out;
+    for (auto it = vdb->beginName(); it != vdb->endName(); ++it) {
+        auto meta = readGridChecked(*vdb, file, it.gridName(), /*metadataOnly=*/true);
+        out.headers.push_back({meta->getName(), meta->valueType(),
+                               openvdb::GridBase::gridClassToString(meta->getGridClass())});
+        if (names.empty()) out.names.push_back(meta->getName());
+    }
+    if (!names.empty()) out.names = names;
+    for (const std::string &name : out.names)
+        out.grids.push_back(vdb->hasGrid(name)
+                                ? readGridChecked(*vdb, file, name, /*metadataOnly=*/false)
+                                : openvdb::GridBase::Ptr());
+    vdb->close();
+    return out;
+}
+
 // ---------------------------------------------------------------------------------------------
 // The sandbox: policy, limits, and turning a child's end into one error line
 // ---------------------------------------------------------------------------------------------
@@ -388,7 +406,7 @@ std::string gibText(uint64_t bytes) {
     return buf;
 }
 
-/// Runs @p request ("info FILE" or "scalar FILE GRID KEY AS_FOG") for @p file in a sandbox
+/// Runs @p request ("info FILE", "stored FILE GRID...", or "scalar FILE GRID KEY AS_FOG") for @p file in a sandbox
 /// child exec'd afresh (runSandboxed; sandboxChildEntry() below does the work); returns its
 /// payload when it succeeded, else throws the one-line error for what happened. @p what names
 /// the grid(s) ("grid 'density'").
@@ -487,6 +505,11 @@ __attribute__((constructor)) void sandboxChildEntry() {
                                  /*levelSetAsFog=*/request[4] == "levelset-as-fog");
             return std::string();
         }
+        if (request.size() >= 2 && request[0] == "stored") {
+            const std::vector<std::string> names(request.begin() + 2, request.end());
+            readGridsAsStoredDirect(request[1], names);
+            return std::string();
+        }
         throw Error(kExitRenderFailure, "unknown sandbox request");
     });
 }
@@ -529,6 +552,18 @@ ScalarGrid readScalarGrid(const std::string &file, const std::string &gridName,
     std::shared_lock<std::shared_mutex> lock(forkGuard(), std::defer_lock);
     if (!inSandboxChild()) lock.lock();
     return readScalarGridDirect(file, gridName, keyPath, /*fixValues=*/true, asFog);
+}
+
+StoredGrids readGridsAsStored(const std::string &file, const std::vector<std::string> &names) {
+    initializeOpenVdb();
+    if (!inSandboxChild() && vdbReadPolicy().sandbox) {
+        std::vector<std::string> request = {"stored", file};
+        request.insert(request.end(), names.begin(), names.end());
+        readInSandbox(file, "", request);
+    }
+    std::shared_lock<std::shared_mutex> lock(forkGuard(), std::defer_lock);
+    if (!inSandboxChild()) lock.lock();
+    return readGridsAsStoredDirect(file, names);
 }
 
 void printVdbInfo(const std::string &file, std::ostream &out) {

@@ -99,6 +99,29 @@ struct ScalarGrid {
 ScalarGrid readScalarGrid(const std::string &file, const std::string &gridName,
                           const std::string &keyPath);
 
+/// @brief Name, value type and class of one grid, from the file's metadata alone.
+struct GridHeader {
+    std::string name;       ///< as stored ("" for an unnamed grid)
+    std::string type;       ///< "float", "double", "vec3s", ...
+    std::string gridClass;  ///< "fog volume", "level set", ...
+};
+
+/// @brief What readGridsAsStored() read from one file.
+struct StoredGrids {
+    std::vector<GridHeader> headers;          ///< every grid of the file, in file order
+    /// The grids asked for, in the order asked; null where the file has no grid of that name.
+    std::vector<openvdb::GridBase::Ptr> grids;
+    std::vector<std::string> names;           ///< the names asked for (every grid when none)
+};
+
+/// @brief Reads the grids named @p names from @p file as they are stored: any value type, values,
+/// class and metadata untouched (no sanitising, no level-set conversion), for comparing caches,
+/// where a negative or odd value is a difference to report, not to hide. Only those grids are
+/// read (io::File::readGrid); an empty @p names reads every grid. One sandbox child checks the
+/// headers and all the grids at once, then this process reads them.
+/// @throw vdbp::Error(kExitBadInput) naming the file (and grid) as readScalarGrid().
+StoredGrids readGridsAsStored(const std::string &file, const std::vector<std::string> &names);
+
 /// @brief Prints the `vdb_photon info FILE.vdb` table: one row per grid with name, type, class,
 /// voxel size, active voxels, memory, value range, active bounding box in index and world space.
 /// Empty grids show "empty" instead of a box.
