@@ -23,6 +23,7 @@ add_compile_options(-Wall -Wextra -Wno-deprecated-declarations)
 list(APPEND CMAKE_MODULE_PATH /usr/lib/x86_64-linux-gnu/cmake/OpenVDB)
 find_package(OpenVDB REQUIRED)
 find_package(embree 3 REQUIRED)
+find_package(assimp REQUIRED)  # meshes (OBJ, PLY) for surfaces (src/surfaces/mesh_shape.cpp)
 find_package(OpenEXR 3 REQUIRED)
 find_package(TBB REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
@@ -46,7 +47,7 @@ target_include_directories(vdbphoton_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src
                            ${CMAKE_CURRENT_BINARY_DIR}/generated)
 target_include_directories(vdbphoton_core SYSTEM PUBLIC ${FLANN_INCLUDE_DIR})
 target_link_libraries(vdbphoton_core PUBLIC
-  OpenVDB::openvdb embree OpenEXR::OpenEXR TBB::tbb nlohmann_json::nlohmann_json
+  OpenVDB::openvdb embree assimp::assimp OpenEXR::OpenEXR TBB::tbb nlohmann_json::nlohmann_json
   PkgConfig::OCIO PNG::PNG ${LZ4_LIBRARY})
 configure_file(src/core/version.h.in ${CMAKE_CURRENT_BINARY_DIR}/generated/core/version_config.h @ONLY)
 

@@ -11,7 +11,7 @@ set -euo pipefail
 PACKAGES=(
   cmake g++ make pkg-config
   libopenvdb-dev libboost-iostreams-dev libembree-dev libopenexr-dev libopencolorio-dev
-  libflann-dev liblz4-dev libtbb-dev nlohmann-json3-dev libcli11-dev
+  libassimp-dev libflann-dev liblz4-dev libtbb-dev nlohmann-json3-dev libcli11-dev
   libgtest-dev libbenchmark-dev libpng-dev python3
   clang-14 libclang-rt-14-dev
 )

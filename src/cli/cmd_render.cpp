@@ -144,14 +144,23 @@ int runRender(const RenderOptions &o) {
     PhotonPassStats pstats;
     double indexSeconds = 0;
     PhotonMap photonMap;
+    SurfacePhotonMap causticMap, globalMap;  // surface photon maps (scenes with surfaces)
     if (photonPass) {
         Progress bar("photons", uint64_t(st.photons), !o.quiet);
+        SurfacePhotonLists surfacePhotons;
         std::vector<Photon> photons =
-            scene->tracePhotons(st, pstats, [&](uint64_t d, uint64_t) { bar.update(d); });
+            scene->tracePhotons(st, pstats, [&](uint64_t d, uint64_t) { bar.update(d); },
+                                scene->surfaces() ? &surfacePhotons : nullptr);
         throwIfCancelled();
         bar.finish();
         const auto tIndex = std::chrono::steady_clock::now();
         photonMap = PhotonMap(std::move(photons), scene->photonOrigin());
+        if (scene->surfaces()) {
+            verbose("surface photons: ", surfacePhotons.caustic.size(), " caustic, ",
+                    surfacePhotons.global.size(), " global");
+            causticMap = SurfacePhotonMap(std::move(surfacePhotons.caustic), scene->photonOrigin());
+            globalMap = SurfacePhotonMap(std::move(surfacePhotons.global), scene->photonOrigin());
+        }
         indexSeconds = secondsSince(tIndex);
         verbose("photon map: ", photonMap.size(), " photons, ", formatBytes(photonMap.memoryBytes()),
                 ", kd-tree built in ", indexSeconds, " s");
@@ -160,7 +169,8 @@ int runRender(const RenderOptions &o) {
     }
 
     // Pass 2: camera rays.
-    const SceneView view{scene->media(), scene->lights(), photonPass ? &photonMap : nullptr, st};
+    const SceneView view{scene->media(),   scene->lights(), photonPass ? &photonMap : nullptr, st,
+                         scene->surfaces(), &causticMap,     &globalMap};
     std::unique_ptr<Integrator> integrator = createIntegrator(view);
     RenderLoopStats rstats;
     Image img;

@@ -14,24 +14,46 @@ RGB Integrator::directLight(const Vec3 &p, const Vec3 &dOut, const PhaseMix &pha
         LiSample s;
         if (!light->sampleLi(p, dOut, phase, rng, s) || !(s.pdf > 0)) continue;
         const double f = s.phaseSampled ? 1.0 : phase.eval(-s.wi, dOut) / s.pdf;
-        if (!(f > 0)) continue;
+        if (!(f > 0) || shadowed(p, s.wi, s.dist)) continue;
         const RGB Tr = transmittance(scene_.media, acc, {p, s.wi}, 0.0, s.dist, rng);
         sum += s.Li * Tr * f;
     }
     return sum;
 }
 
-double Integrator::backgroundHit(const Ray &ray, RGB &L) const {
+double Integrator::backgroundHit(const Ray &ray, RGB &L, bool afterSpecular) const {
     double tNear = kInfinity;
     L = RGB(0.0);
     for (const auto &light : scene_.lights) {
         double t;
         RGB Le;
-        if (light->intersect(ray, tNear, t, Le)) { tNear = t; L = Le; }
+        if (afterSpecular ? light->intersectSpecular(ray, tNear, t, Le)
+                          : light->intersect(ray, tNear, t, Le)) {
+            tNear = t;
+            L = Le;
+        }
     }
     if (tNear == kInfinity)
-        for (const auto &light : scene_.lights) L += light->escapedRadiance(ray.dir);
+        for (const auto &light : scene_.lights)
+            L += afterSpecular ? light->escapedSpecular(ray.dir) : light->escapedRadiance(ray.dir);
     return tNear;
+}
+
+RGB Integrator::surfaceDirect(const SurfaceHit &hit, const Vec3 &dIn, Rng &rng,
+                              Media::Accessor &acc) const {
+    const Vec3 side = dIn.dot(hit.n) < 0 ? hit.n : -hit.n;  // the face the ray arrived at
+    const Vec3 p = spawnRay(hit, side).org;
+    const PhaseMix isotropic;  // lights that sample a phase function sample the sphere
+    RGB sum(0.0);
+    for (const auto &light : scene_.lights) {
+        LiSample s;
+        if (!light->sampleLi(p, side, isotropic, rng, s) || !(s.pdf > 0)) continue;
+        const double cosT = s.wi.dot(side);
+        if (!(cosT > 0) || shadowed(p, s.wi, s.dist)) continue;
+        const RGB Tr = transmittance(scene_.media, acc, {p, s.wi}, 0.0, s.dist, rng);
+        sum += s.Li * Tr * (cosT * kInvPi / s.pdf);
+    }
+    return sum * hit.material->albedo();
 }
 
 std::unique_ptr<Integrator> createIntegrator(const SceneView &scene) {

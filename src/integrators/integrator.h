@@ -4,6 +4,8 @@
 #include "lights/light.h"
 #include "media/media.h"
 #include "photons/photon_map.h"
+#include "photons/surface_photon_map.h"
+#include "surfaces/surface_scene.h"
 
 #include <memory>
 #include <vector>
@@ -16,6 +18,9 @@ struct SceneView {
     const std::vector<std::unique_ptr<Light>> &lights;
     const PhotonMap *photons;      ///< null for the path tracer or when pass 1 was skipped
     const RenderSettings &settings;
+    const SurfaceScene *surfaces = nullptr;         ///< null: no surfaces
+    const SurfacePhotonMap *causticPhotons = nullptr; ///< surface caustic map (photon pass)
+    const SurfacePhotonMap *globalPhotons = nullptr;  ///< surface global map (photon pass)
 };
 
 /// @brief One camera sample, split into the parts the AOVs report.
@@ -31,6 +36,7 @@ struct RadianceSample {
 struct ThreadState {
     Media::Accessor acc;
     PhotonMap::Scratch scratch;
+    PhotonMap::Scratch causticScratch{1}, globalScratch{1};  ///< surface photon maps
 };
 
 class Integrator {
@@ -39,7 +45,9 @@ public:
     virtual ~Integrator() = default;
     virtual RadianceSample Li(const Ray &ray, Rng &rng, ThreadState &ts) const = 0;
     ThreadState makeThreadState() const {
-        return {scene_.media.accessor(), PhotonMap::Scratch(scene_.settings.gatherK)};
+        return {scene_.media.accessor(), PhotonMap::Scratch(scene_.settings.gatherK),
+                PhotonMap::Scratch(scene_.settings.causticGatherK),
+                PhotonMap::Scratch(scene_.settings.surfaceGatherK)};
     }
 
 protected:
@@ -48,8 +56,16 @@ protected:
     RGB directLight(const Vec3 &p, const Vec3 &dOut, const PhaseMix &phase, Rng &rng,
                     Media::Accessor &acc, bool skipEnvironment = false) const;
     /// Where a camera ray ends: the nearest visible light surface before tMax (its radiance in
-    /// L, its distance returned), or kInfinity with L = environment radiance.
-    double backgroundHit(const Ray &ray, RGB &L) const;
+    /// L, its distance returned), or kInfinity with L = environment radiance. `afterSpecular`:
+    /// the ray left a mirror or glass, and sees every light (Light::intersectSpecular).
+    double backgroundHit(const Ray &ray, RGB &L, bool afterSpecular = false) const;
+    /// Direct light reflected by the diffuse surface at `hit` towards a ray that arrived along
+    /// `dIn`: Σ_l (ρ/π)·cosθ·Li·Tr / pdf, one sample per light, shadow rays blocked by surfaces.
+    RGB surfaceDirect(const SurfaceHit &hit, const Vec3 &dIn, Rng &rng, Media::Accessor &acc) const;
+    /// Whether a surface blocks the shadow ray from p along wi over dist.
+    bool shadowed(const Vec3 &p, const Vec3 &wi, double dist) const {
+        return scene_.surfaces && scene_.surfaces->occluded({p, wi}, dist);
+    }
     /// The depth AOV's "significant density": extinction above 1e-3 per voxel of the finest
     /// volume (optical depth 0.001 over one voxel).
     bool significant(const MediumPoint &mp) const {

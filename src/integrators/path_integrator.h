@@ -10,6 +10,14 @@
 // ratio-tracking transmittance; new directions by HG sampling; Russian roulette on the
 // throughput after three bounces. Lights are reached only by next-event estimation (and by
 // camera rays directly), so no light is counted twice.
+//
+// Surfaces (src/surfaces/): a free flight ends at the nearest surface. Occluders end the path;
+// diffuse surfaces take next-event estimation (shadow rays blocked by every surface, glass
+// included) and a cosine-sampled bounce; mirrors and glass turn the path (radiance scaled by
+// (η_i/η_t)² through a refraction). Since no shadow ray passes a specular surface, a ray that
+// left one adds the light (or environment) it reaches, whatever the light's `visible`: that is
+// how the path tracer sees caustics (a small area light focused by glass), without counting
+// any light twice.
 #pragma once
 
 #include "integrators/integrator.h"

@@ -206,22 +206,26 @@ void PhotonIntegrator::marchStep(March &m, double a, double len, int depth) cons
     if (m.T.maxComponent() < st.minTransmittance) m.done = true;
 }
 
+void PhotonIntegrator::march(March &m, double tEnd) const {
+    // Walk the majorant cells; march the non-empty ones in steps of about stepLen.
+    MajorantGrid::Iterator it(scene_.media.majorants(), m.ray, 0.0, tEnd);
+    double t0, t1, maj;
+    while (!m.done && it.next(t0, t1, maj)) {
+        if (!(maj > 0) || !(t1 > t0)) continue;
+        const int n = std::max(1, int(std::ceil((t1 - t0) / m.stepLen)));
+        const double len = (t1 - t0) / n;
+        for (int i = 0; i < n && !m.done; ++i) marchStep(m, t0 + i * len, len, 0);
+    }
+}
+
 RadianceSample PhotonIntegrator::Li(const Ray &ray, Rng &rng, ThreadState &ts) const {
+    if (scene_.surfaces) return liWithSurfaces(ray, rng, ts);
     RadianceSample out;
     RGB bgL;
     const double tBackground = backgroundHit(ray, bgL);
     const double stepLen = std::max(scene_.settings.step * scene_.media.finestVoxel(), 1e-12);
     March m{ray, rng, ts, stepLen};
-
-    // Walk the majorant cells; march the non-empty ones in steps of about stepLen.
-    MajorantGrid::Iterator it(scene_.media.majorants(), ray, 0.0, tBackground);
-    double t0, t1, maj;
-    while (!m.done && it.next(t0, t1, maj)) {
-        if (!(maj > 0) || !(t1 > t0)) continue;
-        const int n = std::max(1, int(std::ceil((t1 - t0) / stepLen)));
-        const double len = (t1 - t0) / n;
-        for (int i = 0; i < n && !m.done; ++i) marchStep(m, t0 + i * len, len, 0);
-    }
+    march(m, tBackground);
 
     out.direct = m.direct;
     out.indirect = m.indirect;
@@ -232,6 +236,71 @@ RadianceSample PhotonIntegrator::Li(const Ray &ray, Rng &rng, ThreadState &ts) c
     }
     out.alpha = 1.0 - std::clamp(m.done ? 0.0 : m.T.average(), 0.0, 1.0);
     out.depth = m.depth;
+    out.L = out.direct + out.indirect + out.emission + out.background;
+    return out;
+}
+
+// ---------------------------------------------------------------------------------------------
+// Surfaces: the march ends at the nearest surface; diffuse surfaces are shaded, specular ones
+// continue the camera ray.
+// ---------------------------------------------------------------------------------------------
+
+RGB PhotonIntegrator::surfacePhotons(const SurfaceHit &hit, const Vec3 &dIn, ThreadState &ts) const {
+    // ρ/π · (caustic + global flux density), each map with its own k, on the face the ray saw.
+    const RenderSettings &st = scene_.settings;
+    const Vec3 side = dIn.dot(hit.n) < 0 ? hit.n : -hit.n;
+    RGB E(0.0);
+    if (scene_.causticPhotons && scene_.causticPhotons->size())
+        E += scene_.causticPhotons->flux(hit.p, side, st.causticGatherK, st.maxGatherRadius,
+                                         ts.causticScratch);
+    if (scene_.globalPhotons && scene_.globalPhotons->size())
+        E += scene_.globalPhotons->flux(hit.p, side, st.surfaceGatherK, st.maxGatherRadius,
+                                        ts.globalScratch);
+    return E * hit.material->albedo() * kInvPi;
+}
+
+RadianceSample PhotonIntegrator::liWithSurfaces(const Ray &cameraRay, Rng &rng, ThreadState &ts) const {
+    RadianceSample out;
+    const double stepLen = std::max(scene_.settings.step * scene_.media.finestVoxel(), 1e-12);
+    Ray ray = cameraRay;
+    RGB beta(1.0);  // throughput of the mirror/glass bounces so far
+    bool ended = false;
+    for (int bounce = 0; bounce <= kMaxSpecularBounces; ++bounce) {
+        // This segment ends at the nearest surface or light (every light after a mirror or glass).
+        SurfaceHit hit;
+        const bool toSurface = scene_.surfaces->intersect(ray, kInfinity, hit);
+        RGB bgL;
+        const double tLight = backgroundHit(ray, bgL, bounce > 0);
+        const bool surfaceFirst = toSurface && hit.t < tLight;
+        March m{ray, rng, ts, stepLen};
+        march(m, surfaceFirst ? hit.t : tLight);
+        out.direct += beta * m.direct;
+        out.indirect += beta * m.indirect;
+        out.emission += beta * m.emission;
+        if (bounce == 0) out.depth = m.depth;
+        if (m.done) { ended = true; break; }
+        beta *= m.T;
+        if (!surfaceFirst) {
+            out.background = beta * bgL;
+            out.transmittance = beta;
+            break;
+        }
+        ended = true;
+        const Material &mat = *hit.material;
+        if (mat.kind() == Material::Kind::Occluder) break;
+        if (mat.kind() == Material::Kind::Diffuse) {
+            out.direct += beta * surfaceDirect(hit, ray.dir, rng, ts.acc);
+            out.indirect += beta * surfacePhotons(hit, ray.dir, ts);
+            break;
+        }
+        SurfaceSample s;
+        const double u1 = rng.uniform(), u2 = rng.uniform();
+        if (!mat.sample(ray.dir, hit.n, u1, u2, s)) break;
+        beta *= s.weight * s.radianceScale;
+        ray = spawnRay(hit, s.dir);
+        ended = false;
+    }
+    out.alpha = ended ? 1.0 : 1.0 - std::clamp(out.transmittance.average(), 0.0, 1.0);
     out.L = out.direct + out.indirect + out.emission + out.background;
     return out;
 }

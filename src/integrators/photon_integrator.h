@@ -36,6 +36,13 @@
 // whatever the density gradient. The ratio is capped at 8; with σ̄_s = 0 the estimate is kept. A step is halved recursively where σ_t changes (between its
 // two samples, or from the previous step) by more than the threshold in optical depth, or the
 // emission it adds differs from the previous step's by more than that fraction.
+//
+// Surfaces (src/surfaces/): each camera-ray segment is marched up to the nearest surface (or
+// light). Occluders end the ray; a diffuse surface adds its direct light (shadow rays blocked
+// by surfaces, attenuated by the media's transmittance) and ρ/π times the flux of the surface
+// caustic map (caustic_gather_k) and global map (surface_gather_k), seen through the
+// transmittance of the segment in front of it; mirrors and glass continue the ray (up to 16
+// bounces), the light behind them included. Volume caustics (L S+ V) come from the volume map.
 #pragma once
 
 #include "integrators/integrator.h"
@@ -48,7 +55,15 @@ public:
     RadianceSample Li(const Ray &ray, Rng &rng, ThreadState &ts) const override;
 
 private:
+    /// Mirror and glass bounces a camera ray follows at most.
+    static constexpr int kMaxSpecularBounces = 16;
     struct March;
+    /// Marches m.ray over [0, tEnd] through the non-empty majorant cells.
+    void march(March &m, double tEnd) const;
+    /// Li when the scene has surfaces: one march per segment between surfaces.
+    RadianceSample liWithSurfaces(const Ray &ray, Rng &rng, ThreadState &ts) const;
+    /// Light the surface photon maps put on the diffuse surface at `hit`, seen along dIn.
+    RGB surfacePhotons(const SurfaceHit &hit, const Vec3 &dIn, ThreadState &ts) const;
     void marchStep(March &m, double a, double len, int depth) const;
     /// Photon estimates at the gather strata that fall inside the step [a, a+len).
     void gatherInStep(March &m, double a, double len, const RGB &tStart, const RGB &sigmaT) const;

@@ -23,6 +23,7 @@ public:
     RGB power() const override { return L_ * (kPi * radius_ * radius_ * 4.0 * kPi); }
     PhotonEmission emitPhoton(Rng &rng) const override;
     RGB escapedRadiance(const Vec3 &) const override { return visible_ ? L_ : RGB(0.0); }
+    RGB escapedSpecular(const Vec3 &) const override { return L_; }
     const char *typeName() const override { return "environment"; }
     bool isEnvironment() const override { return true; }
 

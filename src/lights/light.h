@@ -50,6 +50,13 @@ public:
     }
     /// Radiance of rays escaping the scene towards `dir` (environment lights).
     virtual RGB escapedRadiance(const Vec3 &dir) const { (void)dir; return RGB(0.0); }
+    /// Rays that reach the light through a mirror or glass (after a specular surface, which
+    /// shadow rays cannot see through): like intersect() and escapedRadiance(), but whatever
+    /// `visible` says, since they carry the light's caustics.
+    virtual bool intersectSpecular(const Ray &ray, double tMax, double &t, RGB &L) const {
+        return intersect(ray, tMax, t, L);
+    }
+    virtual RGB escapedSpecular(const Vec3 &dir) const { return escapedRadiance(dir); }
     virtual const char *typeName() const = 0;
     /// Soft, scene-surrounding light (the environment): the photon integrator may leave it to
     /// the photon map entirely (render.environment_direct = "photons").

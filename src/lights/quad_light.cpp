@@ -31,8 +31,7 @@ PhotonEmission QuadLight::emitPhoton(Rng &rng) const {
     return {{o, dir}, power()};
 }
 
-bool QuadLight::intersect(const Ray &ray, double tMax, double &t, RGB &L) const {
-    if (!visible_) return false;
+bool QuadLight::hit(const Ray &ray, double tMax, double &t, RGB &L) const {
     const double denom = ray.dir.dot(n_);
     if (denom >= 0) return false;  // back face or parallel
     const double th = (corner_ - ray.org).dot(n_) / denom;

@@ -6,7 +6,7 @@
 // | edge_u   | vec3 | (1,0,0) | first edge                                              |
 // | edge_v   | vec3 | (0,0,1) | second edge; light leaves along normalize(edge_u×edge_v) |
 // | radiance | RGB  | 1       | W/(m²·sr), uniform over the face and its hemisphere     |
-// | visible  | bool | true    | seen directly by camera rays                            |
+// | visible  | bool | true    | seen directly by camera rays (through mirrors and glass always) |
 #pragma once
 
 #include "lights/light.h"
@@ -20,10 +20,16 @@ public:
                   LiSample &s) const override;
     RGB power() const override { return L_ * (area_ * kPi); }
     PhotonEmission emitPhoton(Rng &rng) const override;
-    bool intersect(const Ray &ray, double tMax, double &t, RGB &L) const override;
+    bool intersect(const Ray &ray, double tMax, double &t, RGB &L) const override {
+        return visible_ && hit(ray, tMax, t, L);
+    }
+    bool intersectSpecular(const Ray &ray, double tMax, double &t, RGB &L) const override {
+        return hit(ray, tMax, t, L);
+    }
     const char *typeName() const override { return "quad"; }
 
 private:
+    bool hit(const Ray &ray, double tMax, double &t, RGB &L) const;
     Vec3 corner_, eu_, ev_, n_;
     RGB L_;
     double area_;

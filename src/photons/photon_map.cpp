@@ -85,4 +85,20 @@ RGB PhotonMap::estimate(const Vec3 &x, const Vec3 &dOut, const PhaseMix &phase, 
     return sum / volume;
 }
 
+size_t PhotonMap::nearest(const Vec3 &x, int k, Scratch &scratch, const size_t *&indices,
+                          const float *&dist2) const {
+    if (!index_ || k < 1) return 0;
+    Scratch::Impl &s = *scratch.impl;
+    if (s.k != k) s = Scratch::Impl(k);
+    s.result.clear();
+    const Vec3 rel = x - origin_;
+    const float q[3] = {float(rel.x()), float(rel.y()), float(rel.z())};
+    index_->tree->findNeighbors(s.result, q, flann::SearchParams(flann::FLANN_CHECKS_UNLIMITED, 0.0f));
+    const size_t n = s.result.size();
+    s.result.copy(s.indices.data(), s.dists.data(), n, true);
+    indices = s.indices.data();
+    dist2 = s.dists.data();
+    return n;
+}
+
 }  // namespace vdbp

@@ -49,6 +49,11 @@ public:
                  double maxRadius, Scratch &scratch, double *radius = nullptr,
                  int phaseOrder = -1) const;
 
+    /// The k nearest photons to x (fewer in a smaller map), nearest first: their indices in
+    /// photons() and squared distances, held in `scratch` until its next query. Returns how many.
+    size_t nearest(const Vec3 &x, int k, Scratch &scratch, const size_t *&indices,
+                   const float *&dist2) const;
+
 private:
     struct Index;
     std::vector<Photon> photons_;

@@ -4,6 +4,7 @@
 #include "core/error.h"
 #include "core/memory.h"
 #include "media/free_flight.h"
+#include "surfaces/surface_scene.h"
 
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
@@ -38,8 +39,18 @@ RGB PhotonTracer::totalPower() const {
     return p;
 }
 
+Photon PhotonTracer::makePhoton(const Vec3 &pos, const Vec3 &dir, const RGB &power) const {
+    Photon p;
+    for (int c = 0; c < 3; ++c) {
+        p.pos[c] = float(pos[c] - origin_[c]);
+        p.dir[c] = float(dir[c]);
+        p.power[c] = float(power[c]);
+    }
+    return p;
+}
+
 void PhotonTracer::traceOne(uint64_t index, uint64_t count, uint64_t seed, Media::Accessor &acc,
-                            std::vector<Photon> &out) const {
+                            std::vector<Photon> &out, SurfacePhotonLists &surface) const {
     Rng rng(seed, 0x9407'0000'0000ULL + index);
     // Choose a source in proportion to its power.
     const double x = rng.uniform() * totalWeight_;
@@ -55,6 +66,8 @@ void PhotonTracer::traceOne(uint64_t index, uint64_t count, uint64_t seed, Media
     const double beta0 = beta.maxComponent();
 
     Ray ray = em.ray;
+    bool direct = true;         // no event yet: the photon still carries direct light
+    bool specularOnly = false;  // every event so far was a specular surface (L S+)
     for (int bounce = 0; bounce < maxBounces_; ++bounce) {
         // Russian roulette once the power has become small next to what the photon left with.
         const double m = beta.maxComponent() / beta0;
@@ -62,39 +75,63 @@ void PhotonTracer::traceOne(uint64_t index, uint64_t count, uint64_t seed, Media
             if (rng.uniform() >= m) return;
             beta /= m;
         }
-        // Free flight to the next real collision (spectral tracking).
-        const RealCollision rc = trackToCollision(media_, acc, ray, kInfinity, rng, false, beta,
-                                                  [](double, const MediumPoint &, double) {});
-        const bool scattered = rc.scattered;
-        const Vec3 &pos = rc.position;
-        const PhaseMix &phase = rc.phase;
-        if (!scattered || !beta.isFinite() || beta.isBlack()) return;
-        // Store all but the first scattering of a light's photon (pass 2 does direct light).
-        if (bounce > 0 || storeFirst) {
-            Photon p;
-            for (int c = 0; c < 3; ++c) {
-                p.pos[c] = float(pos[c] - origin_[c]);
-                p.dir[c] = float(ray.dir[c]);
-                p.power[c] = float(beta[c]);
-            }
-            out.push_back(p);
+        // Free flight to the next real collision (spectral tracking), or to the nearest surface.
+        SurfaceHit hit;
+        const bool toSurface = surfaces_ && surfaces_->intersect(ray, kInfinity, hit);
+        RealCollision rc;
+        rc.escaped = true;
+        if (!media_.empty())
+            rc = trackToCollision(media_, acc, ray, toSurface ? hit.t : kInfinity, rng, false, beta,
+                                  [](double, const MediumPoint &, double) {});
+        if (!beta.isFinite() || beta.isBlack()) return;
+        if (rc.scattered) {
+            // Store all but the first scattering of a light's photon (pass 2 does direct light).
+            if (!direct || storeFirst) out.push_back(makePhoton(rc.position, ray.dir, beta));
+            direct = specularOnly = false;
+            const double u1 = rng.uniform(), u2 = rng.uniform();
+            ray = {rc.position, rc.phase.sample(ray.dir, u1, u2)};
+            continue;
         }
+        if (!rc.escaped || !toSurface) return;  // absorbed, or left the scene
+
+        // A surface: occluders absorb, diffuse surfaces store and reflect, specular ones turn.
+        const Material &mat = *hit.material;
+        SurfaceSample s;
         const double u1 = rng.uniform(), u2 = rng.uniform();
-        ray = {pos, phase.sample(ray.dir, u1, u2)};
+        if (mat.kind() == Material::Kind::Occluder) return;
+        if (mat.kind() == Material::Kind::Diffuse) {
+            if (specularOnly) surface.caustic.push_back(makePhoton(hit.p, ray.dir, beta));
+            else if (!direct || storeFirst) surface.global.push_back(makePhoton(hit.p, ray.dir, beta));
+            const double q = std::min(1.0, mat.albedo().maxComponent());
+            if (!(q > 0) || rng.uniform() >= q) return;
+            if (!mat.sample(ray.dir, hit.n, u1, u2, s)) return;
+            beta *= s.weight / q;
+            direct = specularOnly = false;
+        } else {
+            if (!mat.sample(ray.dir, hit.n, u1, u2, s)) return;
+            beta *= s.weight;  // flux: no radiance scaling through a refraction
+            specularOnly = direct || specularOnly;
+            direct = false;
+        }
+        ray = spawnRay(hit, s.dir);
     }
 }
 
 std::vector<Photon> PhotonTracer::trace(uint64_t count, uint64_t seed, PhotonPassStats &stats,
-                                        const std::function<void(uint64_t, uint64_t)> &progress) const {
+                                        const std::function<void(uint64_t, uint64_t)> &progress,
+                                        SurfacePhotonLists *surface) const {
     const auto start = std::chrono::steady_clock::now();
     stats = PhotonPassStats{};
     std::vector<Photon> all;
-    if (count == 0 || sourceCdf_.empty() || !(totalWeight_ > 0) || media_.empty()) return all;
+    if (surface) *surface = SurfacePhotonLists{};
+    if (count == 0 || sourceCdf_.empty() || !(totalWeight_ > 0) || (media_.empty() && !surfaces_))
+        return all;
 
     // Step 1: per-block buffers, no locks.
     constexpr uint64_t kBlock = 4096;
     const uint64_t blocks = (count + kBlock - 1) / kBlock;
     std::vector<std::vector<Photon>> perBlock(blocks);
+    std::vector<SurfacePhotonLists> perBlockSurface(surfaces_ ? blocks : 0);
     std::atomic<uint64_t> done{0}, stored{0}, traced{0};
     std::atomic<bool> overBudget{false};
     const uint64_t available = availableMemoryBytes();
@@ -104,15 +141,19 @@ std::vector<Photon> PhotonTracer::trace(uint64_t count, uint64_t seed, PhotonPas
         for (uint64_t b = r.begin(); b != r.end(); ++b) {
             const uint64_t i0 = b * kBlock, i1 = std::min(count, i0 + kBlock);
             std::vector<Photon> &out = perBlock[b];
+            SurfacePhotonLists scratch;
+            SurfacePhotonLists &sout = surfaces_ ? perBlockSurface[b] : scratch;
             for (uint64_t i = i0; i < i1; ++i) {
                 if (cancelled() || overBudget.load(std::memory_order_relaxed)) return;
-                const size_t before = out.size();
-                traceOne(i, count, seed, acc, out);
+                const size_t before = out.size() + sout.caustic.size() + sout.global.size();
+                traceOne(i, count, seed, acc, out, sout);
                 traced.fetch_add(1, std::memory_order_relaxed);
-                if (stored.fetch_add(out.size() - before) + (out.size() - before) > maxStored)
-                    overBudget.store(true);
+                const size_t added = out.size() + sout.caustic.size() + sout.global.size() - before;
+                if (stored.fetch_add(added) + added > maxStored) overBudget.store(true);
             }
             out.shrink_to_fit();  // no growth slack left over while the next blocks run
+            sout.caustic.shrink_to_fit();
+            sout.global.shrink_to_fit();
             const uint64_t d = done.fetch_add(i1 - i0) + (i1 - i0);
             if (progress) progress(d, count);
         }
@@ -129,8 +170,14 @@ std::vector<Photon> PhotonTracer::trace(uint64_t count, uint64_t seed, PhotonPas
         all.insert(all.end(), v.begin(), v.end());
         std::vector<Photon>().swap(v);
     }
+    if (surface)
+        for (SurfacePhotonLists &v : perBlockSurface) {
+            surface->caustic.insert(surface->caustic.end(), v.caustic.begin(), v.caustic.end());
+            surface->global.insert(surface->global.end(), v.global.begin(), v.global.end());
+            v = SurfacePhotonLists{};
+        }
     stats.emitted = traced;
-    stats.stored = all.size();
+    stats.stored = all.size() + (surface ? surface->caustic.size() + surface->global.size() : 0);
     stats.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     return all;
 }

@@ -15,6 +15,17 @@
 // Three named steps (Tungsten's): per-block buffers without locks → concatenation in block
 // order (deterministic) → FLANN index (PhotonMap).
 //
+// Surfaces (src/surfaces/, set by setSurfaces): a photon's free flight ends at the nearest
+// surface. Occluders absorb it; specular surfaces (mirror, dielectric) reflect or refract it;
+// diffuse surfaces store it in one of Jensen's two surface maps — the caustic map when every
+// event so far was specular (L S+ D), the global map when it scattered in the medium or
+// bounced off a diffuse surface before (a light's photon arriving directly is not stored:
+// pass 2 computes direct light by shadow rays) — then reflect it by Russian roulette on the
+// albedo and cosine sampling. A medium collision after specular surfaces only (L S+ V, the
+// volume caustic) is stored in the volume map like any other indirect photon: pass 2's shadow
+// rays cannot see light through glass, so these photons are the caustic, and the volume
+// map's k-nearest estimate shrinks its radius where they crowd (the focus stays sharp).
+//
 // Bounded work (docs/robustness.md): a photon whose power has fallen below a tenth of what it
 // left with (chromatic media under spectral tracking) plays Russian roulette, which keeps the
 // map unbiased and its photons of similar power; a walk ends after max_bounces scatterings or
@@ -35,6 +46,14 @@
 #include <vector>
 
 namespace vdbp {
+
+class SurfaceScene;
+
+/// @brief Photons stored on diffuse surfaces: Jensen's caustic map (L S+ D) and global map
+/// (every other indirect path ending on a diffuse surface).
+struct SurfacePhotonLists {
+    std::vector<Photon> caustic, global;
+};
 
 struct PhotonPassStats {
     uint64_t emitted = 0;
@@ -60,18 +79,24 @@ public:
                  const VolumeEmitter *emitter, int maxBounces,
                  std::vector<bool> storeFirstScatter = {});
 
+    /// Surfaces photons meet (null: none, the media only).
+    void setSurfaces(const SurfaceScene *surfaces) { surfaces_ = surfaces; }
+
     /// Total power of all sources (what the photons carry between them).
     RGB totalPower() const;
     /// Traces `count` photons; `progress(done, total)` is called from worker threads. Returns
     /// early (with what was stored so far) when cancelled (core/cancel.h): the caller throws.
     /// @throw vdbp::Error(kExitOutOfMemory) when the stored photons would need more than
     ///        availableMemoryBytes() had at the start (core/memory.h).
+    /// Surface photons go to `surface` (dropped when it is null).
     std::vector<Photon> trace(uint64_t count, uint64_t seed, PhotonPassStats &stats,
-                              const std::function<void(uint64_t, uint64_t)> &progress) const;
+                              const std::function<void(uint64_t, uint64_t)> &progress,
+                              SurfacePhotonLists *surface = nullptr) const;
 
 private:
     void traceOne(uint64_t index, uint64_t count, uint64_t seed, Media::Accessor &acc,
-                  std::vector<Photon> &out) const;
+                  std::vector<Photon> &out, SurfacePhotonLists &surface) const;
+    Photon makePhoton(const Vec3 &pos, const Vec3 &dir, const RGB &power) const;
     /// The one-line error for a pass stopped by the memory budget.
     static std::string outOfMemoryMessage(uint64_t stored, uint64_t traced, uint64_t count,
                                           uint64_t available, int maxBounces);
@@ -79,6 +104,7 @@ private:
     const Media &media_;
     std::vector<const Light *> lights_;
     const VolumeEmitter *emitter_;
+    const SurfaceScene *surfaces_ = nullptr;
     int maxBounces_;
     std::vector<bool> storeFirst_;
     Vec3 origin_;  ///< stored positions are relative to it (photonOrigin())

@@ -48,10 +48,18 @@ std::unique_ptr<Scene> Scene::load(const SceneDesc &desc, const Mat3 &xyzToRende
     }
     scene->media_ = Media(std::move(volumes));
 
-    // Lights, prepared with the bounds they must cover.
+    // Surfaces: one Embree scene, only when there are any.
+    Box3 lit = scene->media_.bounds();
+    if (!desc.surfaces.empty()) {
+        scene->surfaces_ = std::make_unique<SurfaceScene>(desc.surfaces);
+        lit.extend(scene->surfaces_->bounds());
+        verbose("surfaces: ", desc.surfaces.size(), " in one Embree scene");
+    }
+
+    // Lights, prepared with the bounds they must cover (the media and the bounded surfaces).
     for (const LightDesc &l : desc.lights) {
         scene->lights_.push_back(createLight(l));
-        scene->lights_.back()->prepare(scene->media_.bounds());
+        scene->lights_.back()->prepare(lit);
     }
     if (scene->media_.hasEmission()) {
         scene->emitter_ = std::make_unique<VolumeEmitter>(scene->media_);
@@ -65,7 +73,8 @@ bool Scene::runsPhotonPass(const RenderSettings &st) const {
 }
 
 std::vector<Photon> Scene::tracePhotons(const RenderSettings &st, PhotonPassStats &stats,
-                                        const std::function<void(uint64_t, uint64_t)> &progress) const {
+                                        const std::function<void(uint64_t, uint64_t)> &progress,
+                                        SurfacePhotonLists *surfacePhotons) const {
     std::vector<const Light *> lights;
     std::vector<bool> storeFirst;
     for (const auto &l : lights_) {
@@ -73,11 +82,13 @@ std::vector<Photon> Scene::tracePhotons(const RenderSettings &st, PhotonPassStat
         storeFirst.push_back(st.environmentByPhotons && l->isEnvironment());
     }
     PhotonTracer tracer(media_, lights, emitter(), st.maxBounces, storeFirst);
-    return tracer.trace(uint64_t(st.photons), st.seed, stats, progress);
+    tracer.setSurfaces(surfaces_.get());
+    return tracer.trace(uint64_t(st.photons), st.seed, stats, progress, surfacePhotons);
 }
 
 bool Scene::needsPhotons() const {
-    if (media_.empty() || !media_.hasScattering()) return false;
+    const bool scatters = !media_.empty() && media_.hasScattering();
+    if (!scatters && !(surfaces_ && surfaces_->hasDiffuse())) return false;
     for (const auto &l : lights_)
         if (!l->power().isBlack()) return true;
     return emitter_ != nullptr;

@@ -12,6 +12,7 @@
 #include "photons/photon_tracer.h"
 #include "photons/volume_emitter.h"
 #include "scene/scene_desc.h"
+#include "surfaces/surface_scene.h"
 
 #include <functional>
 #include <memory>
@@ -31,6 +32,8 @@ public:
     const Media &media() const { return media_; }
     const std::vector<std::unique_ptr<Light>> &lights() const { return lights_; }
     const VolumeEmitter *emitter() const { return emitter_.get(); }
+    /// The surfaces' Embree scene; null when the scene has no surfaces.
+    const SurfaceScene *surfaces() const { return surfaces_.get(); }
     /// Whether pass 1 can contribute: something scatters and something emits light into it.
     bool needsPhotons() const;
     /// Whether these settings run pass 1 (photon integrator, photons > 0, needsPhotons()).
@@ -40,8 +43,10 @@ public:
     /// Pass 1: traces st.photons photons and stores them (without the index: see PhotonMap).
     /// Lights that pass 2 leaves to the photons (the environment when
     /// st.environmentByPhotons) have their photons stored from the first scattering.
+    /// Photons stored on diffuse surfaces go to `surfacePhotons` (dropped when null).
     std::vector<Photon> tracePhotons(const RenderSettings &st, PhotonPassStats &stats,
-                                     const std::function<void(uint64_t, uint64_t)> &progress) const;
+                                     const std::function<void(uint64_t, uint64_t)> &progress,
+                                     SurfacePhotonLists *surfacePhotons = nullptr) const;
 
 private:
     explicit Scene(const SceneDesc &desc) : desc_(desc), camera_(desc.camera) {}
@@ -50,6 +55,7 @@ private:
     Media media_;
     std::vector<std::unique_ptr<Light>> lights_;
     std::unique_ptr<VolumeEmitter> emitter_;
+    std::unique_ptr<SurfaceScene> surfaces_;
 };
 
 }  // namespace vdbp

@@ -66,6 +66,29 @@ struct LightDesc {
     std::string keyPath;         ///< "lights[1]"
 };
 
+/// A surface's material (src/surfaces/*_material.h).
+struct MaterialDesc {
+    enum class Type { Diffuse, Dielectric, Mirror, Occluder };
+    Type type = Type::Diffuse;
+    RGB albedo{0.8};             ///< diffuse reflectance, [0, 1]
+    double ior = 1.5;            ///< dielectric: index of refraction inside (outside is 1)
+};
+
+/// One entry of "surfaces" (src/surfaces/*_shape.h).
+struct SurfaceDesc {
+    enum class Type { Mesh, Sphere, Quad, Plane };
+    Type type = Type::Sphere;
+    std::string file;            ///< mesh: resolved path (OBJ, PLY, anything assimp reads)
+    std::string fileKey;         ///< mesh: as written in the scene (for messages)
+    Vec3 center{0, 0, 0};        ///< sphere
+    double radius = 1.0;         ///< sphere
+    Vec3 corner{0, 0, 0}, edgeU{1, 0, 0}, edgeV{0, 0, 1};  ///< quad (two-sided)
+    Vec3 point{0, 0, 0}, normal{0, 1, 0};                  ///< plane
+    std::optional<std::array<double, 16>> transform;  ///< row-major, column vectors, like a volume's
+    MaterialDesc material;
+    std::string keyPath;         ///< "surfaces[0]"
+};
+
 struct RenderSettings {
     /// photon: Jensen & Christensen; path: the unbiased reference; single: single scattering
     /// only (the ray marcher's shadow rays and emission, no photon pass), the quick preview.
@@ -78,6 +101,8 @@ struct RenderSettings {
     /// Photon integrator: environment light through the photon map (its photons stored from
     /// the first scattering) instead of a shadow ray per step. render.environment_direct.
     bool environmentByPhotons = false;
+    int surfaceGatherK = 64;     ///< photons per estimate of the surface global photon map
+    int causticGatherK = 32;     ///< photons per estimate of the surface caustic photon map
     int gatherPhaseOrder = -1;   ///< −1 exact HG in the gather; 0..3 band-limited (less noise)
     int shadowRays = 1;          ///< photon integrator: shadow rays per light at each march step
     int spp = 16;                ///< camera samples per pixel
@@ -117,6 +142,7 @@ struct SceneDesc {
     CameraDesc camera;
     std::vector<VolumeDesc> volumes;
     std::vector<LightDesc> lights;
+    std::vector<SurfaceDesc> surfaces;
     RenderSettings render;
 };
 

@@ -17,6 +17,12 @@
 //            spot: position, direction, intensity, cone_angle 30 (0,90], falloff_angle 5 [0,cone]
 //            quad: corner, edge_u [1,0,0], edge_v [0,0,1] (not parallel), radiance 1, visible true
 //            environment: radiance 1, visible true
+//   surfaces[i]
+//            type (required) mesh|sphere|quad|plane, material (required), transform (16 numbers)
+//            mesh: file (required)   sphere: center [0,0,0], radius 1 (> 0)
+//            quad: corner, edge_u [1,0,0], edge_v [0,0,1] (not parallel)   plane: point, normal [0,1,0]
+//            material: type (required) diffuse|dielectric|mirror|occluder;
+//                      diffuse: albedo 0.8 [0,1]   dielectric: ior 1.5 [1.0001, 4]
 //   render   integrator "photon"|"path"  photons 500000 (>= 0)  gather_k 32 (>= 1)
 //            max_gather_radius 0 (>= 0)  density_normalized_gather true  spp 16 (>= 1)  seed 0 (>= 0)  step 1.0 (> 0, voxels)
 //            adaptive_threshold 0.05 (>= 0)  max_subdivisions 3 [0,16]
@@ -353,6 +359,59 @@ LightDesc parseLight(ParamDict d) {
     return l;
 }
 
+MaterialDesc parseMaterial(ParamDict d) {
+    const std::string type = d.requireEnum("type", {"diffuse", "dielectric", "mirror", "occluder"});
+    d.describeAs(withArticle(type) + " material");
+    MaterialDesc m;
+    if (type == "diffuse") {
+        m.type = MaterialDesc::Type::Diffuse;
+        m.albedo = d.getRGB("albedo", m.albedo, ParamRange::closed(0, 1));
+    } else if (type == "dielectric") {
+        m.type = MaterialDesc::Type::Dielectric;
+        m.ior = d.getDouble("ior", m.ior, ParamRange::closed(1.0001, 4));
+    } else if (type == "mirror") {
+        m.type = MaterialDesc::Type::Mirror;
+    } else {
+        m.type = MaterialDesc::Type::Occluder;
+    }
+    return m;
+}
+
+SurfaceDesc parseSurface(ParamDict d, const std::string &sceneDir) {
+    const std::string type = d.requireEnum("type", {"mesh", "sphere", "quad", "plane"});
+    d.describeAs(withArticle(type) + " surface");
+    SurfaceDesc s;
+    s.keyPath = d.path();
+    if (type == "mesh") {
+        s.type = SurfaceDesc::Type::Mesh;
+        s.fileKey = d.requireString("file");
+        if (s.fileKey.empty()) throw d.error("file", "must name a mesh file (OBJ, PLY)");
+        s.file = resolvePath(s.fileKey, sceneDir);
+    } else if (type == "sphere") {
+        s.type = SurfaceDesc::Type::Sphere;
+        s.center = d.getVec3("center", s.center);
+        s.radius = d.getDouble("radius", s.radius, ParamRange::above(0));
+    } else if (type == "quad") {
+        s.type = SurfaceDesc::Type::Quad;
+        s.corner = d.getVec3("corner", s.corner);
+        s.edgeU = d.getVec3("edge_u", s.edgeU);
+        s.edgeV = d.getVec3("edge_v", s.edgeV);
+        const double lu = s.edgeU.length(), lv = s.edgeV.length();
+        if (!(lu > 0)) throw d.error("edge_u", "must be non-zero");
+        if (!(lv > 0)) throw d.error("edge_v", "must be non-zero");
+        if (!(s.edgeU.cross(s.edgeV).length() > 1e-9 * lu * lv))
+            throw d.error("edge_v", "must not be parallel to edge_u (the quad has no area)");
+    } else {
+        s.type = SurfaceDesc::Type::Plane;
+        s.point = d.getVec3("point", s.point);
+        s.normal = d.getDirection("normal", s.normal);
+    }
+    s.transform = parseTransform(d);
+    if (!d.has("material")) throw d.error("material", "is required (e.g. {\"type\": \"diffuse\"})");
+    s.material = parseMaterial(d.child("material"));
+    return s;
+}
+
 RenderSettings parseRender(ParamDict d) {
     using R = ParamRange;
     d.describeAs("the render settings");
@@ -364,6 +423,8 @@ RenderSettings parseRender(ParamDict d) {
     r.densityNormalizedGather = d.getBool("density_normalized_gather", r.densityNormalizedGather);
     r.environmentByPhotons =
         d.getEnum("environment_direct", "shadow_rays", {"shadow_rays", "photons"}) == "photons";
+    r.surfaceGatherK = d.getInt("surface_gather_k", r.surfaceGatherK, R::atLeast(1));
+    r.causticGatherK = d.getInt("caustic_gather_k", r.causticGatherK, R::atLeast(1));
     r.gatherPhaseOrder = d.getInt("gather_phase_order", r.gatherPhaseOrder, ParamRange::closed(-1, 3));
     r.shadowRays = d.getInt("shadow_rays", r.shadowRays, R::closed(1, 1024));
     r.spp = d.getInt("spp", r.spp, R::atLeast(1));
@@ -443,6 +504,8 @@ SceneDesc parseScene(const json &scene, const std::string &sceneDir,
     for (const ParamDict &v : root.children("volumes"))
         desc.volumes.push_back(parseVolume(v, sceneDir, frame));
     for (const ParamDict &l : root.children("lights")) desc.lights.push_back(parseLight(l));
+    for (const ParamDict &s : root.children("surfaces"))
+        desc.surfaces.push_back(parseSurface(s, sceneDir));
     desc.render = parseRender(root.child("render"));
     if (root.has("color")) {
         ParamDict c = root.child("color");

@@ -204,12 +204,18 @@ TestRenderer::TestRenderer(const SceneDesc &desc) {
     photonPass_ = scene_->runsPhotonPass(st);
     if (photonPass_) {
         PhotonPassStats stats;
-        photons_ = PhotonMap(scene_->tracePhotons(st, stats, nullptr), scene_->photonOrigin());
+        SurfacePhotonLists surface;
+        photons_ = PhotonMap(scene_->tracePhotons(st, stats, nullptr, &surface),
+                             scene_->photonOrigin());
+        causticPhotons_ = SurfacePhotonMap(std::move(surface.caustic), scene_->photonOrigin());
+        globalPhotons_ = SurfacePhotonMap(std::move(surface.global), scene_->photonOrigin());
     }
 
     // Pass 2 set-up.
     view_ = std::make_unique<SceneView>(SceneView{scene_->media(), scene_->lights(),
-                                                  photonPass_ ? &photons_ : nullptr, st});
+                                                  photonPass_ ? &photons_ : nullptr, st,
+                                                  scene_->surfaces(), &causticPhotons_,
+                                                  &globalPhotons_});
     integrator_ = createIntegrator(*view_);
 }
 

@@ -141,11 +141,14 @@ public:
     const RenderSettings &settings() const { return scene_->desc().render; }
     /// Null unless the photon pass ran.
     const PhotonMap *photonMap() const { return photonPass_ ? &photons_ : nullptr; }
+    const SurfacePhotonMap &causticPhotons() const { return causticPhotons_; }
+    const SurfacePhotonMap &globalPhotons() const { return globalPhotons_; }
     const Integrator &integrator() const { return *integrator_; }
 
 private:
     std::unique_ptr<Scene> scene_;
     PhotonMap photons_;
+    SurfacePhotonMap causticPhotons_, globalPhotons_;  ///< scenes with surfaces
     bool photonPass_ = false;
     std::unique_ptr<SceneView> view_;
     std::unique_ptr<Integrator> integrator_;
