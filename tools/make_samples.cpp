@@ -10,6 +10,10 @@
 // |               |   scene maps T = 1600 K x temperature)  |                           |        |
 // |               | flame (0..1, hot core)                  |   [-0.85,0.85]            |        |
 // |               | velocity (vec3s, world units/s, half)   |                           | 0.05   |
+// | slab.vdb      | density (smoke slab, 0.35..1)           | [-1,1] x [-0.6,0.1] x     | 0.025  |
+// |               |                                         |   [-1,1]                  |        |
+// | haze.vdb      | density (haze, 0.6..1)                  | [-1.5,1.5] x [0,2] x      | 0.05   |
+// |               |                                         |   [-1.5,1.5]              |        |
 //
 // Everything is a pure function of position through our own hashed gradient noise (fixed seeds,
 // no std::random_device), so the files are identical on every run and machine (up to the UUID
@@ -173,6 +177,28 @@ float cloudDensity(const Vec3d &world) {
 }
 
 // ---------------------------------------------------------------------------------------------
+// The slab (volume caustics) and the haze (god rays): boxes of gently varying density
+// ---------------------------------------------------------------------------------------------
+
+/// 1 inside the box [lo, hi] shrunk by `edge`, falling smoothly to 0 at its faces.
+double boxMask(const Vec3d &p, const Vec3d &lo, const Vec3d &hi, double edge) {
+    double m = 1.0;
+    for (int a = 0; a < 3; ++a)
+        m *= smoothstep(lo[a], lo[a] + edge, p[a]) * smoothstep(hi[a], hi[a] - edge, p[a]);
+    return m;
+}
+
+float slabDensity(const Vec3d &p) {
+    const double m = boxMask(p, Vec3d(-1.0, -0.6, -1.0), Vec3d(1.0, 0.1, 1.0), 0.05);
+    return float(m * (0.675 + 0.325 * fbm(p * 3.0 + Vec3d(1.7, -4.2, 2.3), 606, 4, false)));
+}
+
+float hazeDensity(const Vec3d &p) {
+    const double m = boxMask(p, Vec3d(-1.5, 0.0, -1.5), Vec3d(1.5, 2.0, 1.5), 0.1);
+    return float(m * (0.8 + 0.2 * fbm(p * 1.5 + Vec3d(-3.3, 0.9, 5.1), 707, 3, false)));
+}
+
+// ---------------------------------------------------------------------------------------------
 // The fireball: a hot core, a turbulent smoke ball stretched upwards, expanding gas
 // ---------------------------------------------------------------------------------------------
 
@@ -303,6 +329,18 @@ int main(int argc, char **argv) {
         auto flame = sampleGrid("flame", fireVoxel, fireBox, fireFlame);
         auto velocity = fireVelocity(2 * fireVoxel, indexBox(lo, hi, 2 * fireVoxel));
         writeFile(outDir + "/fireball.vdb", {smoke, temperature, flame, velocity});
+
+        // slab.vdb and haze.vdb: the surface samples' media (glass caustics, god rays).
+        const double slabVoxel = 0.025;
+        writeFile(outDir + "/slab.vdb",
+                  {sampleGrid("density", slabVoxel,
+                              indexBox(Vec3d(-1.05, -0.65, -1.05), Vec3d(1.05, 0.15, 1.05), slabVoxel),
+                              slabDensity)});
+        const double hazeVoxel = 0.05;
+        writeFile(outDir + "/haze.vdb",
+                  {sampleGrid("density", hazeVoxel,
+                              indexBox(Vec3d(-1.55, -0.05, -1.55), Vec3d(1.55, 2.05, 1.55), hazeVoxel),
+                              hazeDensity)});
     } catch (const std::exception &e) {
         std::fprintf(stderr, "vdb_photon_make_samples: %s\n", e.what());
         return 1;

@@ -21,6 +21,7 @@ public:
     RGB power() const override { return E_ * (kPi * radius_ * radius_); }
     PhotonEmission emitPhoton(Rng &rng) const override;
     const char *typeName() const override { return "directional"; }
+    bool isDistant() const override { return true; }
 
 private:
     Vec3 dir_;

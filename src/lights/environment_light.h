@@ -26,6 +26,7 @@ public:
     RGB escapedSpecular(const Vec3 &) const override { return L_; }
     const char *typeName() const override { return "environment"; }
     bool isEnvironment() const override { return true; }
+    bool isDistant() const override { return true; }
 
 private:
     RGB L_;

@@ -61,6 +61,9 @@ public:
     /// Soft, scene-surrounding light (the environment): the photon integrator may leave it to
     /// the photon map entirely (render.environment_direct = "photons").
     virtual bool isEnvironment() const { return false; }
+    /// Light from infinitely far away (directional, environment): its photons start on a disk
+    /// covering prepare()'s bounds, and must start farther out when surfaces lie beyond them.
+    virtual bool isDistant() const { return false; }
 };
 
 /// Builds the light described by `d`.

@@ -66,6 +66,7 @@ void PhotonTracer::traceOne(uint64_t index, uint64_t count, uint64_t seed, Media
     const double beta0 = beta.maxComponent();
 
     Ray ray = em.ray;
+    if (pullBack_ > 0 && !fromVolume && lights_[src]->isDistant()) ray.org -= ray.dir * pullBack_;
     bool direct = true;         // no event yet: the photon still carries direct light
     bool specularOnly = false;  // every event so far was a specular surface (L S+)
     for (int bounce = 0; bounce < maxBounces_; ++bounce) {

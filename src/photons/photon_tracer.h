@@ -79,8 +79,13 @@ public:
                  const VolumeEmitter *emitter, int maxBounces,
                  std::vector<bool> storeFirstScatter = {});
 
-    /// Surfaces photons meet (null: none, the media only).
-    void setSurfaces(const SurfaceScene *surfaces) { surfaces_ = surfaces; }
+    /// Surfaces photons meet (null: none, the media only). Photons of distant lights start
+    /// `pullBack` farther back along their ray, so that surfaces outside the bounds the lights
+    /// were prepared with (a window wall) still stand between them and the light.
+    void setSurfaces(const SurfaceScene *surfaces, double pullBack = 0) {
+        surfaces_ = surfaces;
+        pullBack_ = pullBack;
+    }
 
     /// Total power of all sources (what the photons carry between them).
     RGB totalPower() const;
@@ -105,6 +110,7 @@ private:
     std::vector<const Light *> lights_;
     const VolumeEmitter *emitter_;
     const SurfaceScene *surfaces_ = nullptr;
+    double pullBack_ = 0;
     int maxBounces_;
     std::vector<bool> storeFirst_;
     Vec3 origin_;  ///< stored positions are relative to it (photonOrigin())

@@ -52,11 +52,12 @@ std::unique_ptr<Scene> Scene::load(const SceneDesc &desc, const Mat3 &xyzToRende
     Box3 lit = scene->media_.bounds();
     if (!desc.surfaces.empty()) {
         scene->surfaces_ = std::make_unique<SurfaceScene>(desc.surfaces);
-        lit.extend(scene->surfaces_->bounds());
+        lit.extend(scene->surfaces_->litBounds());
         verbose("surfaces: ", desc.surfaces.size(), " in one Embree scene");
     }
 
-    // Lights, prepared with the bounds they must cover (the media and the bounded surfaces).
+    // Lights, prepared with the bounds they must cover (the media and the bounded surfaces
+    // that are not occluders: photons meeting an occluder are lost anyway).
     for (const LightDesc &l : desc.lights) {
         scene->lights_.push_back(createLight(l));
         scene->lights_.back()->prepare(lit);
@@ -82,7 +83,16 @@ std::vector<Photon> Scene::tracePhotons(const RenderSettings &st, PhotonPassStat
         storeFirst.push_back(st.environmentByPhotons && l->isEnvironment());
     }
     PhotonTracer tracer(media_, lights, emitter(), st.maxBounces, storeFirst);
-    tracer.setSurfaces(surfaces_.get());
+    if (surfaces_) {
+        // Distant lights' photons start outside every bounded surface (the lights were
+        // prepared with the lit bounds only, which leave the occluders out).
+        Box3 all = surfaces_->bounds(), lit = surfaces_->litBounds();
+        all.extend(media_.bounds());
+        lit.extend(media_.bounds());
+        const double pullBack = all.empty() || lit.empty() ? 0.0
+                                : all.extent().length() + (all.center() - lit.center()).length();
+        tracer.setSurfaces(surfaces_.get(), pullBack);
+    }
     return tracer.trace(uint64_t(st.photons), st.seed, stats, progress, surfacePhotons);
 }
 

@@ -69,6 +69,8 @@ SurfaceScene::SurfaceScene(const std::vector<SurfaceDesc> &surfaces) {
         shapes_.push_back(createShape(d));
         materials_.push_back(createMaterial(d.material));
         bounds_.extend(shapes_.back()->bounds());
+        if (materials_.back()->kind() != Material::Kind::Occluder)
+            litBounds_.extend(shapes_.back()->bounds());
         hasDiffuse_ |= materials_.back()->kind() == Material::Kind::Diffuse;
         hasSpecular_ |= materials_.back()->kind() == Material::Kind::Specular;
     }

@@ -37,6 +37,8 @@ public:
     size_t size() const { return shapes_.size(); }
     /// Bounds of the bounded shapes (planes left out).
     const Box3 &bounds() const { return bounds_; }
+    /// Bounds of the bounded shapes that are not occluders (where photons matter).
+    const Box3 &litBounds() const { return litBounds_; }
     bool hasDiffuse() const { return hasDiffuse_; }
     bool hasSpecular() const { return hasSpecular_; }
     const Shape &shape(size_t i) const { return *shapes_[i]; }
@@ -51,7 +53,7 @@ private:
     std::vector<std::unique_ptr<Shape>> shapes_;
     std::vector<std::unique_ptr<Material>> materials_;
     std::vector<unsigned> surfaceOfGeometry_;  ///< Embree geometry id -> surface index
-    Box3 bounds_;
+    Box3 bounds_, litBounds_;
     bool hasDiffuse_ = false, hasSpecular_ = false;
     std::string firstError_;
 };
