@@ -318,17 +318,22 @@ void parseSpot(const ParamDict &d, LightDesc &l) {
     d.requireRange("falloff_angle", l.falloffAngleDeg, ParamRange::closed(0, l.coneAngleDeg));
 }
 
-void parseQuad(const ParamDict &d, LightDesc &l) {
-    l.corner = d.getVec3("corner", l.corner);
-    l.edgeU = d.getVec3("edge_u", l.edgeU);
-    l.edgeV = d.getVec3("edge_v", l.edgeV);
-    l.radiance = d.getRGB("radiance", l.radiance, ParamRange::atLeast(0));
-    l.visible = d.getBool("visible", l.visible);
-    const double lu = l.edgeU.length(), lv = l.edgeV.length();
+/// A quad's corner, edge_u and edge_v (quad lights and quad surfaces): non-zero, not parallel.
+void parseQuadEdges(const ParamDict &d, Vec3 &corner, Vec3 &edgeU, Vec3 &edgeV) {
+    corner = d.getVec3("corner", corner);
+    edgeU = d.getVec3("edge_u", edgeU);
+    edgeV = d.getVec3("edge_v", edgeV);
+    const double lu = edgeU.length(), lv = edgeV.length();
     if (!(lu > 0)) throw d.error("edge_u", "must be non-zero");
     if (!(lv > 0)) throw d.error("edge_v", "must be non-zero");
-    if (!(l.edgeU.cross(l.edgeV).length() > 1e-9 * lu * lv))
+    if (!(edgeU.cross(edgeV).length() > 1e-9 * lu * lv))
         throw d.error("edge_v", "must not be parallel to edge_u (the quad has no area)");
+}
+
+void parseQuad(const ParamDict &d, LightDesc &l) {
+    parseQuadEdges(d, l.corner, l.edgeU, l.edgeV);
+    l.radiance = d.getRGB("radiance", l.radiance, ParamRange::atLeast(0));
+    l.visible = d.getBool("visible", l.visible);
 }
 
 LightDesc parseLight(ParamDict d) {
@@ -393,14 +398,7 @@ SurfaceDesc parseSurface(ParamDict d, const std::string &sceneDir) {
         s.radius = d.getDouble("radius", s.radius, ParamRange::above(0));
     } else if (type == "quad") {
         s.type = SurfaceDesc::Type::Quad;
-        s.corner = d.getVec3("corner", s.corner);
-        s.edgeU = d.getVec3("edge_u", s.edgeU);
-        s.edgeV = d.getVec3("edge_v", s.edgeV);
-        const double lu = s.edgeU.length(), lv = s.edgeV.length();
-        if (!(lu > 0)) throw d.error("edge_u", "must be non-zero");
-        if (!(lv > 0)) throw d.error("edge_v", "must be non-zero");
-        if (!(s.edgeU.cross(s.edgeV).length() > 1e-9 * lu * lv))
-            throw d.error("edge_v", "must not be parallel to edge_u (the quad has no area)");
+        parseQuadEdges(d, s.corner, s.edgeU, s.edgeV);
     } else {
         s.type = SurfaceDesc::Type::Plane;
         s.point = d.getVec3("point", s.point);

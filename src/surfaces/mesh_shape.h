@@ -16,24 +16,12 @@
 
 namespace vdbp {
 
-class MeshShape : public Shape {
+class MeshShape : public TriangleShape {
 public:
     /// @throw vdbp::Error (kExitBadInput) naming the file and the key when the file cannot be
     ///        read or holds no triangles.
     explicit MeshShape(const SurfaceDesc &d);
-    unsigned attach(RTCDevice device, RTCScene scene) const override {
-        return tris_.attach(device, scene);
-    }
-    void refine(const Ray &ray, unsigned primID, double tApprox, const Vec3 &ng, double &t,
-                Vec3 &n) const override {
-        tris_.refine(ray, primID, tApprox, ng, t, n);
-    }
-    Box3 bounds() const override { return tris_.bounds(); }
     const char *typeName() const override { return "mesh"; }
-    size_t triangles() const { return tris_.triangles(); }
-
-private:
-    TriangleSoup tris_;
 };
 
 }  // namespace vdbp

@@ -13,21 +13,10 @@
 
 namespace vdbp {
 
-class QuadShape : public Shape {
+class QuadShape : public TriangleShape {
 public:
     explicit QuadShape(const SurfaceDesc &d);
-    unsigned attach(RTCDevice device, RTCScene scene) const override {
-        return tris_.attach(device, scene);
-    }
-    void refine(const Ray &ray, unsigned primID, double tApprox, const Vec3 &ng, double &t,
-                Vec3 &n) const override {
-        tris_.refine(ray, primID, tApprox, ng, t, n);
-    }
-    Box3 bounds() const override { return tris_.bounds(); }
     const char *typeName() const override { return "quad"; }
-
-private:
-    TriangleSoup tris_;
 };
 
 }  // namespace vdbp

@@ -23,4 +23,22 @@ struct TriangleSoup {
                 Vec3 &n) const;
 };
 
+/// @brief A shape made of triangles (quads, meshes): Embree's native triangles, refined in
+/// double precision; subclasses fill `tris_`.
+class TriangleShape : public Shape {
+public:
+    unsigned attach(RTCDevice device, RTCScene scene) const override {
+        return tris_.attach(device, scene);
+    }
+    void refine(const Ray &ray, unsigned primID, double tApprox, const Vec3 &ng, double &t,
+                Vec3 &n) const override {
+        tris_.refine(ray, primID, tApprox, ng, t, n);
+    }
+    Box3 bounds() const override { return tris_.bounds(); }
+    size_t triangles() const { return tris_.triangles(); }
+
+protected:
+    TriangleSoup tris_;
+};
+
 }  // namespace vdbp
