@@ -134,6 +134,37 @@ TEST_F(SurfaceTransport, ShaftBehindAnOpeningMatchesThePathTracer) {
     EXPECT_NEAR(pd.mean.average(), rd.mean.average(), 0.25 * rd.mean.average() + 4 * rd.stdError.average());
 }
 
+TEST_F(SurfaceTransport, SurfaceCausticMapMatchesThePathTracer) {
+    // No medium: the glass sphere focuses the quad light onto a diffuse floor at y = −0.35.
+    // The photon integrator sees it through the surface caustic map, the path tracer by
+    // cosine bounces that reach the light through the glass.
+    SceneDesc d = causticScene(RenderSettings::Integrator::Photon);
+    d.volumes.clear();
+    SurfaceDesc floor;
+    floor.type = SurfaceDesc::Type::Plane;
+    floor.point = Vec3(0, -0.35, 0);
+    floor.material = material(MaterialDesc::Type::Diffuse, 1.5, RGB(0.5));
+    d.surfaces.push_back(floor);
+    // The estimate at the caustic's peak is blurred by the gather disc: measured photon / path
+    // 0.81 at 400k photons, 0.92 at 1.6M (k = 32), converging as the radius shrinks.
+    d.render.photons = 1600000;
+    const TestRenderer photon(d);
+    EXPECT_GT(photon.causticPhotons().size(), 1000u);
+    d.render.integrator = RenderSettings::Integrator::Path;
+    const TestRenderer path(d);
+    const Vec3 eye(0, 1.5, -2);
+    const Ray focus{eye, (Vec3(0, -0.35, 0) - eye).unit()}, aside{eye, (Vec3(0.9, -0.35, 0) - eye).unit()};
+    const RayEstimate pf = photon.evalRay(focus, 64), pa = photon.evalRay(aside, 64);
+    const RayEstimate rf = path.evalRay(focus, 100000), ra = path.evalRay(aside, 20000);
+    report("floor caustic, photon", pf);
+    report("floor caustic, path", rf);
+    report("floor beside, photon", pa);
+    report("floor beside, path", ra);
+    EXPECT_GT(rf.mean.average(), 3.0 * ra.mean.average()) << "the caustic is bright";
+    EXPECT_NEAR(pf.mean.average() / rf.mean.average(), 1.0, 0.15);
+    EXPECT_NEAR(pa.mean.average() / ra.mean.average(), 1.0, 0.05);
+}
+
 TEST_F(SurfaceTransport, DielectricSphereConservesEnergyInAFurnace) {
     // A glass sphere in a uniform environment of radiance 1, with a white (albedo 1) medium
     // filling and surrounding it: lossless glass and a lossless medium leave radiance 1 in
