@@ -23,7 +23,7 @@ RGB SurfacePhotonMap::flux(const Vec3 &x, const Vec3 &n, int k, double maxRadius
     RGB sum(0.0);
     for (size_t i = 0; i < inside; ++i) {
         const Photon &p = map_.photons()[idx[i]];
-        if (p.direction().dot(n) >= 0) continue;               // arrived on the other side
+        if (p.direction().dot(n) >= 0) continue;                     // arrived on the other side
         if (std::abs((p.position() - rel).dot(n)) > slab) continue;  // off this surface
         sum += p.flux();
     }

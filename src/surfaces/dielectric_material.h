@@ -2,7 +2,8 @@
 //
 // | key | type   | default | meaning                                                   |
 // |-----|--------|---------|-----------------------------------------------------------|
-// | ior | number | 1.5     | index of refraction on the inside (the normal's back side); outside is 1 |
+// | ior | number | 1.5     | index of refraction on the inside (the normal's back side); outside is
+// 1 |
 //
 // The exact unpolarised Fresnel reflectance F chooses reflection (probability F) or refraction
 // (1 − F), so the weight is 1 either way and no energy is lost or made (total internal

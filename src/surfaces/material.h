@@ -10,17 +10,17 @@
 // rays, paths and photons follow it), Occluder (black: stops light, paths and photons).
 #pragma once
 
+#include <memory>
+
 #include "core/math.h"
 #include "scene/scene_desc.h"
-
-#include <memory>
 
 namespace vdbp {
 
 /// @brief One sampled continuation at a surface.
 struct SurfaceSample {
-    Vec3 dir;                  ///< new direction of travel, unit
-    RGB weight{1.0};           ///< f·|cos|/pdf (flux or importance weight)
+    Vec3 dir;         ///< new direction of travel, unit
+    RGB weight{1.0};  ///< f·|cos|/pdf (flux or importance weight)
     /// Extra factor for radiance carried by camera rays and paths: (η_i/η_t)² after a
     /// refraction (radiance is not conserved across an interface; flux is), else 1.
     double radianceScale = 1.0;
@@ -45,6 +45,8 @@ public:
 std::unique_ptr<Material> createMaterial(const MaterialDesc &d);
 
 /// Mirror reflection of the travel direction d about the normal n.
-inline Vec3 reflect(const Vec3 &d, const Vec3 &n) { return d - n * (2.0 * d.dot(n)); }
+inline Vec3 reflect(const Vec3 &d, const Vec3 &n) {
+    return d - n * (2.0 * d.dot(n));
+}
 
 }  // namespace vdbp

@@ -1,12 +1,12 @@
 #include "surfaces/mesh_shape.h"
 
-#include "core/error.h"
-
-#include <assimp/Importer.hpp>
 #include <assimp/postprocess.h>
 #include <assimp/scene.h>
 
+#include <assimp/Importer.hpp>
 #include <filesystem>
+
+#include "core/error.h"
 
 namespace vdbp {
 
@@ -16,9 +16,9 @@ MeshShape::MeshShape(const SurfaceDesc &d) {
     if (!std::filesystem::is_regular_file(d.file, ec))
         throw inputError(d.file, "no such mesh file (" + where + ")");
     Assimp::Importer importer;
-    const aiScene *scene = importer.ReadFile(
-        d.file, aiProcess_Triangulate | aiProcess_JoinIdenticalVertices |
-                    aiProcess_PreTransformVertices | aiProcess_SortByPType);
+    const aiScene *scene =
+        importer.ReadFile(d.file, aiProcess_Triangulate | aiProcess_JoinIdenticalVertices |
+                                      aiProcess_PreTransformVertices | aiProcess_SortByPType);
     if (!scene || (scene->mFlags & AI_SCENE_FLAGS_INCOMPLETE))
         throw inputError(d.file, std::string("cannot read mesh: ") + importer.GetErrorString() +
                                      " (" + where + ")");
@@ -30,8 +30,8 @@ MeshShape::MeshShape(const SurfaceDesc &d) {
             const aiVector3D &p = mesh->mVertices[v];
             const Vec3 w = m.apply(Vec3(p.x, p.y, p.z));
             if (!std::isfinite(w.x()) || !std::isfinite(w.y()) || !std::isfinite(w.z()))
-                throw inputError(d.file, "vertex " + std::to_string(v) +
-                                             " is not finite (" + where + ")");
+                throw inputError(d.file,
+                                 "vertex " + std::to_string(v) + " is not finite (" + where + ")");
             tris_.vertices.push_back(w);
         }
         for (unsigned f = 0; f < mesh->mNumFaces; ++f) {

@@ -20,7 +20,8 @@ bool PlaneShape::hitT(const Ray &ray, double tMin, double tMax, double &t, Vec3 
     t = (point_ - ray.org).dot(normal_) / denom;
     if (!(t > tMin && t <= tMax)) return false;
     const Vec3 p = ray.at(t) - point_;
-    if (std::max(std::abs(p.x()), std::max(std::abs(p.y()), std::abs(p.z()))) > kExtent) return false;
+    if (std::max(std::abs(p.x()), std::max(std::abs(p.y()), std::abs(p.z()))) > kExtent)
+        return false;
     n = normal_;
     return true;
 }

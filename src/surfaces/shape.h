@@ -7,13 +7,13 @@
 // its `normal`, a mesh's by its winding (counter-clockwise seen from outside).
 #pragma once
 
-#include "core/math.h"
-#include "media/affine.h"
-
 #include <embree3/rtcore.h>
 
 #include <array>
 #include <optional>
+
+#include "core/math.h"
+#include "media/affine.h"
 
 namespace vdbp {
 
@@ -22,10 +22,10 @@ class Material;
 /// @brief The nearest surface along a ray.
 struct SurfaceHit {
     double t = kInfinity;
-    Vec3 p;                          ///< hit point
-    Vec3 n;                          ///< unit geometric normal, the shape's outside
+    Vec3 p;  ///< hit point
+    Vec3 n;  ///< unit geometric normal, the shape's outside
     const Material *material = nullptr;
-    unsigned surface = 0;            ///< index in the scene's "surfaces"
+    unsigned surface = 0;  ///< index in the scene's "surfaces"
 };
 
 class Shape {
@@ -35,8 +35,8 @@ public:
     virtual unsigned attach(RTCDevice device, RTCScene scene) const = 0;
     /// Exact hit of `ray` with primitive `primID`, near Embree's `tApprox`: t and the unit
     /// outward normal. `ng` is Embree's geometric normal, used if the refinement misses.
-    virtual void refine(const Ray &ray, unsigned primID, double tApprox, const Vec3 &ng,
-                        double &t, Vec3 &n) const = 0;
+    virtual void refine(const Ray &ray, unsigned primID, double tApprox, const Vec3 &ng, double &t,
+                        Vec3 &n) const = 0;
     /// World bounds; empty for an unbounded shape (a plane).
     virtual Box3 bounds() const = 0;
     virtual const char *typeName() const = 0;

@@ -5,7 +5,9 @@
 namespace vdbp {
 
 SphereShape::SphereShape(const SurfaceDesc &d)
-    : center_(d.center), radius_(d.radius), toWorld_(shapeTransform(d.transform)),
+    : center_(d.center),
+      radius_(d.radius),
+      toWorld_(shapeTransform(d.transform)),
       toObject_(toWorld_.inverse()) {
     for (int i = 0; i < 8; ++i) {
         const Vec3 c = center_ + Vec3(i & 1 ? radius_ : -radius_, i & 2 ? radius_ : -radius_,
@@ -28,9 +30,12 @@ bool SphereShape::hitT(const Ray &ray, double tMin, double tMax, double &t, Vec3
     const double q = -(b + std::copysign(std::sqrt(disc), b));
     double t0 = q / a, t1 = q != 0 ? c / q : t0;
     if (t0 > t1) std::swap(t0, t1);
-    if (t0 > tMin && t0 <= tMax) t = t0;
-    else if (t1 > tMin && t1 <= tMax) t = t1;
-    else return false;
+    if (t0 > tMin && t0 <= tMax)
+        t = t0;
+    else if (t1 > tMin && t1 <= tMax)
+        t = t1;
+    else
+        return false;
     n = transformNormal(toObject_, o + d * t);
     return true;
 }

@@ -1,12 +1,12 @@
 #include "surfaces/surface_scene.h"
 
+#include <mutex>
+
 #include "core/error.h"
 #include "surfaces/mesh_shape.h"
 #include "surfaces/plane_shape.h"
 #include "surfaces/quad_shape.h"
 #include "surfaces/sphere_shape.h"
-
-#include <mutex>
 
 namespace vdbp {
 
@@ -20,10 +20,14 @@ void embreeError(void *user, RTCError code, const char *what) {
 
 std::unique_ptr<Shape> createShape(const SurfaceDesc &d) {
     switch (d.type) {
-    case SurfaceDesc::Type::Mesh: return std::make_unique<MeshShape>(d);
-    case SurfaceDesc::Type::Sphere: return std::make_unique<SphereShape>(d);
-    case SurfaceDesc::Type::Quad: return std::make_unique<QuadShape>(d);
-    case SurfaceDesc::Type::Plane: return std::make_unique<PlaneShape>(d);
+        case SurfaceDesc::Type::Mesh:
+            return std::make_unique<MeshShape>(d);
+        case SurfaceDesc::Type::Sphere:
+            return std::make_unique<SphereShape>(d);
+        case SurfaceDesc::Type::Quad:
+            return std::make_unique<QuadShape>(d);
+        case SurfaceDesc::Type::Plane:
+            return std::make_unique<PlaneShape>(d);
     }
     return nullptr;
 }
@@ -60,7 +64,8 @@ RTCRayHit embreeRay(const Ray &ray, double tMax) {
 void SurfaceScene::recordError(int code, const char *what) {
     std::lock_guard<std::mutex> lock(gErrorMutex);
     if (firstError_.empty())
-        firstError_ = "Embree error " + std::to_string(code) + ": " + (what ? what : "(no message)");
+        firstError_ =
+            "Embree error " + std::to_string(code) + ": " + (what ? what : "(no message)");
 }
 
 SurfaceScene::SurfaceScene(const std::vector<SurfaceDesc> &surfaces) {
@@ -89,9 +94,9 @@ SurfaceScene::SurfaceScene(const std::vector<SurfaceDesc> &surfaces) {
         if (id >= surfaceOfGeometry_.size()) surfaceOfGeometry_.resize(size_t(id) + 1, 0);
         surfaceOfGeometry_[id] = unsigned(i);
         if (!firstError_.empty())
-            throw Error(kExitRenderFailure,
-                        surfaces[i].keyPath + ": cannot build the " + shapes_[i]->typeName() +
-                            " in Embree: " + firstError_);
+            throw Error(kExitRenderFailure, surfaces[i].keyPath + ": cannot build the " +
+                                                shapes_[i]->typeName() +
+                                                " in Embree: " + firstError_);
     }
     rtcCommitScene(scene_);
     if (!firstError_.empty())

@@ -9,13 +9,13 @@
 // Thread safety: const queries may run on any number of threads at once.
 #pragma once
 
-#include "scene/scene_desc.h"
-#include "surfaces/material.h"
-#include "surfaces/shape.h"
-
 #include <memory>
 #include <string>
 #include <vector>
+
+#include "scene/scene_desc.h"
+#include "surfaces/material.h"
+#include "surfaces/shape.h"
 
 namespace vdbp {
 

@@ -25,8 +25,8 @@ unsigned TriangleSoup::attach(RTCDevice device, RTCScene scene) const {
     return id;
 }
 
-void TriangleSoup::refine(const Ray &ray, unsigned prim, double tApprox, const Vec3 &ng,
-                          double &t, Vec3 &n) const {
+void TriangleSoup::refine(const Ray &ray, unsigned prim, double tApprox, const Vec3 &ng, double &t,
+                          Vec3 &n) const {
     t = tApprox;
     n = ng.unit();
     if (size_t(prim) >= triangles()) return;

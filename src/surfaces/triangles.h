@@ -2,10 +2,10 @@
 // in double precision.
 #pragma once
 
-#include "surfaces/shape.h"
-
 #include <cstdint>
 #include <vector>
+
+#include "surfaces/shape.h"
 
 namespace vdbp {
 

@@ -7,9 +7,9 @@
 // see one ray at a time (N = 1).
 #pragma once
 
-#include "surfaces/shape.h"
-
 #include <cmath>
+
+#include "surfaces/shape.h"
 
 namespace vdbp {
 

@@ -4,11 +4,11 @@
 //
 // Radiance is compared along single camera rays (TestRenderer::evalRay: many independent
 // samples of one ray, mean and standard error), which keeps every case to a few seconds.
-#include "support/test_scenes.h"
-
 #include <gtest/gtest.h>
 
 #include <iostream>
+
+#include "support/test_scenes.h"
 
 namespace vdbp::test {
 namespace {
@@ -41,7 +41,9 @@ SurfaceDesc quad(const Vec3 &corner, const Vec3 &eu, const Vec3 &ev, const Mater
 }
 
 /// A horizontal camera ray along +z at height y, offset x.
-Ray rayAlongZ(double x, double y) { return {Vec3(x, y, -3.0), Vec3(0, 0, 1)}; }
+Ray rayAlongZ(double x, double y) {
+    return {Vec3(x, y, -3.0), Vec3(0, 0, 1)};
+}
 
 void report(const char *what, const RayEstimate &e) {
     std::cout << "[ surfaces ] " << what << ": " << e.mean.average() << " ± "
@@ -54,8 +56,8 @@ protected:
         dir_ = new TempDir();
         // A smoke slab 2 × 0.8 × 0.5 (0.05 voxels; thin along the camera rays), top at y = 0.1.
         slab_ = dir_->file("slab.vdb");
-        writeVdb(slab_, {makeBoxGrid("density", openvdb::Coord(40, 16, 10), Vec3(0.05),
-                                     1.0f, Vec3(0, -0.3, 0))});
+        writeVdb(slab_, {makeBoxGrid("density", openvdb::Coord(40, 16, 10), Vec3(0.05), 1.0f,
+                                     Vec3(0, -0.3, 0))});
     }
     static void TearDownTestSuite() {
         delete dir_;
@@ -68,9 +70,10 @@ protected:
         SceneDesc d;
         d.camera = camera(Vec3(0, 0, -3), Vec3(0, 0, 0), 40, 8, 8);
         d.volumes.push_back(volumeDesc(slab_, RGB(0.05), RGB(1.0)));
-        d.lights.push_back(quadLight(Vec3(-0.2, 2.0, -0.2), Vec3(0.4, 0, 0), Vec3(0, 0, 0.4),
-                                     RGB(75.0)));
-        d.surfaces.push_back(sphere(Vec3(0, 0.55, 0), 0.4, material(MaterialDesc::Type::Dielectric)));
+        d.lights.push_back(
+            quadLight(Vec3(-0.2, 2.0, -0.2), Vec3(0.4, 0, 0), Vec3(0, 0, 0.4), RGB(75.0)));
+        d.surfaces.push_back(
+            sphere(Vec3(0, 0.55, 0), 0.4, material(MaterialDesc::Type::Dielectric)));
         d.render.integrator = integrator;
         d.render.photons = 400000;
         d.render.gatherK = 32;
@@ -131,7 +134,8 @@ TEST_F(SurfaceTransport, ShaftBehindAnOpeningMatchesThePathTracer) {
     // there scattered out of the shaft).
     EXPECT_GT(rs.mean.average(), 5.0 * rd.mean.average());
     EXPECT_NEAR(ps.mean.average() / rs.mean.average(), 1.0, 0.05);
-    EXPECT_NEAR(pd.mean.average(), rd.mean.average(), 0.25 * rd.mean.average() + 4 * rd.stdError.average());
+    EXPECT_NEAR(pd.mean.average(), rd.mean.average(),
+                0.25 * rd.mean.average() + 4 * rd.stdError.average());
 }
 
 TEST_F(SurfaceTransport, SurfaceCausticMapMatchesThePathTracer) {
@@ -153,7 +157,8 @@ TEST_F(SurfaceTransport, SurfaceCausticMapMatchesThePathTracer) {
     d.render.integrator = RenderSettings::Integrator::Path;
     const TestRenderer path(d);
     const Vec3 eye(0, 1.5, -2);
-    const Ray focus{eye, (Vec3(0, -0.35, 0) - eye).unit()}, aside{eye, (Vec3(0.9, -0.35, 0) - eye).unit()};
+    const Ray focus{eye, (Vec3(0, -0.35, 0) - eye).unit()},
+        aside{eye, (Vec3(0.9, -0.35, 0) - eye).unit()};
     const RayEstimate pf = photon.evalRay(focus, 64), pa = photon.evalRay(aside, 64);
     const RayEstimate rf = path.evalRay(focus, 100000), ra = path.evalRay(aside, 20000);
     report("floor caustic, photon", pf);

@@ -1,14 +1,14 @@
 // vdb_photon — surfaces (src/surfaces/): Embree queries refined in double precision, the
 // materials' sampling, mesh files through assimp, and the scene format's errors.
-#include "core/error.h"
-#include "scene/scene_loader.h"
-#include "surfaces/dielectric_material.h"
-#include "surfaces/surface_scene.h"
-#include "support/test_scenes.h"
-
 #include <gtest/gtest.h>
 
 #include <fstream>
+
+#include "core/error.h"
+#include "scene/scene_loader.h"
+#include "support/test_scenes.h"
+#include "surfaces/dielectric_material.h"
+#include "surfaces/surface_scene.h"
 
 namespace vdbp::test {
 namespace {
@@ -80,7 +80,8 @@ TEST(SurfaceScene, QuadIsTwoSidedAndPlaneIsUnbounded) {
 TEST(SurfaceScene, ObjAndPlyMeshesLoadThroughAssimp) {
     TempDir dir;
     // A unit square of two triangles at y = 1, wound so that the normal points down.
-    std::ofstream(dir.file("square.obj")) << "v 0 1 0\nv 1 1 0\nv 1 1 1\nv 0 1 1\nf 1 2 3\nf 1 3 4\n";
+    std::ofstream(dir.file("square.obj"))
+        << "v 0 1 0\nv 1 1 0\nv 1 1 1\nv 0 1 1\nf 1 2 3\nf 1 3 4\n";
     std::ofstream(dir.file("square.ply"))
         << "ply\nformat ascii 1.0\nelement vertex 4\nproperty float x\nproperty float y\n"
            "property float z\nelement face 1\nproperty list uchar int vertex_indices\nend_header\n"
@@ -180,16 +181,19 @@ TEST(SurfaceFormat, ParsesEveryShapeAndMaterial) {
 TEST(SurfaceFormat, ErrorsNameTheKey) {
     EXPECT_NE(sceneError(R"([{"type": "sphere"}])").find("surfaces[0].material: is required"),
               std::string::npos);
-    EXPECT_NE(sceneError(R"([{"type": "cube", "material": {"type": "diffuse"}}])").find("surfaces[0].type"),
+    EXPECT_NE(sceneError(R"([{"type": "cube", "material": {"type": "diffuse"}}])")
+                  .find("surfaces[0].type"),
               std::string::npos);
     EXPECT_NE(sceneError(R"([{"type": "sphere", "radius": -1, "material": {"type": "mirror"}}])")
                   .find("surfaces[0].radius"),
               std::string::npos);
     const std::string typo =
         sceneError(R"([{"type": "sphere", "radious": 1, "material": {"type": "mirror"}}])");
-    EXPECT_NE(typo.find("surfaces[0].radious: unknown key in a sphere surface"), std::string::npos) << typo;
+    EXPECT_NE(typo.find("surfaces[0].radious: unknown key in a sphere surface"), std::string::npos)
+        << typo;
     EXPECT_NE(typo.find("radius"), std::string::npos) << "did you mean";
-    EXPECT_NE(sceneError(R"([{"type": "plane", "material": {"type": "glass"}}])").find("surfaces[0].material.type"),
+    EXPECT_NE(sceneError(R"([{"type": "plane", "material": {"type": "glass"}}])")
+                  .find("surfaces[0].material.type"),
               std::string::npos);
     EXPECT_NE(sceneError(R"([{"type": "plane", "material": {"type": "diffuse", "albedo": 1.5}}])")
                   .find("surfaces[0].material.albedo"),
@@ -200,17 +204,22 @@ TEST(SurfaceFormat, ErrorsNameTheKey) {
     EXPECT_NE(sceneError(R"([{"type": "plane", "material": {"type": "mirror", "ior": 1.5}}])")
                   .find("surfaces[0].material.ior: unknown key in a mirror material"),
               std::string::npos);
-    EXPECT_NE(sceneError(R"([{"type": "quad", "edge_u": [1, 0, 0], "edge_v": [2, 0, 0], "material": {"type": "occluder"}}])")
-                  .find("surfaces[0].edge_v: must not be parallel"),
+    EXPECT_NE(
+        sceneError(
+            R"([{"type": "quad", "edge_u": [1, 0, 0], "edge_v": [2, 0, 0], "material": {"type": "occluder"}}])")
+            .find("surfaces[0].edge_v: must not be parallel"),
+        std::string::npos);
+    EXPECT_NE(sceneError(R"([{"type": "mesh", "material": {"type": "occluder"}}])")
+                  .find("surfaces[0].file"),
               std::string::npos);
-    EXPECT_NE(sceneError(R"([{"type": "mesh", "material": {"type": "occluder"}}])").find("surfaces[0].file"),
-              std::string::npos);
-    EXPECT_NE(sceneError(R"([{"type": "plane", "normal": [0, 0, 0], "material": {"type": "occluder"}}])")
-                  .find("surfaces[0].normal"),
-              std::string::npos);
-    EXPECT_NE(sceneError(R"([{"type": "sphere", "transform": [1, 2], "material": {"type": "occluder"}}])")
-                  .find("surfaces[0].transform"),
-              std::string::npos);
+    EXPECT_NE(
+        sceneError(R"([{"type": "plane", "normal": [0, 0, 0], "material": {"type": "occluder"}}])")
+            .find("surfaces[0].normal"),
+        std::string::npos);
+    EXPECT_NE(
+        sceneError(R"([{"type": "sphere", "transform": [1, 2], "material": {"type": "occluder"}}])")
+            .find("surfaces[0].transform"),
+        std::string::npos);
 }
 
 }  // namespace
