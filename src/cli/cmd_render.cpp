@@ -1,6 +1,8 @@
 // vdb_photon render: parse → load → prepare (photon pass) → render → write.
 #include "cli/commands.h"
 
+#include "cli/frame_steps.h"
+
 #include "core/cancel.h"
 #include "core/error.h"
 #include "core/log.h"
@@ -8,45 +10,54 @@
 #include "core/progress.h"
 #include "core/version_config.h"
 #include "integrators/renderer.h"
-#include "io/vdb_reader.h"
+#include "photons/photon_map_file.h"
 #include "cli/output.h"
 #include "scene/quicklook.h"
 #include "scene/scene.h"
+#include "scene/scene_hash.h"
 #include "scene/scene_loader.h"
 
 #include <tbb/global_control.h>
-#include <tbb/info.h>
 
 #include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <optional>
 #include <sstream>
 
 namespace vdbp {
 
 namespace {
 
-bool endsWith(const std::string &s, const std::string &suffix) {
-    return s.size() >= suffix.size() && s.compare(s.size() - suffix.size(), suffix.size(), suffix) == 0;
+/// The part of the image this run renders (--crop, --tile), or nullopt for all of it.
+/// @throw vdbp::Error(kExitUsage) when it does not fit the image.
+std::optional<PixelWindow> imageWindow(const RenderOptions &o, const CameraDesc &c) {
+    const std::string size = std::to_string(c.width) + "x" + std::to_string(c.height);
+    if (!o.crop.empty()) {
+        int v[4];
+        RenderOptions::parseCrop(o.crop, v);  // validated
+        if (v[2] > c.width || v[3] > c.height)
+            throw Error(kExitUsage, "render: --crop " + o.crop + " reaches outside the " + size +
+                                        " image (x1 <= width, y1 <= height)");
+        return PixelWindow{v[0], v[1], v[2], v[3]};
+    }
+    if (!o.tile.empty()) {
+        int i = 0, n = 0;
+        RenderOptions::parseTile(o.tile, i, n);  // validated
+        if (n > c.height)
+            throw Error(kExitUsage, "render: --tile " + o.tile + ": " + std::to_string(n) +
+                                        " tiles are more than the " + std::to_string(c.height) +
+                                        " rows of the " + size + " image");
+        // Band i of n: rows floor((i-1)·H/n) up to floor(i·H/n), the full width.
+        const int y0 = int(int64_t(i - 1) * c.height / n), y1 = int(int64_t(i) * c.height / n);
+        return PixelWindow{0, y0, c.width, y1};
+    }
+    return std::nullopt;
 }
 
-/// The scene description from the input and the command-line overrides.
-SceneDesc describeScene(const RenderOptions &o) {
-    SceneDesc d;
-    if (endsWith(o.input, ".vdb")) {
-        const int w = o.resolution ? (*o.resolution)[0] : 480, h = o.resolution ? (*o.resolution)[1] : 360;
-        d = quickLookScene(o.input, o.up[0], w, h);
-        if (!o.sets.empty()) throw Error(kExitUsage, "render: --set needs a scene file, not a bare .vdb");
-    } else {
-        d = loadSceneFile(o.input, o.frame, o.sets);
-        if (o.resolution) { d.camera.width = (*o.resolution)[0]; d.camera.height = (*o.resolution)[1]; }
-    }
-    RenderSettings &r = d.render;
-    if (o.photons) r.photons = *o.photons;
-    if (o.spp) r.spp = *o.spp;
-    if (o.threads) r.threads = *o.threads;
-    if (o.seed) r.seed = *o.seed;
-    if (o.integrator) integratorFromName(*o.integrator, r.integrator);  // validated by RenderOptions
-    for (const std::string &a : o.aovs) r.aovs.push_back(a);
-    return d;
+/// The pixels this run renders.
+uint64_t windowPixels(const std::optional<PixelWindow> &w, const CameraDesc &c) {
+    return w ? uint64_t(w->width()) * uint64_t(w->height()) : uint64_t(c.width) * uint64_t(c.height);
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -57,7 +68,7 @@ SceneDesc describeScene(const RenderOptions &o) {
 /// channels (all are rendered, then the asked ones kept) and the colour conversion's scratch;
 /// the preview (float RGB while converted, 8-bit RGB kept until written); half copies.
 uint64_t imageBufferBytes(const RenderOptions &o, const SceneDesc &d) {
-    const uint64_t pixels = uint64_t(d.camera.width) * uint64_t(d.camera.height);
+    const uint64_t pixels = windowPixels(imageWindow(o, d.camera), d.camera);
     const bool aovs = !d.render.aovs.empty();
     uint64_t perPixel = 4 * sizeof(float);
     if (aovs) perPixel += 16 * sizeof(float) + 3 * sizeof(float);
@@ -99,60 +110,75 @@ void checkMemory(const SceneDesc &d, uint64_t imageBytes, bool photonPass, uint6
                         image + " that is" + over + "; lower --photons or raise --max-memory");
 }
 
-double secondsSince(std::chrono::steady_clock::time_point t) {
-    return std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count();
+/// Pass 1 from a photon-map file (render --photon-map): refused unless it was made for this
+/// scene's media, lights and photon settings.
+std::vector<Photon> loadPhotonMap(const RenderOptions &o, const Scene &scene, const std::string &expectedHash,
+                                  PhotonPassStats &stats) {
+    const auto t = std::chrono::steady_clock::now();
+    PhotonMapFile f = readPhotonMapFile(o.photonMap);
+    if (f.sceneHash != expectedHash)
+        throw inputError(o.photonMap, "made for another scene (scene hash " + f.sceneHash + ", this frame's is " +
+                                          expectedHash + "): the media, lights, photon count or seed differ; "
+                                          "run `vdb_photon photons` for this frame again");
+    const Vec3 origin = scene.photonOrigin();
+    if (f.origin.x() != origin.x() || f.origin.y() != origin.y() || f.origin.z() != origin.z())
+        throw inputError(o.photonMap, "photon origin differs from the scene's: made for other media");
+    stats.emitted = f.emitted;
+    stats.stored = f.photons.size();
+    stats.seconds = secondsSince(t);
+    verbose("photon map: read ", f.photons.size(), " photons from ", o.photonMap, " (traced in ", f.seconds, " s)");
+    return std::move(f.photons);
 }
 
-}  // namespace
-
-int runRender(const RenderOptions &o) {
-    if (const std::string err = o.validate(); !err.empty()) throw Error(kExitUsage, err);
+/// Renders one frame (`o.frame`, outputs already substituted). Returns false when the frame
+/// was skipped (--missing-frames skip).
+bool renderFrame(const RenderOptions &o) {
     const auto tStart = std::chrono::steady_clock::now();
-    installCancelHandlers();
-    verbose("command: ", o.commandLine());
+    throwIfCancelled();
 
-    // The memory budget and the VDB reads it bounds (the sandbox child gets the same limit).
-    setMemoryLimit(o.maxMemoryBytes());
-    VdbReadPolicy policy = vdbReadPolicy();
-    if (o.maxMemoryBytes()) policy.memoryBytes = o.maxMemoryBytes();
-    policy.levelSetAsFog = o.levelSetAsFog;
-    setVdbReadPolicy(policy);
-    verbose("memory limit: ", memoryLimitText());
-
-    // Parse; refuse what cannot fit before anything is allocated or created; settle the colour
+    // Parse; a frame whose volume files are missing is an error (or skipped) naming the frame;
+    // refuse what cannot fit before anything is allocated or created; settle the colour
     // pipeline and outputs before any long work.
+    if (!frameInputsPresent(o, nullptr)) return false;
     const SceneDesc desc = describeScene(o);
+    if (!frameInputsPresent(o, &desc)) return false;
     const RenderSettings &st = desc.render;
     const bool photonIntegrator = st.integrator == RenderSettings::Integrator::Photon;
+    if (!o.photonMap.empty() && !photonIntegrator)
+        throw Error(kExitUsage, "render: --photon-map needs the photon integrator, not '" +
+                                    std::string(integratorName(st.integrator)) + "'");
     const uint64_t imageBytes = imageBufferBytes(o, desc);
     checkMemory(desc, imageBytes, photonIntegrator, 0);
     const OutputSetup output = prepareOutput(o, desc);
-    const int threads = st.threads > 0 ? st.threads : tbb::info::default_concurrency();
-    tbb::global_control threadLimit(tbb::global_control::max_allowed_parallelism, size_t(std::max(1, threads)));
-    verbose("threads: ", threads);
+    const std::optional<PixelWindow> window = imageWindow(o, desc.camera);
+    const int threads = workerThreads(st);
+    tbb::global_control threadLimit(tbb::global_control::max_allowed_parallelism, size_t(threads));
+    const std::string photonHash = photonSceneHash(desc, photonExtra(o, output));
 
     // Load.
     const auto tLoad = std::chrono::steady_clock::now();
     std::unique_ptr<Scene> scene = Scene::load(desc, output.color.xyzD65To(output.renderingSpace));
     const double loadSeconds = secondsSince(tLoad);
+    throwIfCancelled();
     if (scene->media().empty()) warn(o.input, ": the scene has no density to render");
     const bool photonPass = scene->runsPhotonPass(st);
     checkMemory(desc, imageBytes, photonPass, residentMemoryBytes());
     reserveMemory(imageBytes);  // the photon pass leaves room for the image
 
-    // Pass 1: photons, unless the integrator or the scene does not need them.
+    // Pass 1: photons (traced, or read from --photon-map), unless the integrator or the scene
+    // does not need them.
     PhotonPassStats pstats;
     double indexSeconds = 0;
     PhotonMap photonMap;
     SurfacePhotonMap causticMap, globalMap;  // surface photon maps (scenes with surfaces)
     if (photonPass) {
-        Progress bar("photons", uint64_t(st.photons), !o.quiet);
+        // Surface photons (caustic, global maps) come from the photon pass only: a photon-map
+        // file holds the volume map.
         SurfacePhotonLists surfacePhotons;
         std::vector<Photon> photons =
-            scene->tracePhotons(st, pstats, [&](uint64_t d, uint64_t) { bar.update(d); },
-                                scene->surfaces() ? &surfacePhotons : nullptr);
-        throwIfCancelled();
-        bar.finish();
+            o.photonMap.empty()
+                ? tracePhotonPass(o, *scene, st, pstats, scene->surfaces() ? &surfacePhotons : nullptr)
+                : loadPhotonMap(o, *scene, photonHash, pstats);
         const auto tIndex = std::chrono::steady_clock::now();
         photonMap = PhotonMap(std::move(photons), scene->photonOrigin());
         if (scene->surfaces()) {
@@ -167,7 +193,6 @@ int runRender(const RenderOptions &o) {
     } else if (photonIntegrator) {
         verbose("photon pass skipped: ", scene->needsPhotons() ? "--photons 0" : "nothing scatters light into the media");
     }
-
     // Pass 2: camera rays.
     const SceneView view{scene->media(),   scene->lights(), photonPass ? &photonMap : nullptr, st,
                          scene->surfaces(), &causticMap,     &globalMap};
@@ -176,9 +201,10 @@ int runRender(const RenderOptions &o) {
     Image img;
     reserveMemory(0);
     {
-        Progress bar("render", uint64_t(desc.camera.width) * desc.camera.height, !o.quiet);
+        Progress bar("frame " + std::to_string(o.frame) + " render", windowPixels(window, desc.camera), !o.quiet,
+                     photonPass ? kPhotonShare : 0, 100);
         img = renderImage(scene->camera(), *integrator, st, !st.aovs.empty(), rstats,
-                          [&](uint64_t d, uint64_t) { bar.update(d); });
+                          [&](uint64_t d, uint64_t) { bar.update(d); }, window ? &*window : nullptr);
         throwIfCancelled();
     }
     // Only the AOVs asked for are written.
@@ -200,20 +226,71 @@ int runRender(const RenderOptions &o) {
     rec.photonSeconds = pstats.seconds;
     rec.indexSeconds = indexSeconds;
     rec.renderSeconds = rstats.seconds;
+    // What tells this render's tiles from another's (`vdb_photon merge` checks it).
+    rec.extra["vdbp/photon_scene_hash"] = photonHash;
+    rec.extra["vdbp/image_hash"] =
+        imageHash(desc, photonHash, "output_space=" + output.outputSpace + ";half=" + std::to_string(int(o.half)));
+    if (window) {
+        char buf[96];
+        std::snprintf(buf, sizeof buf, "%d,%d,%d,%d", window->x0, window->y0, window->x1, window->y1);
+        rec.extra["vdbp/window"] = buf;
+        if (!o.tile.empty()) rec.extra["vdbp/tile"] = o.tile;
+    }
+    if (!o.photonMap.empty()) rec.extra["vdbp/photon_map"] = o.photonMap;
     writeOutputs(o, desc, output, img, rec);
 
     // Summary.
     std::ostringstream sum;
-    sum << "vdb_photon: wrote " << o.output << " (" << desc.camera.width << "x" << desc.camera.height
-        << ", " << st.spp << " spp, "
+    sum << "vdb_photon: wrote " << o.output << " (" << desc.camera.width << "x" << desc.camera.height;
+    if (window) sum << ", pixels " << window->x0 << "," << window->y0 << " to " << window->x1 << "," << window->y1;
+    sum << ", " << st.spp << " spp, "
         << integratorName(st.integrator) << ")\n";
     sum << "  load        " << loadSeconds << " s\n";
-    if (photonPass)
+    if (photonPass && !o.photonMap.empty())
+        sum << "  pass 1      read " << pstats.stored << " photons from " << o.photonMap << " in " << pstats.seconds
+            << " s; kd-tree " << indexSeconds << " s\n";
+    else if (photonPass)
         sum << "  pass 1      " << pstats.seconds << " s: " << pstats.emitted << " photons emitted, "
             << pstats.stored << " stored; kd-tree " << indexSeconds << " s\n";
     sum << "  pass 2      " << rstats.seconds << " s: " << rstats.cameraSamples << " camera samples\n";
-    sum << "  total       " << secondsSince(tStart) << " s, peak memory " << formatBytes(peakMemoryBytes());
+    const WorkCounts &w = rstats.work;
+    verbose("pass 2 work: ", w.marchSteps, " march steps, ", w.densityLookups, " density lookups, ",
+            w.emissionLookups, " emission lookups, ", w.shadowRays, " shadow rays, ", w.photonQueries,
+            " photon queries");
+    sum << "  total       " << secondsSince(tStart) << " s, peak memory " << formatBytes(peakMemoryBytes()) << "\n";
+    // The farm's line: one per frame, last (docs/farm.md).
+    char done[64];
+    std::snprintf(done, sizeof done, "Finished frame %d in %.3f s: ", o.frame, secondsSince(tStart));
+    sum << done << o.output;
     if (!o.quiet) info(sum.str());
+    return true;
+}
+
+}  // namespace
+
+int runRender(const RenderOptions &o) {
+    if (const std::string err = o.validate(); !err.empty()) throw Error(kExitUsage, err);
+    installCancelHandlers();
+    verbose("command: ", o.commandLine());
+    const std::vector<int> frames =
+        framesToRun(o, "render", {{"-o", o.output}, {"--preview", o.preview}});
+    applyMemoryPolicy(o);
+
+    int rendered = 0, skipped = 0;
+    for (const int f : frames) {
+        throwIfCancelled();
+        const RenderOptions fo = optionsForFrame(o, f);
+        if (o.skipExisting && std::filesystem::exists(fo.output) &&
+            (fo.preview.empty() || std::filesystem::exists(fo.preview))) {
+            info("frame ", f, ": skipped, ", fo.output, " exists (--skip-existing)");
+            ++skipped;
+            continue;
+        }
+        if (renderFrame(fo)) ++rendered; else ++skipped;
+    }
+    if (frames.size() > 1) info("vdb_photon: ", rendered, " frames rendered, ", skipped, " skipped");
+    if (cancelExitCode())  // a signal during the last write: its file is whole, the exit code says so
+        throw Error(ExitCode(cancelExitCode()), "interrupted after the last frame was written");
     return kExitOk;
 }
 
