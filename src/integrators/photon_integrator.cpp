@@ -83,7 +83,9 @@ RGB PhotonIntegrator::gatherAt(March &m, double a, double h, double weight) cons
     }
     if (mp.sigmaS.isBlack()) return RGB(0.0);
     const RGB sigmaT = mp.sigmaT();
-    if (st.finalGather) {
+    // Not with surfaces: final-gather rays do not follow mirrors and glass, so they would miss
+    // the volume caustics the direct estimate holds.
+    if (st.finalGather && !scene_.surfaces) {
         // ω(x)·∫p·L_in by one phase-sampled ray (per unit length: σ_s(x)·∫p·L_in).
         const RGB F = finalGather(m, x, mp.phase);
         if (!st.densityNormalizedGather) return mp.sigmaS * F / p;
