@@ -12,7 +12,7 @@ set -euo pipefail
 PACKAGES=(
   cmake g++ make pkg-config
   libopenvdb-dev libboost-iostreams-dev libembree-dev libopenexr-dev libopencolorio-dev
-  libflann-dev liblz4-dev libtbb-dev nlohmann-json3-dev libcli11-dev
+  libassimp-dev libflann-dev liblz4-dev libtbb-dev nlohmann-json3-dev libcli11-dev
   libgtest-dev libbenchmark-dev libpng-dev zlib1g-dev python3
   python3-numpy python3-matplotlib
   dpkg-dev

@@ -170,11 +170,23 @@ bool renderFrame(const RenderOptions &o) {
     PhotonPassStats pstats;
     double indexSeconds = 0;
     PhotonMap photonMap;
+    SurfacePhotonMap causticMap, globalMap;  // surface photon maps (scenes with surfaces)
     if (photonPass) {
-        std::vector<Photon> photons = o.photonMap.empty() ? tracePhotonPass(o, *scene, st, pstats)
-                                                           : loadPhotonMap(o, *scene, photonHash, pstats);
+        // Surface photons (caustic, global maps) come from the photon pass only: a photon-map
+        // file holds the volume map.
+        SurfacePhotonLists surfacePhotons;
+        std::vector<Photon> photons =
+            o.photonMap.empty()
+                ? tracePhotonPass(o, *scene, st, pstats, scene->surfaces() ? &surfacePhotons : nullptr)
+                : loadPhotonMap(o, *scene, photonHash, pstats);
         const auto tIndex = std::chrono::steady_clock::now();
         photonMap = PhotonMap(std::move(photons), scene->photonOrigin());
+        if (scene->surfaces()) {
+            verbose("surface photons: ", surfacePhotons.caustic.size(), " caustic, ",
+                    surfacePhotons.global.size(), " global");
+            causticMap = SurfacePhotonMap(std::move(surfacePhotons.caustic), scene->photonOrigin());
+            globalMap = SurfacePhotonMap(std::move(surfacePhotons.global), scene->photonOrigin());
+        }
         indexSeconds = secondsSince(tIndex);
         verbose("photon map: ", photonMap.size(), " photons, ", formatBytes(photonMap.memoryBytes()),
                 ", kd-tree built in ", indexSeconds, " s");
@@ -182,7 +194,8 @@ bool renderFrame(const RenderOptions &o) {
         verbose("photon pass skipped: ", scene->needsPhotons() ? "--photons 0" : "nothing scatters light into the media");
     }
     // Pass 2: camera rays.
-    const SceneView view{scene->media(), scene->lights(), photonPass ? &photonMap : nullptr, st};
+    const SceneView view{scene->media(),   scene->lights(), photonPass ? &photonMap : nullptr, st,
+                         scene->surfaces(), &causticMap,     &globalMap};
     std::unique_ptr<Integrator> integrator = createIntegrator(view);
     RenderLoopStats rstats;
     Image img;

@@ -121,9 +121,10 @@ std::string photonExtra(const RenderOptions &o, const OutputSetup &out) {
 }
 
 std::vector<Photon> tracePhotonPass(const RenderOptions &o, const Scene &scene, const RenderSettings &st,
-                                    PhotonPassStats &stats) {
+                                    PhotonPassStats &stats, SurfacePhotonLists *surface) {
     Progress bar("frame " + std::to_string(o.frame) + " photons", uint64_t(st.photons), !o.quiet, 0, kPhotonShare);
-    std::vector<Photon> photons = scene.tracePhotons(st, stats, [&](uint64_t d, uint64_t) { bar.update(d); });
+    std::vector<Photon> photons =
+        scene.tracePhotons(st, stats, [&](uint64_t d, uint64_t) { bar.update(d); }, surface);
     throwIfCancelled();
     bar.finish();
     return photons;

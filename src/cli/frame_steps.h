@@ -54,7 +54,8 @@ bool frameInputsPresent(const RenderOptions &o, const SceneDesc *desc);
 std::string photonExtra(const RenderOptions &o, const OutputSetup &out);
 
 /// Pass 1 with progress lines (0..kPhotonShare % of the frame); throws when cancelled.
+/// Photons stored on diffuse surfaces go to `surface` (scenes with surfaces; null drops them).
 std::vector<Photon> tracePhotonPass(const RenderOptions &o, const Scene &scene, const RenderSettings &st,
-                                    PhotonPassStats &stats);
+                                    PhotonPassStats &stats, SurfacePhotonLists *surface = nullptr);
 
 }  // namespace vdbp
