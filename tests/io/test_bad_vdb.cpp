@@ -284,30 +284,28 @@ TEST(ReadSandbox, EnforcesTheDeadline) {
     EXPECT_LT(secondsSince(start), 5.0);
 }
 
-// fork() copies only the calling thread: the child must still be able to run TBB algorithms
-// (OpenVDB's readers and our value fixes use them) after the parent's worker threads started.
-TEST(ReadSandbox, TbbWorksInTheChildAfterTheParentStartedWorkers) {
+// The file readers' sandbox child is exec'd afresh (a plain forked child of a process whose TBB
+// workers run can deadlock on a lock a worker held at the fork: this test once ran TBB inside a
+// forked closure and timed out in a CI run). Reads while the parent's workers are running, and
+// busy again between reads, must all succeed quickly.
+TEST(ReadSandbox, ReadsWorkWhileTheParentsTbbWorkersRun) {
     std::atomic<int> sum{0};
     tbb::parallel_for(0, 10000, [&](int i) { sum += i % 3; });
     ASSERT_GT(sum.load(), 0);
+    const std::string file = std::string(VDBP_SOURCE_DIR) + "/vdb_samples/cloud.vdb";
     for (int round = 0; round < 5; ++round) {
         const auto start = std::chrono::steady_clock::now();
-        const SandboxOutcome r = runSandboxed(
-            [] {
-                const long total = tbb::parallel_reduce(
-                    tbb::blocked_range<int>(0, 1 << 20), 0L,
-                    [](const tbb::blocked_range<int> &range, long s) {
-                        for (int i = range.begin(); i != range.end(); ++i) s += i & 1;
-                        return s;
-                    },
-                    std::plus<long>());
-                return std::to_string(total);
-            },
-            {});
-        EXPECT_EQ(r.status, SandboxOutcome::Status::Ok) << int(r.status) << " " << r.stderrHead;
-        EXPECT_EQ(r.payload, std::to_string(1 << 19));
+        std::atomic<bool> stop{false};
+        std::thread busy([&] {
+            while (!stop) tbb::parallel_for(0, 10000, [&](int i) { sum += i % 3; });
+        });
+        std::vector<GridInfo> grids;
+        EXPECT_NO_THROW(grids = readGridInfo(file));
+        stop = true;
+        busy.join();
+        ASSERT_FALSE(grids.empty());
+        EXPECT_EQ(grids[0].name, "density");
         EXPECT_LT(secondsSince(start), 10.0);
-        tbb::parallel_for(0, 10000, [&](int i) { sum += i % 3; });  // workers busy again
     }
 }
 
