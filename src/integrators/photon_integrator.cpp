@@ -128,7 +128,7 @@ RGB PhotonIntegrator::finalGather(March &m, const Vec3 &x, const PhaseMix &phase
         // unless the environment is left to the photons.
         if (environmentByPhotons())
             for (const auto &light : scene_.lights)
-                if (light->isEnvironment()) F += beta * light->escapedRadiance(dIn);
+                if (light->isEnvironment()) F += beta * light->escapedRadiance(back.dir);
         return F;
     }
     if (!rc.scattered || beta.isBlack()) return F;
