@@ -7,13 +7,13 @@
 namespace vdbp {
 
 RGB Integrator::directLight(const Vec3 &p, const Vec3 &dOut, const PhaseMix &phase, Rng &rng,
-                            Media::Accessor &acc, bool skipEnvironment) const {
+                            Media::Accessor &acc, bool skipEnvironment, double phaseSampledWeight) const {
     RGB sum(0.0);
     for (const auto &light : scene_.lights) {
         if (skipEnvironment && light->isEnvironment()) continue;
         LiSample s;
         if (!light->sampleLi(p, dOut, phase, rng, s) || !(s.pdf > 0)) continue;
-        const double f = s.phaseSampled ? 1.0 : phase.eval(-s.wi, dOut) / s.pdf;
+        const double f = s.phaseSampled ? phaseSampledWeight : phase.eval(-s.wi, dOut) / s.pdf;
         if (!(f > 0) || shadowed(p, s.wi, s.dist)) continue;
         ++acc.counts.shadowRays;
         const RGB Tr = transmittance(scene_.media, acc, {p, s.wi}, 0.0, s.dist, rng);

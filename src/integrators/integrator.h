@@ -52,9 +52,12 @@ public:
 
 protected:
     /// Single-sample direct light at p from every light, with ratio-tracking transmittance:
-    /// Σ_l p(−wi → dOut) Li Tr / pdf.
+    /// Σ_l w_l p(−wi → dOut) Li Tr / pdf, where w_l = `phaseSampledWeight` for lights sampled
+    /// through the phase function (the environment; the path tracer's MIS weight, see
+    /// path_integrator.h) and 1 for the others.
     RGB directLight(const Vec3 &p, const Vec3 &dOut, const PhaseMix &phase, Rng &rng,
-                    Media::Accessor &acc, bool skipEnvironment = false) const;
+                    Media::Accessor &acc, bool skipEnvironment = false,
+                    double phaseSampledWeight = 1.0) const;
     /// Where a camera ray ends: the nearest visible light surface before tMax (its radiance in
     /// L, its distance returned), or kInfinity with L = environment radiance. `afterSpecular`:
     /// the ray left a mirror or glass, and sees every light (Light::intersectSpecular).

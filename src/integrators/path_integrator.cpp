@@ -14,6 +14,10 @@ RadianceSample PathIntegrator::Li(const Ray &cameraRay, Rng &rng, ThreadState &t
     bool camera = true;     // the camera ray's own segment
     bool primary = true;    // camera ray and its mirror/glass continuations (the AOVs' "direct")
     bool specular = false;  // left a specular surface since the last next-event estimation
+    // The ray left a medium vertex whose next-event estimation gave the phase-sampled lights
+    // (the environment) half their weight: if it escapes, it adds the other half (MIS).
+    bool misEscape = false;
+    bool misPrimary = false;  // ... and that vertex was the camera path's first (AOV "direct")
     for (int depth = 0; depth < scene_.settings.maxBounces; ++depth) {
         // Where the segment ends: the nearest surface, or — for rays that next-event estimation
         // did not cover (the camera's, and those after a mirror or glass) — a light.
@@ -37,8 +41,14 @@ RadianceSample PathIntegrator::Li(const Ray &cameraRay, Rng &rng, ThreadState &t
 
         if (rc.scattered) {
             if (camera) out.alpha = 1.0;
-            // Next-event estimation towards every light.
-            const RGB direct = beta * directLight(rc.position, -ray.dir, rc.phase, rng, ts.acc);
+            // Next-event estimation towards every light. The environment is sampled through the
+            // phase function, which is also how the path continues: the two estimators share
+            // the environment half and half (the power heuristic for two equal pdfs), unless
+            // the path cannot continue (max_bounces).
+            misEscape = depth + 1 < scene_.settings.maxBounces;
+            misPrimary = primary;
+            const RGB direct = beta * directLight(rc.position, -ray.dir, rc.phase, rng, ts.acc, false,
+                                                  misEscape ? 0.5 : 1.0);
             if (primary) out.direct += direct; else out.indirect += direct;
             // Continue along a phase-sampled direction.
             const double u1 = rng.uniform(), u2 = rng.uniform();
@@ -56,6 +66,10 @@ RadianceSample PathIntegrator::Li(const Ray &cameraRay, Rng &rng, ThreadState &t
                 } else {
                     out.indirect += beta * bgL;
                 }
+            } else if (misEscape) {
+                RGB Le(0.0);
+                for (const auto &light : scene_.lights) Le += light->phaseSampledRadiance(ray.dir);
+                if (misPrimary) out.direct += 0.5 * beta * Le; else out.indirect += 0.5 * beta * Le;
             }
             break;
         } else {
@@ -74,7 +88,7 @@ RadianceSample PathIntegrator::Li(const Ray &cameraRay, Rng &rng, ThreadState &t
             const bool isSpecular = mat.kind() == Material::Kind::Specular;
             beta *= s.weight * s.radianceScale;
             ray = spawnRay(hit, s.dir);
-            camera = false;
+            camera = misEscape = false;
             primary = primary && isSpecular;
             specular = isSpecular;
         }

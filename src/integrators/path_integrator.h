@@ -8,8 +8,14 @@
 // Spectral (delta) tracking on the shared majorant walk; emission σ_a·Le/σ̄ is collected at
 // every tentative collision (pbrt-v4); next-event estimation at every scattering vertex with
 // ratio-tracking transmittance; new directions by HG sampling; Russian roulette on the
-// throughput after three bounces. Lights are reached only by next-event estimation (and by
-// camera rays directly), so no light is counted twice.
+// throughput after three bounces. Lights are reached by next-event estimation (and by camera
+// rays directly), with one exception: the environment, which next-event estimation samples
+// through the phase function — the same density the path continues with — is shared between
+// the two by multiple importance sampling (power heuristic; equal pdfs give weights ½ and ½):
+// half the shadow ray's estimate, and half the environment a scattered ray reaches when it
+// escapes. In a dense medium the escaping path is the better estimator (in a white furnace it
+// alone would have no variance), in a thin one the ratio-tracked shadow ray; the mix halves the
+// spread of the worse. No light is counted twice.
 //
 // Surfaces (src/surfaces/): a free flight ends at the nearest surface. Occluders end the path;
 // diffuse surfaces take next-event estimation (shadow rays blocked by every surface, glass

@@ -24,6 +24,7 @@ public:
     PhotonEmission emitPhoton(Rng &rng) const override;
     RGB escapedRadiance(const Vec3 &) const override { return visible_ ? L_ : RGB(0.0); }
     RGB escapedSpecular(const Vec3 &) const override { return L_; }
+    RGB phaseSampledRadiance(const Vec3 &) const override { return L_; }
     const char *typeName() const override { return "environment"; }
     bool isEnvironment() const override { return true; }
     bool isDistant() const override { return true; }

@@ -57,6 +57,11 @@ public:
         return intersect(ray, tMax, t, L);
     }
     virtual RGB escapedSpecular(const Vec3 &dir) const { return escapedRadiance(dir); }
+    /// Radiance that a phase-sampled direction which escapes the scene receives from this light,
+    /// whatever `visible` says: what sampleLi estimates for a light it samples through the phase
+    /// function (`LiSample::phaseSampled`: the environment), 0 for the others. The path tracer
+    /// adds it to scattered rays that escape, weighted by multiple importance sampling.
+    virtual RGB phaseSampledRadiance(const Vec3 &dir) const { (void)dir; return RGB(0.0); }
     virtual const char *typeName() const = 0;
     /// Soft, scene-surrounding light (the environment): the photon integrator may leave it to
     /// the photon map entirely (render.environment_direct = "photons").

@@ -12,17 +12,20 @@
 //
 // Cost: a camera path that enters a cube of optical depth τ makes ~τ scattering events before it
 // leaves (a 1D random walk from the face, absorbed only at the faces), each with a next-event
-// ratio-tracking shadow ray, so spp falls with τ to keep each case near a second.
-// Measured (Release, seed 0, 8×8 pixels, on a loaded 2-core machine; mean ± stderr, wall time):
-//   τ        g = −0.9               g = 0                  g = 0.9                 time
-//   1e-3     1.00000                1.00000                1.00000                 < 0.1 s
-//   1e-2     1.00006                0.99991                1.00000                 < 0.1 s
-//   0.1      0.99997 ± 0.00025      1.00033 ± 0.00021      1.00007 ± 0.00028       0.1 s
-//   1        0.9981 ± 0.0012        0.9997 ± 0.0014        1.0006 ± 0.0013         0.3 s
-//   10       1.0010 ± 0.0033        1.0051 ± 0.0029        0.9998 ± 0.0023         0.8–1.0 s
-//   100      0.9917 ± 0.0065        0.9999 ± 0.0079        1.0019 ± 0.0063         1.1–1.6 s
-//   1000     1.011 ± 0.017          1.009 ± 0.025          0.9998 ± 0.017          1.1–1.8 s
-// At 64× the spp, τ = 1: 0.9991 ± 0.0006, 0.9996 ± 0.0007, 0.9995 ± 0.0006 (no bias at 0.1%).
+// ratio-tracking shadow ray, so spp falls with τ (up to τ = 10, about a second a case).
+// Measured (Release, seed 0, 8×8 pixels, on a loaded 2-core machine; mean ± stderr, CPU time),
+// with the environment shared between next-event estimation and escaping paths (MIS,
+// path_integrator.h), which halved every stderr below against next-event estimation alone:
+//   τ     spp    g = −0.9               g = 0                  g = 0.9                 CPU
+//   1e-3    64   1.00000                1.00000                1.00000                 < 0.01 s
+//   1e-2   256   1.00002                0.99995                0.99999                 < 0.01 s
+//   0.1   2048   0.99993 ± 0.00012      1.00012 ± 0.00010      1.00012 ± 0.00011       0.04 s
+//   1     4096   0.9998 ± 0.0006        0.9997 ± 0.0006        0.9999 ± 0.0006         0.25 s
+//   10    2048   1.0013 ± 0.0017        1.0016 ± 0.0015        0.9996 ± 0.0014         0.9 s
+//   100   1024   0.9985 ± 0.0018        0.9965 ± 0.0018        1.0021 ± 0.0018         4 s
+//   1000   640   0.9956 ± 0.0021        0.9971 ± 0.0027        0.9998 ± 0.0016         17–20 s
+// (Before the MIS, at τ = 100 / 1000 and 320 / 40 spp: stderr 0.0065–0.0079 / 0.017–0.025.)
+#include "io/read_sandbox.h"
 #include "support/furnace.h"
 
 #include <gtest/gtest.h>
@@ -53,10 +56,11 @@ std::string caseName(const testing::TestParamInfo<FurnaceCase> &info) {
 
 class PathFurnace : public testing::TestWithParam<FurnaceCase> {
 protected:
+    static bool reduced(const FurnaceCase &c) { return c.tau >= 100 && builtWithAddressSanitizer(); }
     /// The albedo-1 cube seen from +z, slightly off-axis; the view (14°) stays inside the cube.
     static SceneDesc scene(const FurnaceCase &c) {
         SceneDesc d = furnaceScene(c.g, c.tau, RenderSettings::Integrator::Path, 14.0, kRes);
-        d.render.spp = c.spp;
+        d.render.spp = reduced(c) ? c.spp / 8 : c.spp;
         return d;
     }
 };
@@ -115,7 +119,7 @@ TEST_P(PathFurnace, ImageMeanIsOne) {
 
     EXPECT_TRUE(L.finite);
     EXPECT_GE(L.min, 0.0);
-    EXPECT_NEAR(L.mean, 1.0, c.tolerance);
+    EXPECT_NEAR(L.mean, 1.0, reduced(c) ? 0.05 : c.tolerance);
     // The cube is really there: its transmittance is e^{−τ·(path length)} ≤ e^{−τ}.
     EXPECT_LT(T.mean, std::exp(-c.tau) + 0.01);
     // Below τ = 0.1 few paths scatter and the rare second scatterings make the pixel values so
@@ -126,16 +130,18 @@ TEST_P(PathFurnace, ImageMeanIsOne) {
     }
 }
 
-// spp per optical depth: ≲ 2 s a case on 2 cores. The 1% is asserted up to τ = 10; at
-// τ = 100 and 1000 a path costs ~0.1 ms and ~0.7 ms and carries a per-sample standard deviation
-// of ~1, so 1% at 4σ would take ~15 s and ~110 s a case: there the bound is the 5σ one.
+// spp per optical depth: ≲ 2 s a case on 2 cores up to τ = 10. At τ = 100 and 1000 a path costs
+// ~0.1 ms and ~0.7 ms (it scatters ~τ times) and carries a per-sample standard deviation of
+// ~0.5 (~1 before the environment's MIS): 1% there takes the spp below, several seconds a case.
+// Under AddressSanitizer (several times slower) those two depths run at 1/8 of the spp and are
+// held to 5% (and the 5σ bound).
 constexpr FurnaceCase kCases[] = {
     {-0.9, 1e-3, 64, 0.01},  {0.0, 1e-3, 64, 0.01},  {0.9, 1e-3, 64, 0.01},
     {-0.9, 1e-2, 256, 0.01}, {0.0, 1e-2, 256, 0.01}, {0.9, 1e-2, 256, 0.01},
     {-0.9, 0.1, 2048, 0.01}, {0.0, 0.1, 2048, 0.01}, {0.9, 0.1, 2048, 0.01},
     {-0.9, 1.0, 4096, 0.01}, {0.0, 1.0, 4096, 0.01}, {0.9, 1.0, 4096, 0.01},
     {-0.9, 10.0, 2048, 0.01}, {0.0, 10.0, 2048, 0.01}, {0.9, 10.0, 2048, 0.01},
-    {-0.9, 100.0, 320, 0.04}, {0.0, 100.0, 320, 0.04}, {0.9, 100.0, 320, 0.04},
-    {-0.9, 1000.0, 40, 0.10}, {0.0, 1000.0, 40, 0.10}, {0.9, 1000.0, 40, 0.10},
+    {-0.9, 100.0, 1024, 0.01}, {0.0, 100.0, 1024, 0.01}, {0.9, 100.0, 1024, 0.01},
+    {-0.9, 1000.0, 640, 0.01}, {0.0, 1000.0, 640, 0.01}, {0.9, 1000.0, 640, 0.01},
 };
 INSTANTIATE_TEST_SUITE_P(AlbedoOne, PathFurnace, testing::ValuesIn(kCases), caseName);
