@@ -116,6 +116,12 @@ def photon_sweep(config):
         runs.append(dict(PHOTON_BASE, spp=spp))
     runs.append(dict(PHOTON_BASE, photons=1000000, spp=4))
     runs.append(dict(PHOTON_BASE, photons=50000, gather_k=16, step=2.0, spp=1))
+    # The final gather (the default) reads the map one scattering back, so fewer photons may do;
+    # and the plain gather (Jensen & Christensen's estimate at the gather point) for comparison.
+    runs.append(dict(PHOTON_BASE, photons=20000))
+    runs.append(dict(PHOTON_BASE, photons=50000, spp=4))
+    for extra in ({}, {"photons": 1000000}, {"spp": 8}, {"photons": 1000000, "spp": 4}):
+        runs.append(dict(PHOTON_BASE, final_gather=False, **extra))
     return runs
 
 
@@ -235,7 +241,7 @@ def reference_key(version, scene, res, spp):
 
 def reference(tools, cache_dir, name, scene, res, spp):
     """The path reference at `spp`, rendered once per key; returns the (H, W, 3) array."""
-    key = reference_key(tools["version"], scene, res, spp)
+    key = reference_key("" if REFS["any_version"] else tools["version"], scene, res, spp)
     pfm = os.path.join(cache_dir, "%s-%s.pfm" % (name, key))
     if os.path.exists(pfm):
         print("  reference: cached %s" % os.path.relpath(pfm), flush=True)
@@ -267,6 +273,9 @@ def measure_ours(tools, work, name, scene, res, ref, method, params, repeat=1):
                        params["gather_k"], params["step"])
         label = "N=%dk k=%d step=%g spp=%d" % (params["photons"] // 1000, params["gather_k"],
                                                 params["step"], params["spp"])
+        if not params.get("final_gather", True):
+            cmd += ["--set", "render.final_gather=false"]
+            label += " plain"
     else:
         cmd = ours_cmd(tools, scene, res, exr, "path", params["spp"])
         label = "spp=%d" % params["spp"]
@@ -295,6 +304,7 @@ def measure_ours(tools, work, name, scene, res, ref, method, params, repeat=1):
 # ---------------------------------------------------------------------------------------------
 
 TIME = {"key": "wall_s"}  # the time the fronts, the plot and the summary use (--time)
+REFS = {"any_version": False}  # --any-version-references
 
 
 def pareto(rows):
@@ -582,8 +592,14 @@ def main():
                          "process, steadier on a shared machine)")
     ap.add_argument("--repeat", type=int, default=1,
                     help="run each of ours N times and keep the shortest wall time")
+    ap.add_argument("--any-version-references", action="store_true",
+                    help="key the cached references by scene and settings only, not by the "
+                         "renderer's version: reuse a reference across changes that you know leave "
+                         "the path tracer's expected image unchanged (it is unbiased; a new "
+                         "reference only redraws its noise)")
     args = ap.parse_args()
     TIME["key"] = args.time + "_s"
+    REFS["any_version"] = args.any_version_references
 
     if args.from_csv:
         replot(args)

@@ -134,7 +134,6 @@ RGB PhotonIntegrator::finalGather(March &m, const Vec3 &x, const PhaseMix &phase
     if (!rc.scattered || beta.isBlack()) return F;
     // At x': the direct light and the photon estimate of the indirect light, both as ∫p·L
     // towards x (the photon estimate is σ_s·∫p·L: divided by σ_s(x')).
-    const MediumPoint mq = media.sample(rc.position, m.ts.acc, false);
     // (One shadow ray: more did not lower the noise of an albedo-1 cube at depth 4, g = 0.9.)
     RGB Ls = directLight(rc.position, dIn, rc.phase, m.rng, m.ts.acc, environmentByPhotons());
     double r = 0;
@@ -142,8 +141,8 @@ RGB PhotonIntegrator::finalGather(March &m, const Vec3 &x, const PhaseMix &phase
     RGB E = scene_.photons->estimate(rc.position, dIn, rc.phase, st.gatherK, st.maxGatherRadius,
                                      m.ts.scratch, &r, st.gatherPhaseOrder);
     if (r > 0) m.lastRadius = r;
-    if (r > 0 && st.densityNormalizedGather) E *= densityRatio(rc.position, r, mq.sigmaS, m.ts.acc);
-    for (int c = 0; c < 3; ++c) Ls[c] += mq.sigmaS[c] > 0 ? E[c] / mq.sigmaS[c] : 0.0;
+    if (r > 0 && st.densityNormalizedGather) E *= densityRatio(rc.position, r, rc.sigmaS, m.ts.acc);
+    for (int c = 0; c < 3; ++c) Ls[c] += rc.sigmaS[c] > 0 ? E[c] / rc.sigmaS[c] : 0.0;
     return F + beta * Ls;
 }
 

@@ -143,6 +143,7 @@ struct RealCollision {
     bool scattered = false, escaped = false;
     Vec3 position;
     PhaseMix phase;
+    RGB sigmaS{0.0};  ///< the scattering coefficient there
 };
 
 /// Spectral tracking along `ray` in [0, tMax] to the next real collision, updating `beta`.
@@ -161,6 +162,7 @@ RealCollision trackToCollision(const Media &media, Media::Accessor &acc, const R
             rc.scattered = true;
             rc.position = ray.at(t);
             rc.phase = mp.phase;
+            rc.sigmaS = mp.sigmaS;
         }
         return false;
     };
