@@ -2,6 +2,7 @@
 #include "io/vdb_reader.h"
 
 #include "core/error.h"
+#include "io/grid_info_wire.h"
 #include "io/read_sandbox.h"
 #include "io/vdb_file_check.h"
 
@@ -446,51 +447,6 @@ std::string readInSandbox(const std::string &file, const std::string &what,
                                ")");
 }
 
-// GridInfo through the child's pipe: fixed-size fields as bytes, strings length-prefixed.
-template <class T> void put(std::string &out, const T &v) {
-    static_assert(std::is_trivially_copyable_v<T>);
-    out.append(reinterpret_cast<const char *>(&v), sizeof(T));
-}
-void put(std::string &out, const std::string &s) {
-    put(out, uint64_t(s.size()));
-    out += s;
-}
-template <class T> void get(const std::string &in, size_t &at, T &v) {
-    static_assert(std::is_trivially_copyable_v<T>);
-    if (at + sizeof(T) > in.size()) throw Error(kExitRenderFailure, "short sandbox report");
-    std::memcpy(&v, in.data() + at, sizeof(T));
-    at += sizeof(T);
-}
-void get(const std::string &in, size_t &at, std::string &s) {
-    uint64_t n = 0;
-    get(in, at, n);
-    if (n > in.size() - at) throw Error(kExitRenderFailure, "short sandbox report");
-    s = in.substr(at, n);
-    at += n;
-}
-template <class Io> void fields(GridInfo &g, Io &&io) {
-    io(g.name), io(g.type), io(g.gridClass), io(g.voxelSize), io(g.activeIndexBBox);
-    io(g.worldMin), io(g.worldMax), io(g.valueMin), io(g.valueMax), io(g.background);
-    io(g.activeVoxels), io(g.memoryBytes), io(g.savedAsHalf);
-}
-
-std::string encodeInfos(std::vector<GridInfo> infos) {
-    std::string out;
-    put(out, uint64_t(infos.size()));
-    for (GridInfo &g : infos) fields(g, [&](const auto &v) { put(out, v); });
-    return out;
-}
-
-std::vector<GridInfo> decodeInfos(const std::string &in) {
-    size_t at = 0;
-    uint64_t n = 0;
-    get(in, at, n);
-    if (n > in.size()) throw Error(kExitRenderFailure, "short sandbox report");
-    std::vector<GridInfo> infos(n);
-    for (GridInfo &g : infos) fields(g, [&](auto &v) { get(in, at, v); });
-    return infos;
-}
-
 /// The entry of a sandbox child exec'd afresh: runs before main in any program
 /// that links this file, does the request's read, reports it and exits; elsewhere a no-op.
 __attribute__((constructor)) void sandboxChildEntry() {
@@ -499,7 +455,7 @@ __attribute__((constructor)) void sandboxChildEntry() {
     runSandboxChild([&]() -> std::string {
         initializeOpenVdb();
         if (request.size() == 2 && request[0] == "info")
-            return encodeInfos(readGridInfoDirect(request[1]));
+            return encodeGridInfos(readGridInfoDirect(request[1]));
         if (request.size() == 5 && request[0] == "scalar") {
             readScalarGridDirect(request[1], request[2], request[3], /*fixValues=*/false,
                                  /*levelSetAsFog=*/request[4] == "levelset-as-fog");
@@ -538,7 +494,7 @@ std::vector<GridInfo> readGridInfo(const std::string &file) {
         return readGridInfoDirect(file);
     }
     // The child's summaries are all the parent needs: the file is read once, in the child.
-    return decodeInfos(readInSandbox(file, "", {"info", file}));
+    return decodeGridInfos(readInSandbox(file, "", {"info", file}));
 }
 
 ScalarGrid readScalarGrid(const std::string &file, const std::string &gridName,

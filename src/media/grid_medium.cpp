@@ -79,6 +79,32 @@ Box3 GridMedium::worldBoxOfIndexBox(const Affine &indexToWorld, const openvdb::C
     return w;
 }
 
+namespace {
+/// openvdb::tools::BoxSampler::sample with a fast path: where the 2×2×2 stencil lies inside one
+/// 8³ leaf (7 of 8 positions on each axis, (7/8)³ ≈ 67% of lookups), one leaf probe and eight
+/// reads from its buffer instead of eight accessor probes; where no leaf holds the stencil, the
+/// tile (or background) value shared by the whole 8³ block. The same eight values and
+/// BoxSampler's own interpolation, so the result is bit for bit BoxSampler's.
+float sampleTrilinear(openvdb::FloatGrid::ConstAccessor &acc, const Vec3 &idx) {
+    using openvdb::tools::BoxSampler;
+    const openvdb::Vec3i i = openvdb::tools::local_util::floorVec3(idx);
+    const openvdb::Coord ijk(i.x(), i.y(), i.z());
+    constexpr int kMask = int(openvdb::FloatTree::LeafNodeType::DIM) - 1;
+    if ((ijk.x() & kMask) == kMask || (ijk.y() & kMask) == kMask || (ijk.z() & kMask) == kMask)
+        return BoxSampler::sample(acc, idx);
+    const auto *leaf = acc.probeConstLeaf(ijk);
+    if (!leaf) return acc.getValue(ijk);
+    using Leaf = openvdb::FloatTree::LeafNodeType;
+    const float *v = leaf->buffer().data();
+    const openvdb::Index o = Leaf::coordToOffset(ijk);
+    constexpr openvdb::Index dx = 1u << (2 * Leaf::LOG2DIM), dy = 1u << Leaf::LOG2DIM, dz = 1;
+    float data[2][2][2] = {{{v[o], v[o + dz]}, {v[o + dy], v[o + dy + dz]}},
+                           {{v[o + dx], v[o + dx + dz]}, {v[o + dx + dy], v[o + dx + dy + dz]}}};
+    const openvdb::Vec3R uvw = idx - openvdb::Vec3R(i.x(), i.y(), i.z());
+    return BoxSampler::trilinearInterpolation(data, uvw);
+}
+}  // namespace
+
 GridMedium::Accessor GridMedium::accessor() const {
     Accessor a{density_->getConstAccessor(), std::nullopt, std::nullopt};
     if (emission_) a.emission.emplace(emission_->getConstAccessor());
@@ -88,7 +114,7 @@ GridMedium::Accessor GridMedium::accessor() const {
 
 double GridMedium::density(const Vec3 &pWorld, Accessor &acc) const {
     const Vec3 idx = worldToIndex_.apply(pWorld);
-    return double(openvdb::tools::BoxSampler::sample(acc.density, idx)) * densityScale_;
+    return double(sampleTrilinear(acc.density, idx)) * densityScale_;
 }
 
 double GridMedium::minDensityIn(const Box3 &world, Accessor &acc, long maxVoxels) const {
@@ -125,7 +151,7 @@ double GridMedium::minDensityIn(const Box3 &world, Accessor &acc, long maxVoxels
 RGB GridMedium::emittedRadiance(const Vec3 &pWorld, Accessor &acc) const {
     if (!emission_) return RGB(0.0);
     const Vec3 idx = emissionWorldToIndex_.apply(pWorld);
-    const double v = double(openvdb::tools::BoxSampler::sample(*acc.emission, idx));
+    const double v = double(sampleTrilinear(*acc.emission, idx));
     if (!(v > 0)) return RGB(0.0);
     if (emissionDesc_.mode == EmissionDesc::Mode::Color)
         return emissionDesc_.color * (emissionDesc_.scale * v);
@@ -138,7 +164,7 @@ RGB GridMedium::emissionSource(const Vec3 &pWorld, double density, Accessor &acc
     double d = density;
     if (mask_) {
         const Vec3 idx = maskWorldToIndex_.apply(pWorld);
-        d = double(openvdb::tools::BoxSampler::sample(*acc.mask, idx)) * densityScale_;
+        d = double(sampleTrilinear(*acc.mask, idx)) * densityScale_;
     }
     if (!(d > 0)) return RGB(0.0);
     return sigmaA_ * d * emittedRadiance(pWorld, acc);
