@@ -39,6 +39,15 @@ struct PhotonIntegrator::March {
     bool done = false;
 };
 
+bool PhotonIntegrator::useFinalGather() const {
+    // Not with surfaces: final-gather rays do not follow mirrors and glass, so they would miss
+    // the volume caustics the direct estimate holds. "auto": not in emitting media, where the
+    // back ray's collision estimate of the emission along it is far noisier than the emitted
+    // photons in the map (the fireball sample, 200k photons, 2 spp: relMSE 1.0e-2 final-gathered,
+    // 1.5e-3 plain).
+    return !scene_.surfaces && scene_.settings.finalGather.value_or(!scene_.media.hasEmission());
+}
+
 bool PhotonIntegrator::environmentByPhotons() const {
     return scene_.settings.environmentByPhotons && scene_.photons && scene_.photons->size();
 }
@@ -83,9 +92,7 @@ RGB PhotonIntegrator::gatherAt(March &m, double a, double h, double weight) cons
     }
     if (mp.sigmaS.isBlack()) return RGB(0.0);
     const RGB sigmaT = mp.sigmaT();
-    // Not with surfaces: final-gather rays do not follow mirrors and glass, so they would miss
-    // the volume caustics the direct estimate holds.
-    if (st.finalGather && !scene_.surfaces) {
+    if (useFinalGather()) {
         // ω(x)·∫p·L_in by one phase-sampled ray (per unit length: σ_s(x)·∫p·L_in).
         const RGB F = finalGather(m, x, mp.phase);
         if (!st.densityNormalizedGather) return mp.sigmaS * F / p;

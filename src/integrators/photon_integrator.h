@@ -38,7 +38,10 @@
 // (tests/integrators/test_convergence.cpp) relMSE against the path reference 0.0043 → 0.0007 at
 // 1e4 photons. It costs one spectral-tracking flight per gather; its camera-sample noise is
 // higher (isotropic cube at depth 4: 0.971 … 1.025 against 0.986 … 1.011 plain at 128 spp).
-// `final_gather: false` is Jensen & Christensen's direct estimate.
+// `final_gather: false` is Jensen & Christensen's direct estimate; the default, "auto", is the
+// final gather except in emitting media: there the back ray gathers the emission along it by
+// spectral tracking's collision estimate, which is far noisier than the emitted photons the
+// plain estimate reads (fireball sample, 200k photons, 2 spp: relMSE 1.0e-2 against 1.5e-3).
 // Shadow rays and gathers are Russian-rouletted by the share w = T·(1 − e^{−σ_t Δ}) of the ray's
 // radiance a step can add: taken with probability min(1, w/0.01), weighted by 1/p. Unbiased;
 // since Σw ≤ 1 a ray makes about 100 such evaluations at most however fine the steps (measured
@@ -88,6 +91,8 @@ private:
     /// render.final_gather: ∫p(dIn → dOut)·L_in(x, dIn) dIn from one phase-sampled ray back to the
     /// next scattering x', where the direct light and the photon estimate are taken.
     RGB finalGather(March &m, const Vec3 &x, const PhaseMix &phase) const;
+    /// render.final_gather, "auto" resolved: on unless the media emit; never with surfaces.
+    bool useFinalGather() const;
     /// Environment light left to the photon map (no shadow rays towards it).
     bool environmentByPhotons() const;
     double densityRatio(const Vec3 &x, double r, const RGB &sigmaS, Media::Accessor &acc) const;

@@ -301,6 +301,14 @@ bool ParamDict::getBool(const std::string &key, bool def) const {
     return v->get<bool>();
 }
 
+std::optional<bool> ParamDict::getBoolOrAuto(const std::string &key, std::optional<bool> def) const {
+    const json *v = lookup(key, false);
+    if (!v) return def;
+    if (v->is_boolean()) return v->get<bool>();
+    if (v->is_string() && v->get<std::string>() == "auto") return std::nullopt;
+    throw typeError(key, "true, false or \"auto\"", *v);
+}
+
 std::string ParamDict::getString(const std::string &key, const std::string &def) const {
     const json *v = lookup(key, false);
     if (!v) return def;

@@ -80,6 +80,8 @@ public:
     long long getInt64(const std::string &key, long long def,
                        const ParamRange &range = ParamRange::any()) const;
     bool getBool(const std::string &key, bool def) const;
+    /// true, false or the string "auto" (nullopt).
+    std::optional<bool> getBoolOrAuto(const std::string &key, std::optional<bool> def) const;
     std::string getString(const std::string &key, const std::string &def) const;
     std::string requireString(const std::string &key) const;
     /// A string that must be one of `allowed`; the error lists them.

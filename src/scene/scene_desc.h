@@ -104,7 +104,9 @@ struct RenderSettings {
     int surfaceGatherK = 64;     ///< photons per estimate of the surface global photon map
     int causticGatherK = 32;     ///< photons per estimate of the surface caustic photon map
     int gatherPhaseOrder = -1;   ///< −1 exact HG in the gather; 0..3 band-limited (less noise)
-    bool finalGather = true;     ///< photon integrator: photon estimates one scattering further back
+    /// Photon integrator: photon estimates one scattering further back. nullopt ("auto"): on,
+    /// except in media with emission (photon_integrator.h says why).
+    std::optional<bool> finalGather;
     int shadowRays = 1;          ///< photon integrator: shadow rays per light at each march step
     int spp = 16;                ///< camera samples per pixel
     uint64_t seed = 0;

@@ -425,7 +425,7 @@ RenderSettings parseRender(ParamDict d) {
     r.causticGatherK = d.getInt("caustic_gather_k", r.causticGatherK, R::atLeast(1));
     r.gatherPhaseOrder = d.getInt("gather_phase_order", r.gatherPhaseOrder, ParamRange::closed(-1, 3));
     r.shadowRays = d.getInt("shadow_rays", r.shadowRays, R::closed(1, 1024));
-    r.finalGather = d.getBool("final_gather", r.finalGather);
+    r.finalGather = d.getBoolOrAuto("final_gather", r.finalGather);
     r.spp = d.getInt("spp", r.spp, R::atLeast(1));
     r.seed = uint64_t(d.getInt64("seed", (long long)r.seed, R::atLeast(0)));
     r.step = d.getDouble("step", r.step, R::above(0));
