@@ -478,3 +478,18 @@ TEST(FramePattern, AllStyles) {
 
 }  // namespace
 }  // namespace vdbp
+
+TEST(SceneLoader, FinalGatherIsTrueFalseOrAuto) {
+    const auto fg = [](const std::string &v) {
+        return parse(R"({"volumes": [{"file": "f.vdb"}], "render": {"final_gather": )" + v + "}}")
+            .render.finalGather;
+    };
+    EXPECT_FALSE(parse(R"({"volumes": [{"file": "f.vdb"}]})").render.finalGather.has_value());  // auto
+    EXPECT_FALSE(fg(R"("auto")").has_value());
+    EXPECT_EQ(fg("true"), std::optional<bool>(true));
+    EXPECT_EQ(fg("false"), std::optional<bool>(false));
+    const std::string err =
+        parseError(R"({"volumes": [{"file": "f.vdb"}], "render": {"final_gather": "sometimes"}})");
+    EXPECT_NE(err.find("render.final_gather"), std::string::npos) << err;
+    EXPECT_NE(err.find("\"auto\""), std::string::npos) << err;
+}
