@@ -257,6 +257,10 @@ bool renderFrame(const RenderOptions &o) {
     verbose("pass 2 work: ", w.marchSteps, " march steps, ", w.densityLookups, " density lookups, ",
             w.emissionLookups, " emission lookups, ", w.shadowRays, " shadow rays, ", w.photonQueries,
             " photon queries");
+    if (rstats.seconds > 0)
+        verbose("pass 2 threads: ", rstats.threads, ", ", rstats.tiles, " tiles, busy ",
+                100.0 * rstats.busySeconds / (rstats.seconds * rstats.threads),
+                " % of the threads' wall time (the rest idle at the frame's end or taken by other processes)");
     sum << "  total       " << secondsSince(tStart) << " s, peak memory " << formatBytes(peakMemoryBytes()) << "\n";
     // The farm's line: one per frame, last (docs/farm.md).
     char done[64];

@@ -4,6 +4,8 @@
 
 #include <tbb/blocked_range2d.h>
 #include <tbb/parallel_for.h>
+#include <tbb/global_control.h>
+#include <tbb/task_arena.h>
 
 #include <atomic>
 #include <stdexcept>
@@ -56,12 +58,16 @@ Image renderImage(const Camera &camera, const Integrator &integrator, const Rend
     std::atomic<uint64_t> done{0};
     const int spp = std::max(1, st.spp);
     std::mutex workMutex;
-    stats.work = WorkCounts{};
+    stats = RenderLoopStats{};
+    stats.threads = int(std::min<size_t>(size_t(tbb::this_task_arena::max_concurrency()),
+                                         tbb::global_control::active_value(
+                                             tbb::global_control::max_allowed_parallelism)));
 
     tbb::parallel_for(
         tbb::blocked_range2d<int>(win.y0, win.y1, kTile, win.x0, win.x1, kTile),
         [&](const tbb::blocked_range2d<int> &r) {
             if (cancelled()) return;
+            const auto tileStart = std::chrono::steady_clock::now();
             ThreadState ts = integrator.makeThreadState();
             for (int y = r.rows().begin(); y != r.rows().end(); ++y) {
                 for (int x = r.cols().begin(); x != r.cols().end(); ++x) {
@@ -108,6 +114,9 @@ Image renderImage(const Camera &camera, const Integrator &integrator, const Rend
             {
                 const std::lock_guard<std::mutex> lock(workMutex);
                 stats.work += ts.acc.counts;
+                stats.busySeconds +=
+                    std::chrono::duration<double>(std::chrono::steady_clock::now() - tileStart).count();
+                ++stats.tiles;
             }
             const uint64_t d = done.fetch_add(uint64_t(r.rows().size()) * r.cols().size()) +
                                uint64_t(r.rows().size()) * r.cols().size();

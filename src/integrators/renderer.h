@@ -13,6 +13,11 @@ struct RenderLoopStats {
     double seconds = 0;
     uint64_t cameraSamples = 0;
     WorkCounts work;  ///< summed over the threads
+    int threads = 1;          ///< worker threads the loop could use (TBB's arena concurrency)
+    uint64_t tiles = 0;       ///< pieces of the frame the threads took (one ThreadState each)
+    double busySeconds = 0;   ///< wall time summed over the pieces: busy / (seconds · threads) is
+                              ///< how much of the threads' time went on pixels (the rest: idle at
+                              ///< the end of the frame, start-up, or time taken by other processes)
 };
 
 /// @brief Part of the frame: pixels x0 <= x < x1, y0 <= y < y1 (top-left origin).
