@@ -65,5 +65,14 @@ if(VDB_PHOTON_BUILD_TESTS)
                      --build ${CMAKE_BINARY_DIR} --out ${CMAKE_BINARY_DIR}/bench-ci
              WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
     set_tests_properties(bench_error_smoke PROPERTIES TIMEOUT 120 LABELS bench)
+    # The scaling benchmark in its tiny configuration (tools/bench_scaling.py --config ci: the
+    # cloud at 32x24 and smaller, 10k-20k photons, threads 1 and 2; ~2 s): it checks that the
+    # CSV is well-formed, every time, memory and count finite, and the 1- and 2-thread images bit
+    # for bit equal; never a time's value.
+    add_test(NAME bench_scaling_smoke
+             COMMAND ${VDBP_DEBIAN_PYTHON3} ${PROJECT_SOURCE_DIR}/tools/bench_scaling.py --config ci
+                     --build ${CMAKE_BINARY_DIR} --out ${CMAKE_BINARY_DIR}/bench-scaling-ci
+             WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+    set_tests_properties(bench_scaling_smoke PROPERTIES TIMEOUT 120 LABELS bench)
   endif()
 endif()

@@ -65,11 +65,13 @@ import bench_error as be  # noqa: E402  (run_child, load_average, find_tools, re
 
 CSV_FIELDS = ["part", "scene", "integrator", "threads", "rep", "width", "height", "pixels", "spp",
               "photons", "photons_stored", "wall_s", "cpu_s", "peak_rss_mib", "load_s", "pass1_s",
-              "kdtree_s", "pass2_s", "total_s", "other_s", "startup_s", "busy_pct", "tiles",
+              "kdtree_s", "pass2_s", "total_s", "other_s", "startup_s", "load_cpu_s",
+              "pass1_cpu_s", "kdtree_cpu_s", "pass2_cpu_s", "frame_cpu_s", "busy_pct", "tiles",
               "load_avg_before", "load_avg_after", "others_cores", "identical"]
 NUMERIC = ["threads", "rep", "width", "height", "pixels", "spp", "photons", "photons_stored",
            "wall_s", "cpu_s", "peak_rss_mib", "load_s", "pass1_s", "kdtree_s", "pass2_s",
-           "total_s", "other_s", "startup_s", "busy_pct", "tiles", "load_avg_before",
+           "total_s", "other_s", "startup_s", "load_cpu_s", "pass1_cpu_s", "kdtree_cpu_s",
+           "pass2_cpu_s", "frame_cpu_s", "busy_pct", "tiles", "load_avg_before",
            "load_avg_after", "others_cores"]
 
 
@@ -117,13 +119,22 @@ PATTERNS = {
     "pass2_s": re.compile(r"^  pass 2\s+" + _NUM + r" s: (\d+) camera samples", re.M),
     "total_s": re.compile(r"^  total\s+" + _NUM + r" s", re.M),
     "busy": re.compile(r"pass 2 threads: (\d+), (\d+) tiles, busy " + _NUM + r" %"),
+    "cpu": re.compile(r"cpu time \(all threads\): load " + _NUM + r" s, pass 1 " + _NUM +
+                      r" s, kd-tree " + _NUM + r" s, pass 2 " + _NUM + r" s, frame " + _NUM + r" s"),
 }
 
 
 def parse_summary(text):
     """The pass times of `vdb_photon render -v`'s summary (s). A pass that did not run is 0."""
     r = {"load_s": 0.0, "pass1_s": 0.0, "kdtree_s": 0.0, "pass2_s": 0.0, "total_s": math.nan,
-         "photons_stored": 0, "busy_pct": math.nan, "tiles": 0}
+         "photons_stored": 0, "busy_pct": math.nan, "tiles": 0, "load_cpu_s": math.nan,
+         "pass1_cpu_s": math.nan, "kdtree_cpu_s": math.nan, "pass2_cpu_s": math.nan,
+         "frame_cpu_s": math.nan}
+    m = PATTERNS["cpu"].search(text)
+    if m:
+        for i, k in enumerate(("load_cpu_s", "pass1_cpu_s", "kdtree_cpu_s", "pass2_cpu_s",
+                               "frame_cpu_s")):
+            r[k] = float(m.group(i + 1))
     m = PATTERNS["load_s"].search(text)
     if m:
         r["load_s"] = float(m.group(1))
@@ -285,16 +296,44 @@ def group(rows, *keys):
     return out
 
 
+def finite_or(v, d=0.0):
+    return v if isinstance(v, (int, float)) and math.isfinite(v) else d
+
+
+def rest_cpu(r):
+    """CPU time outside the four passes: start-up, OCIO, scene description, EXR write, exit."""
+    return max(0.0, r["cpu_s"] - sum(finite_or(r[k]) for k in
+                                     ("load_cpu_s", "pass1_cpu_s", "kdtree_cpu_s", "pass2_cpu_s")))
+
+
+def projection(one, two):
+    """The 2-thread speed-up an otherwise idle machine would give, from CPU times (which the
+    load barely changes): one thread takes its CPU time; two take the serial parts' CPU time
+    (load, kd-tree, the rest) plus the parallel passes' 2-thread CPU time shared over two threads,
+    pass 2 at its measured busy share. The kd-tree is counted serial (its FLANN build is; the
+    Morton sort's parallel part is small)."""
+    c1 = {k: med(one, k) for k in ("load_cpu_s", "pass1_cpu_s", "kdtree_cpu_s", "pass2_cpu_s")}
+    if not all(math.isfinite(v) for v in c1.values()):
+        return math.nan
+    rest1 = statistics.median(rest_cpu(r) for r in one)
+    t1 = sum(c1.values()) + rest1
+    busy = finite_or(med(two, "busy_pct"), 100.0) / 100.0
+    t2 = (c1["load_cpu_s"] + c1["kdtree_cpu_s"] + rest1 + med(two, "pass1_cpu_s") / 2 +
+          med(two, "pass2_cpu_s") / (2 * max(busy, 0.5)))
+    return t1 / t2 if t2 > 0 else math.nan
+
+
 def summarise_threads(rows, trusted_start, max_other):
     lines = []
     if not rows:
         return lines
-    lines.append("THREADS: the same render at --threads 1 and 2 (min / median process wall over "
+    lines.append("THREADS: the same render at --threads 1 and 2 (process wall: min and median over "
                  "%d interleaved runs each)" % (max(r["rep"] for r in rows) + 1))
-    lines.append("  %-9s %-6s %7s %7s %7s %7s | speed-up %5s %5s | per pass (min/min): %5s %5s "
-                 "%5s %5s %5s | cpu2/cpu1 | amdahl | busy2 | MiB1/MiB2 | same | others | verdict"
-                 % ("scene", "integr", "t1 min", "t2 min", "t1 med", "t2 med", "min", "med",
-                    "load", "pass1", "kdtr", "pass2", "other"))
+    lines.append("  %-9s %-6s %6s %6s %6s %6s | speed-up  %5s %5s | per pass (wall, min/min) %5s "
+                 "%5s %5s %5s | cpu/wall@2 %4s %4s | cpu2/cpu1 | proj  | busy2 | MiB 1/2   | same "
+                 "| others | verdict" % ("scene", "integr", "t1 min", "t2 min", "t1 med", "t2 med",
+                                        "min", "med", "load", "pass1", "kdtr", "pass2", "p1",
+                                        "p2"))
     all_ok, all_trusted = True, True
     for (scene, integ), rs in group(rows, "scene", "integrator").items():
         one = [r for r in rs if r["threads"] == 1]
@@ -307,45 +346,52 @@ def summarise_threads(rows, trusted_start, max_other):
         def ratio(key):
             a, b = best(one, key), best(two, key)
             return ("%5.2f" % (a / b)) if b > 1e-4 and a > 1e-4 else "    -"
-        # Amdahl: what two ideal threads would give from the 1-thread pass times, with load,
-        # kd-tree, setup/write (other) and process start-up/exit serial, passes 1 and 2 parallel.
-        o = min(one, key=lambda r: r["wall_s"])
-        serial = o["load_s"] + o["kdtree_s"] + o["other_s"] + o["startup_s"]
-        par = o["pass1_s"] + o["pass2_s"]
-        amdahl = o["wall_s"] / (serial + par / 2) if serial + par > 0 else math.nan
+
+        def par(cpu, wall):
+            c, w = med(two, cpu), med(two, wall)
+            return ("%4.2f" % (c / w)) if w > 1e-3 and math.isfinite(c) else "   -"
         others = max(r["others_cores"] for r in rs)
         trusted = trusted_start and others <= max_other
         ok = s_min >= 1.8
         all_ok &= ok
         all_trusted &= trusted
         verdict = ("%s 1.8x" % (">=" if ok else "< ")) + ("" if trusted else " UNTRUSTED (load)")
-        lines.append("  %-9s %-6s %7.2f %7.2f %7.2f %7.2f | %13.2fx %5.2f | %28s %s %s %s %s | %9.2f | "
-                     "%5.2fx | %4.0f%% | %4.0f/%-4.0f | %-4s | %6.2f | %s" %
+        lines.append("  %-9s %-6s %6.2f %6.2f %6.2f %6.2f | %8.2fx %5.2f | %30s %s %s %s | "
+                     "%10s %s | %9.2f | %4.2fx | %4.0f%% | %4.0f/%-4.0f | %-4s | %6.2f | %s" %
                      (scene, integ, best(one, "wall_s"), best(two, "wall_s"), med(one, "wall_s"),
                       med(two, "wall_s"), s_min, s_med, ratio("load_s"), ratio("pass1_s"),
-                      ratio("kdtree_s"), ratio("pass2_s"), ratio("other_s"),
-                      med(two, "cpu_s") / med(one, "cpu_s"), amdahl,
-                      med(two, "busy_pct") if two[0]["busy_pct"] == two[0]["busy_pct"] else math.nan,
+                      ratio("kdtree_s"), ratio("pass2_s"), par("pass1_cpu_s", "pass1_s"),
+                      par("pass2_cpu_s", "pass2_s"), med(two, "cpu_s") / med(one, "cpu_s"),
+                      projection(one, two), finite_or(med(two, "busy_pct"), math.nan),
                       max(r["peak_rss_mib"] for r in one), max(r["peak_rss_mib"] for r in two),
                       rs[0]["identical"], others, verdict))
     lines.append("  (speed-up = t1 / t2 of the process wall; per pass from the -v pass times; "
-                 "cpu2/cpu1 = the CPU time's growth with the second thread; amdahl = the speed-up "
-                 "two ideal threads would give with load, kd-tree, write and start-up serial, "
-                 "from the 1-thread pass times; busy2 = pass 2 threads' busy share at 2 threads; "
-                 "same = the two images bit for bit equal; others = most cores other processes "
-                 "used during a run)")
+                 "cpu/wall@2 = a pass's CPU over its wall time at 2 threads (2.00 = both cores "
+                 "busy); cpu2/cpu1 = the process CPU time's growth with the second thread; proj = "
+                 "the speed-up projected for an idle machine from the CPU times, with load, "
+                 "kd-tree, write and start-up serial and pass 2 at its busy share; busy2 = pass 2 "
+                 "threads' busy share at 2 threads; same = the two images bit for bit equal; "
+                 "others = most cores other processes used during a run)")
     if all_trusted:
-        lines.append("  TARGET 2 threads >= 1.8x faster than 1: %s" % ("met on every render above"
-                                                                        if all_ok else "NOT met"))
+        lines.append("  TARGET 2 threads >= 1.8x faster than 1 (min process wall): %s" %
+                     ("met on every render above" if all_ok else "NOT met"))
     else:
         lines.append("  TARGET 2 threads >= 1.8x faster than 1: NOT JUDGED: the machine was "
-                     "loaded (load average before the start %s > --max-load, or other processes "
-                     "used more than %.2f cores during a run); rerun on a quiet machine" %
-                     ("ok" if trusted_start else "too high", max_other))
+                     "loaded (load average at the start %s, or other processes used more than "
+                     "%.2f cores during a run); read 'proj' and rerun on a quiet machine" %
+                     ("within --max-load" if trusted_start else "above --max-load", max_other))
     return lines
 
 
-def summarise_pixels(rows):
+def linearity(xs, ys):
+    """Per-unit cost c_i = y_i / x_i against the largest x's, and the fit y = a + b x."""
+    per = [y / x for x, y in zip(xs, ys)]
+    dev = [c / per[-1] - 1 for c in per]
+    a, b, res = fit_line(xs, ys)
+    return per, dev, a, b, res
+
+
+def summarise_pixels(rows, loaded):
     lines = []
     if not rows:
         return lines
@@ -357,68 +403,80 @@ def summarise_pixels(rows):
         px = [p for (p,), _ in by]
         p2 = [best(g, "pass2_s") for _, g in by]
         tot = [best(g, "wall_s") for _, g in by]
-        per = [t / p for t, p in zip(p2, px)]
-        dev = [c / per[-1] - 1 for c in per]
-        a, b, res = fit_line(px, tot)
-        a2, b2, res2 = fit_line(px, p2)
+        p2c = [best(g, "pass2_cpu_s") for _, g in by]
+        totc = [best(g, "cpu_s") for _, g in by]
+        per, dev, a, b, res = linearity(px, p2)
+        _, _, at, bt, rest = linearity(px, tot)
+        perc, devc, _, _, _ = linearity(px, p2c)
+        _, _, atc, btc, restc = linearity(px, totc)
         lines.append("  %s, %d spp:" % (integ, by[0][1][0]["spp"]))
-        for ((p,), g), t2, t, c, d in zip(by, p2, tot, per, dev):
-            lines.append("    %4dx%-4d %7d px: pass 2 %7.3f s (%6.2f us/px, %+6.1f%% vs largest), "
-                         "total %7.3f s (fit %+6.1f%%), peak %5.0f MiB" %
-                         (g[0]["width"], g[0]["height"], p, t2, 1e6 * c, 100 * d, t,
-                          100 * (t - (a + b * p)) / t, max(r["peak_rss_mib"] for r in g)))
-        dmax = max(abs(d) for d in dev)
-        lines.append("    pass 2 per pixel: max deviation %.1f%% from the largest image's "
-                     "(%.2f us/px); pass 2 fit %.3f s + %.2f us/px" % (100 * dmax, 1e6 * per[-1],
-                                                                        a2, 1e6 * b2))
-        lines.append("    total = %.3f s + %.2f us/px: max |residual| %.1f%% of the time" %
-                     (a, 1e6 * b, 100 * res))
-        verdicts.append((integ, dmax, res))
-    for integ, dmax, res in verdicts:
-        lines.append("  LINEAR IN PIXELS (%s): pass-2 time per pixel within %.1f%%, total within "
-                     "%.1f%% of a + b*pixels: %s" % (integ, 100 * dmax, 100 * res,
-                                                     "within 10%" if max(dmax, res) <= 0.10
-                                                     else "NOT within 10%"))
+        for ((p,), g), t2, t, c, d, cc, dc, tc in zip(by, p2, tot, per, dev, perc, devc, totc):
+            lines.append("    %4dx%-4d %7d px: pass 2 %7.3f s = %6.2f us/px (%+5.1f%%), cpu %6.2f "
+                         "us/px (%+5.1f%%); process %7.3f s (fit %+5.1f%%), cpu %7.3f s (fit "
+                         "%+5.1f%%); peak %4.0f MiB" %
+                         (g[0]["width"], g[0]["height"], p, t2, 1e6 * c, 100 * d, 1e6 * cc,
+                          100 * dc, t, 100 * (t - (at + bt * p)) / t, tc,
+                          100 * (tc - (atc + btc * p)) / tc, max(r["peak_rss_mib"] for r in g)))
+        lines.append("    (%% against the largest image's per-pixel cost; fit = residual from "
+                     "a + b*pixels: wall %.3f s + %.2f us/px, cpu %.3f s + %.2f us/px)" %
+                     (at, 1e6 * bt, atc, 1e6 * btc))
+        verdicts.append((integ, max(map(abs, dev)), rest, max(map(abs, devc)), restc))
+    for integ, d, r, dc, rc in verdicts:
+        lines.append("  LINEAR IN PIXELS (%s): wall: pass 2 per pixel within %.1f%%, process time "
+                     "within %.1f%% of a + b*pixels: %s; cpu: %.1f%%, %.1f%%: %s%s" %
+                     (integ, 100 * d, 100 * r, "within 10%" if max(d, r) <= 0.10 else
+                      "NOT within 10%", 100 * dc, 100 * rc,
+                      "within 10%" if max(dc, rc) <= 0.10 else "NOT within 10%",
+                      " (loaded machine: read the cpu figures)" if loaded else ""))
     return lines
 
 
-def summarise_photons(rows):
+def summarise_photons(rows, loaded):
     lines = []
     if not rows:
         return lines
     by = sorted(group(rows, "photons").items())
     n = [k for (k,), _ in by]
     stored = [g[0]["photons_stored"] for _, g in by]
-    p1 = [best(g, "pass1_s") for _, g in by]
+    tr = [best(g, "pass1_s") for _, g in by]
     kd = [best(g, "kdtree_s") for _, g in by]
-    p1kd = [min(r["pass1_s"] + r["kdtree_s"] for r in g) for _, g in by]
+    p1 = [min(r["pass1_s"] + r["kdtree_s"] for r in g) for _, g in by]
+    trc = [best(g, "pass1_cpu_s") for _, g in by]
+    kdc = [best(g, "kdtree_cpu_s") for _, g in by]
+    p1c = [min(r["pass1_cpu_s"] + r["kdtree_cpu_s"] for r in g) for _, g in by]
     p2 = [best(g, "pass2_s") for _, g in by]
+    p2c = [best(g, "pass2_cpu_s") for _, g in by]
     rss = [max(r["peak_rss_mib"] for r in g) for _, g in by]
-    lines.append("PHOTONS: pass 1 against photon count (min over repetitions; %d threads, %dx%d, "
-                 "%d spp)" % (rows[0]["threads"], rows[0]["width"], rows[0]["height"],
-                              rows[0]["spp"]))
-    q = [t / k for t, k in zip(p1kd, n)]
-    for k, s, a, b, c, qq, t2, m in zip(n, stored, p1, kd, p1kd, q, p2, rss):
-        lines.append("    %8d emitted %8d stored: trace %6.3f s, kd-tree %6.3f s (%5.0f ns/stored),"
-                     " pass 1 %6.3f s = %5.0f ns/photon (%+6.1f%% vs largest); pass 2 %6.3f s "
-                     "(x%.2f); peak %5.0f MiB" %
-                     (k, s, a, b, 1e9 * b / max(s, 1), c, 1e9 * qq, 100 * (qq / q[-1] - 1), t2,
-                      t2 / p2[0], m))
-    dmax = max(abs(x / q[-1] - 1) for x in q)
-    a, b, res = fit_line(n, p1kd)
-    lines.append("    pass 1 + kd-tree = %.3f s + %.0f ns/photon: max |residual| %.1f%%" %
-                 (a, 1e9 * b, 100 * res))
-    kd_growth = (kd[-1] / stored[-1]) / (kd[0] / stored[0]) if kd[0] > 0 and stored[0] else math.nan
-    lines.append("    kd-tree (Morton sort + FLANN build, one thread for the build) per stored photon "
-                 "grows x%.2f from %d to %d stored (N log N: x%.2f)" %
-                 (kd_growth, stored[0], stored[-1],
+    lines.append("PHOTONS: pass 1 (tracing + kd-tree) against photon count (min over repetitions; "
+                 "%d threads, %dx%d, %d spp)" % (rows[0]["threads"], rows[0]["width"],
+                                                 rows[0]["height"], rows[0]["spp"]))
+    q, dq, a, b, res = linearity(n, p1)
+    qc, dqc, ac, bc, resc = linearity(n, p1c)
+    for i, k in enumerate(n):
+        lines.append("    %8d emitted %8d stored: trace %6.3f s (cpu %6.3f), kd-tree %6.3f s (cpu "
+                     "%6.3f, %4.0f ns/stored); pass 1 %5.0f ns/photon (%+5.1f%%), cpu %5.0f "
+                     "(%+5.1f%%); pass 2 %6.3f s (x%.2f), cpu x%.2f; peak %4.0f MiB" %
+                     (k, stored[i], tr[i], trc[i], kd[i], kdc[i], 1e9 * kdc[i] / max(stored[i], 1),
+                      1e9 * q[i], 100 * dq[i], 1e9 * qc[i], 100 * dqc[i], p2[i], p2[i] / p2[0],
+                      p2c[i] / p2c[0], rss[i]))
+    lines.append("    (%% against the largest count's per-photon cost; fit pass 1 = %.3f s + %.0f "
+                 "ns/photon, max |residual| %.1f%%; cpu %.3f s + %.0f ns/photon, %.1f%%)" %
+                 (a, 1e9 * b, 100 * res, ac, 1e9 * bc, 100 * resc))
+    lines.append("    tracing per emitted photon (cpu): %s ns; kd-tree per stored photon (cpu): "
+                 "%s ns (N log N alone would grow it x%.2f over this range)" %
+                 (" ".join("%.0f" % (1e9 * c / k) for c, k in zip(trc, n)),
+                  " ".join("%.0f" % (1e9 * c / max(s, 1)) for c, s in zip(kdc, stored)),
                   math.log(max(stored[-1], 2)) / math.log(max(stored[0], 2))))
-    lines.append("  LINEAR IN PHOTONS: pass 1 (tracing + kd-tree) per emitted photon within %.1f%% "
-                 "of the largest count's: %s" % (100 * dmax, "within 10%" if dmax <= 0.10 else
-                                                 "NOT within 10%"))
-    lines.append("  PASS 2 AGAINST PHOTONS (fixed k, not part of the linearity target): pass 2 takes "
-                 "x%.2f as long with %dx the photons (%d -> %d): a k-NN query costs more in a "
-                 "bigger map" % (p2[-1] / p2[0], n[-1] // n[0], n[0], n[-1]))
+    dm, dmc = max(map(abs, dq)), max(map(abs, dqc))
+    lines.append("  LINEAR IN PHOTONS: pass 1 + kd-tree per emitted photon within %.1f%% (wall) "
+                 "and %.1f%% (cpu) of the largest count's: wall %s, cpu %s%s" %
+                 (100 * dm, 100 * dmc, "within 10%" if dm <= 0.10 else "NOT within 10%",
+                  "within 10%" if dmc <= 0.10 else "NOT within 10%",
+                  " (loaded machine: read the cpu figures)" if loaded else ""))
+    lines.append("  PASS 2 AGAINST PHOTONS (fixed k; not part of the linearity target): pass 2 takes "
+                 "x%.2f the wall (x%.2f the cpu) time with %dx the photons (%d -> %d): a k-NN "
+                 "query costs more in a bigger map" % (p2[-1] / p2[0], p2c[-1] / p2c[0],
+                                                      n[-1] // n[0], n[0], n[-1]))
     if len(stored) >= 2 and stored[-1] > stored[0]:
         _, slope, _ = fit_line(stored, rss)
         lines.append("  PEAK MEMORY %.0f..%.0f MiB; %.0f bytes per stored photon (least-squares "
@@ -433,8 +491,9 @@ def summary(rows, out, trusted_start, start_load, max_load, max_other, command):
              (os.cpu_count() or 0, cpu_model(), start_load, max_load)]
     lines += summarise_threads([r for r in rows if r["part"] == "threads"], trusted_start,
                                max_other)
-    lines += summarise_pixels([r for r in rows if r["part"] == "pixels"])
-    lines += summarise_photons([r for r in rows if r["part"] == "photons"])
+    loaded = not trusted_start or any(r["others_cores"] > max_other for r in rows)
+    lines += summarise_pixels([r for r in rows if r["part"] == "pixels"], loaded)
+    lines += summarise_photons([r for r in rows if r["part"] == "photons"], loaded)
     if rows:
         m = max(rows, key=lambda r: r["peak_rss_mib"])
         lines.append("PEAK MEMORY over all runs: %.0f MiB (%s %s %dx%d %s)" %

@@ -21,6 +21,7 @@
 
 #include <chrono>
 #include <cstdio>
+#include <ctime>
 #include <filesystem>
 #include <optional>
 #include <sstream>
@@ -130,6 +131,13 @@ std::vector<Photon> loadPhotonMap(const RenderOptions &o, const Scene &scene, co
     return std::move(f.photons);
 }
 
+/// CPU time of the whole process so far (all threads), for the -v summary's per-pass CPU times.
+double processCpuSeconds() {
+    timespec ts{};
+    if (clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts) != 0) return 0;
+    return double(ts.tv_sec) + 1e-9 * double(ts.tv_nsec);
+}
+
 /// Renders one frame (`o.frame`, outputs already substituted). Returns false when the frame
 /// was skipped (--missing-frames skip).
 bool renderFrame(const RenderOptions &o) {
@@ -157,8 +165,10 @@ bool renderFrame(const RenderOptions &o) {
 
     // Load.
     const auto tLoad = std::chrono::steady_clock::now();
+    const double cpuStart = processCpuSeconds(), cpuLoad0 = cpuStart;
     std::unique_ptr<Scene> scene = Scene::load(desc, output.color.xyzD65To(output.renderingSpace));
     const double loadSeconds = secondsSince(tLoad);
+    const double cpuLoad = processCpuSeconds() - cpuLoad0;
     throwIfCancelled();
     if (scene->media().empty()) warn(o.input, ": the scene has no density to render");
     const bool photonPass = scene->runsPhotonPass(st);
@@ -168,18 +178,21 @@ bool renderFrame(const RenderOptions &o) {
     // Pass 1: photons (traced, or read from --photon-map), unless the integrator or the scene
     // does not need them.
     PhotonPassStats pstats;
-    double indexSeconds = 0;
+    double indexSeconds = 0, cpuPass1 = 0, cpuIndex = 0;
     PhotonMap photonMap;
     SurfacePhotonMap causticMap, globalMap;  // surface photon maps (scenes with surfaces)
     if (photonPass) {
         // Surface photons (caustic, global maps) come from the photon pass only: a photon-map
         // file holds the volume map.
         SurfacePhotonLists surfacePhotons;
+        const double cpu0 = processCpuSeconds();
         std::vector<Photon> photons =
             o.photonMap.empty()
                 ? tracePhotonPass(o, *scene, st, pstats, scene->surfaces() ? &surfacePhotons : nullptr)
                 : loadPhotonMap(o, *scene, photonHash, pstats);
         const auto tIndex = std::chrono::steady_clock::now();
+        const double cpu1 = processCpuSeconds();
+        cpuPass1 = cpu1 - cpu0;
         photonMap = PhotonMap(std::move(photons), scene->photonOrigin());
         if (scene->surfaces()) {
             verbose("surface photons: ", surfacePhotons.caustic.size(), " caustic, ",
@@ -188,6 +201,7 @@ bool renderFrame(const RenderOptions &o) {
             globalMap = SurfacePhotonMap(std::move(surfacePhotons.global), scene->photonOrigin());
         }
         indexSeconds = secondsSince(tIndex);
+        cpuIndex = processCpuSeconds() - cpu1;
         verbose("photon map: ", photonMap.size(), " photons, ", formatBytes(photonMap.memoryBytes()),
                 ", kd-tree built in ", indexSeconds, " s");
     } else if (photonIntegrator) {
@@ -200,6 +214,7 @@ bool renderFrame(const RenderOptions &o) {
     RenderLoopStats rstats;
     Image img;
     reserveMemory(0);
+    const double cpuRender0 = processCpuSeconds();
     {
         Progress bar("frame " + std::to_string(o.frame) + " render", windowPixels(window, desc.camera), !o.quiet,
                      photonPass ? kPhotonShare : 0, 100);
@@ -207,6 +222,7 @@ bool renderFrame(const RenderOptions &o) {
                           [&](uint64_t d, uint64_t) { bar.update(d); }, window ? &*window : nullptr);
         throwIfCancelled();
     }
+    const double cpuRender = processCpuSeconds() - cpuRender0;
     // Only the AOVs asked for are written.
     if (!st.aovs.empty()) {
         std::map<std::string, std::vector<float>> keep;
@@ -261,6 +277,8 @@ bool renderFrame(const RenderOptions &o) {
         verbose("pass 2 threads: ", rstats.threads, ", ", rstats.tiles, " tiles, busy ",
                 100.0 * rstats.busySeconds / (rstats.seconds * rstats.threads),
                 " % of the threads' wall time (the rest idle at the frame's end or taken by other processes)");
+    verbose("cpu time (all threads): load ", cpuLoad, " s, pass 1 ", cpuPass1, " s, kd-tree ", cpuIndex,
+            " s, pass 2 ", cpuRender, " s, frame ", processCpuSeconds() - cpuStart, " s");
     sum << "  total       " << secondsSince(tStart) << " s, peak memory " << formatBytes(peakMemoryBytes()) << "\n";
     // The farm's line: one per frame, last (docs/farm.md).
     char done[64];
