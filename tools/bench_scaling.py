@@ -584,10 +584,10 @@ def plot(rows, path):
     except ImportError:
         print("bench_scaling: no matplotlib (Debian: python3-matplotlib): no plot")
         return False
-    fig, axes = plt.subplots(1, 3, figsize=(14, 4))
+    fig, axes = plt.subplots(1, 4, figsize=(17, 4))
     th = [r for r in rows if r["part"] == "threads"]
     ax = axes[0]
-    labels, total, p2 = [], [], []
+    labels, total, p2, proj = [], [], [], []
     for (scene, integ), rs in group(th, "scene", "integrator").items():
         one = [r for r in rs if r["threads"] == 1]
         two = [r for r in rs if r["threads"] == 2]
@@ -595,51 +595,67 @@ def plot(rows, path):
             labels.append("%s\n%s" % (scene, integ))
             total.append(best(one, "wall_s") / best(two, "wall_s"))
             p2.append(best(one, "pass2_s") / max(best(two, "pass2_s"), 1e-9))
+            proj.append(finite_or(projection(one, two)))
     x = np.arange(len(labels))
-    ax.bar(x - 0.2, total, 0.4, label="process wall")
-    ax.bar(x + 0.2, p2, 0.4, label="pass 2")
+    ax.bar(x - 0.27, total, 0.27, label="process wall")
+    ax.bar(x, p2, 0.27, label="pass 2 wall")
+    ax.bar(x + 0.27, proj, 0.27, label="projected from CPU times")
     ax.axhline(1.8, color="red", ls="--", lw=1, label="target 1.8x")
     ax.axhline(2.0, color="gray", ls=":", lw=1)
     ax.set_xticks(x)
-    ax.set_xticklabels(labels, fontsize=7)
+    ax.set_xticklabels(labels, fontsize=6)
     ax.set_ylabel("speed-up, 2 threads over 1")
-    ax.set_title("threads (load avg %s..%s)" % (
+    ax.set_title("threads (load average %s..%s)" % (
         min((r["load_avg_before"] for r in th), default=""),
         max((r["load_avg_before"] for r in th), default="")), fontsize=9)
-    ax.legend(fontsize=7)
+    ax.legend(fontsize=6)
+
+    def per_unit(ax, xs, series, xlabel, title):
+        for label, ys, style in series:
+            c = [y / x_ for x_, y in zip(xs, ys)]
+            ax.plot(xs, [v / c[-1] for v in c], style, label=label)
+        ax.axhspan(0.9, 1.1, color="green", alpha=0.1, label="within 10%")
+        ax.set_xscale("log")
+        ax.set_xlabel(xlabel)
+        ax.set_ylabel("cost per unit / the largest's")
+        ax.set_title(title, fontsize=9)
+        ax.legend(fontsize=6)
     ax = axes[1]
+    series, xs = [], []
     for (integ,), rs in group([r for r in rows if r["part"] == "pixels"], "integrator").items():
         by = sorted(group(rs, "pixels").items())
-        px = np.array([p for (p,), _ in by], float)
-        tot = np.array([best(g, "wall_s") for _, g in by])
-        p2s = np.array([best(g, "pass2_s") for _, g in by])
-        a, b, _ = fit_line(px, tot)
-        ax.plot(px, tot, "o", label="%s total" % integ)
-        ax.plot(px, a + b * px, "-", lw=1, color=ax.lines[-1].get_color())
-        ax.plot(px, p2s, "s", mfc="none", label="%s pass 2" % integ)
-    ax.set_xlabel("pixels")
-    ax.set_ylabel("wall time (s)")
-    ax.set_title("pixels (line: a + b*pixels)", fontsize=9)
-    ax.legend(fontsize=7)
-    ax = axes[2]
+        xs = [p for (p,), _ in by]
+        series += [("%s pass 2 wall" % integ, [best(g, "pass2_s") for _, g in by], "o-"),
+                   ("%s pass 2 cpu" % integ, [best(g, "pass2_cpu_s") for _, g in by], "s--")]
+    if xs:
+        per_unit(ax, xs, series, "pixels", "pass 2 time per pixel")
     ph = sorted(group([r for r in rows if r["part"] == "photons"], "photons").items())
     if ph:
-        n = np.array([k for (k,), _ in ph], float)
-        p1kd = np.array([min(r["pass1_s"] + r["kdtree_s"] for r in g) for _, g in ph])
-        kd = np.array([best(g, "kdtree_s") for _, g in ph])
-        p2s = np.array([best(g, "pass2_s") for _, g in ph])
-        a, b, _ = fit_line(n, p1kd)
-        ax.plot(n, p1kd, "o", label="pass 1 + kd-tree")
-        ax.plot(n, a + b * n, "-", lw=1, color=ax.lines[-1].get_color())
-        ax.plot(n, kd, "^", label="kd-tree")
-        ax.plot(n, p2s, "s", mfc="none", label="pass 2 (fixed k)")
-        ax2 = ax.twinx()
-        ax2.plot(n, [max(r["peak_rss_mib"] for r in g) for _, g in ph], "k--", lw=1)
-        ax2.set_ylabel("peak RSS (MiB, dashed)")
-    ax.set_xlabel("photons emitted")
-    ax.set_ylabel("wall time (s)")
-    ax.set_title("photons", fontsize=9)
-    ax.legend(fontsize=7, loc="upper left")
+        n = [k for (k,), _ in ph]
+        per_unit(axes[2], n, [
+            ("pass 1 + kd-tree wall", [min(r["pass1_s"] + r["kdtree_s"] for r in g) for _, g in ph], "o-"),
+            ("pass 1 + kd-tree cpu", [min(r["pass1_cpu_s"] + r["kdtree_cpu_s"] for r in g) for _, g in ph], "s--"),
+            ("tracing cpu", [best(g, "pass1_cpu_s") for _, g in ph], "^:"),
+            ("pass 2 cpu (fixed pixels)", [best(g, "pass2_cpu_s") * k / n[-1] for (k,), g in ph], "x:")],
+            "photons emitted", "pass 1 time per photon (pass 2: time / the largest's)")
+        ax = axes[3]
+        stored = np.array([g[0]["photons_stored"] for _, g in ph], float)
+        rss = np.array([max(r["peak_rss_mib"] for r in g) for _, g in ph])
+        a, b, _ = fit_line(stored, rss)
+        ax.plot(stored, rss, "o", label="peak RSS")
+        ax.plot(stored, a + b * stored, "-", lw=1,
+                label="%.0f B per stored photon" % (b * 1048576.0))
+        ax.set_xlabel("photons stored")
+        ax.set_ylabel("peak RSS (MiB)")
+        ax.set_title("peak memory", fontsize=9)
+        ax.legend(fontsize=6)
+    else:
+        axes[2].set_visible(False)
+        axes[3].set_visible(False)
+    if not th:
+        axes[0].set_visible(False)
+    if not xs:
+        axes[1].set_visible(False)
     fig.tight_layout()
     fig.savefig(path, dpi=80)
     plt.close(fig)
