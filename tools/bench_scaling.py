@@ -34,7 +34,7 @@ used <= --max-other cores (0.2, from /proc/stat minus the child's own CPU time).
 before and after each run is printed and kept in the CSV; it includes this benchmark's own
 previous run (a 1-minute average), which is why the /proc/stat figure is the per-run test.
 
-    tools/bench_scaling.py                     # everything, ~4 min on 2 idle cores
+    tools/bench_scaling.py                     # everything, ~3-4 min on 2 idle cores (~10 at load 8)
     tools/bench_scaling.py --wait-quiet 600    # first wait (up to 10 min) for load <= 0.5
     tools/bench_scaling.py --parts threads --scenes cloud --repeat 5
     tools/bench_scaling.py --config ci         # the tiny one CTest runs (a few seconds)
@@ -85,8 +85,10 @@ def fail(code, msg):
 # ---------------------------------------------------------------------------------------------
 
 CONFIGS = {
-    # resolution and samples of the thread runs, per integrator; pixel sizes; photon counts
-    "full": {"thread_res": (160, 120), "thread_spp": {"photon": 2, "path": 16, "single": 8},
+    # resolution and samples of the thread runs, per integrator (each 1-thread render 2-5 CPU s,
+    # so that the fixed ~0.2 s of process start-up and VDB load, which do not scale, stay near
+    # 5-10%); pixel sizes; photon counts
+    "full": {"thread_res": (160, 120), "thread_spp": {"photon": 2, "path": 64, "single": 8},
              "thread_photons": 200000, "repeat": 3,
              "pixel_sizes": [(80, 60), (160, 120), (320, 240), (640, 480)],
              "pixel_spp": {"photon": 1, "path": 4}, "pixel_photons": 200000,
@@ -678,7 +680,7 @@ def wait_quiet(max_load, seconds):
 def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--config", choices=sorted(CONFIGS), default="full",
-                    help="full: ~4 min on 2 idle cores; ci: the tiny one CTest runs")
+                    help="full: ~3-4 min on 2 idle cores; ci: the tiny one CTest runs")
     ap.add_argument("--out", default=os.path.join(ROOT, "out", "bench_scaling"))
     ap.add_argument("--build", default=os.path.join(ROOT, "build"),
                     help="the CMake build folder with vdb_photon and tools/")
