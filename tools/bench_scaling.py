@@ -429,7 +429,7 @@ def summarise_pixels(rows, loaded):
                      (integ, 100 * d, 100 * r, "within 10%" if max(d, r) <= 0.10 else
                       "NOT within 10%", 100 * dc, 100 * rc,
                       "within 10%" if max(dc, rc) <= 0.10 else "NOT within 10%",
-                      " (loaded machine: read the cpu figures)" if loaded else ""))
+                      " (LOADED machine: wall figures not judged, and cpu figures move ~15% between runs: not a verdict)" if loaded else ""))
     return lines
 
 
@@ -474,7 +474,7 @@ def summarise_photons(rows, loaded):
                  "and %.1f%% (cpu) of the largest count's: wall %s, cpu %s%s" %
                  (100 * dm, 100 * dmc, "within 10%" if dm <= 0.10 else "NOT within 10%",
                   "within 10%" if dmc <= 0.10 else "NOT within 10%",
-                  " (loaded machine: read the cpu figures)" if loaded else ""))
+                  " (LOADED machine: wall figures not judged, and cpu figures move ~15% between runs: not a verdict)" if loaded else ""))
     lines.append("  PASS 2 AGAINST PHOTONS (fixed k; not part of the linearity target): pass 2 takes "
                  "x%.2f the wall (x%.2f the cpu) time with %dx the photons (%d -> %d): a k-NN "
                  "query costs more in a bigger map" % (p2[-1] / p2[0], p2c[-1] / p2c[0],
