@@ -476,9 +476,6 @@ TEST(FramePattern, AllStyles) {
     EXPECT_EQ(substituteFrame("100%.vdb", 5), "100%.vdb");
 }
 
-}  // namespace
-}  // namespace vdbp
-
 TEST(SceneLoader, FinalGatherIsTrueFalseOrAuto) {
     const auto fg = [](const std::string &v) {
         return parse(R"({"volumes": [{"file": "f.vdb"}], "render": {"final_gather": )" + v + "}}")
@@ -493,3 +490,6 @@ TEST(SceneLoader, FinalGatherIsTrueFalseOrAuto) {
     EXPECT_NE(err.find("render.final_gather"), std::string::npos) << err;
     EXPECT_NE(err.find("\"auto\""), std::string::npos) << err;
 }
+
+}  // namespace
+}  // namespace vdbp
