@@ -38,6 +38,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
 #include <iostream>
 #include <sstream>
 
@@ -126,6 +127,33 @@ TEST(FurnacePlainGather, IsOneWithinFivePercent) {
     if (!full) return;
     EXPECT_GT(s.min, 0.95);
     EXPECT_LT(s.max, 1.05);
+}
+
+// Optical depth 100 (the issue sweeps densities to 1e3): photons random-walk ~100 scatterings
+// each in an albedo-1 cube, so 20k emitted photons already store ~0.8M, and the camera sees only
+// the first mean free path (1/6 voxel) below the surface, where each gather ball holds photons of
+// a few paths. Measured (Release, 20k photons, k = 64, 32 spp): mean 0.978 (0.984 with one shadow
+// ray per step; a low bias of ~2% from gather balls that reach past the faces), pixels 0.66 … 1.42 —
+// frozen photon-map noise (the camera-sample noise is ±3.5% at 32 spp); 2% per pixel would take
+// ~300× the photons (~2.4e8 stored, 8 GB). Checked: finite, the mean within 3%, no pixel off by
+// more than half.
+TEST(FurnaceDense, PhotonIntegratorMeanAtDepth100) {
+    SceneDesc d = furnaceScene(0.0, 100.0, RenderSettings::Integrator::Photon, 20.0, 8);
+    const bool full = !builtWithAddressSanitizer();
+    d.render.spp = full ? 32 : 4;
+    d.render.photons = full ? 20000 : 5000;
+    d.render.gatherK = 64;
+    d.render.shadowRays = 4;
+    TestRenderer r(d);
+    const Image img = r.render();
+    const ImageStats s = imageStats(img);
+    std::cout << "[ furnace  ] photon g=0 tau=100: mean " << s.mean << " min " << s.min << " max " << s.max
+              << std::endl;
+    for (float v : img.rgba) ASSERT_TRUE(std::isfinite(v));
+    EXPECT_NEAR(s.mean, 1.0, full ? 0.03 : 0.15);
+    if (!full) return;
+    EXPECT_GT(s.min, 0.5);
+    EXPECT_LT(s.max, 1.5);
 }
 
 INSTANTIATE_TEST_SUITE_P(AlbedoOne, Furnace,
