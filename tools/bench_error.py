@@ -547,6 +547,19 @@ def replot(args):
     print(summary(scenes, rows, out))
 
 
+def select_scenes(scenes, spec):
+    """The scenes (tuples whose first item is the name) that --scenes `spec` names, in their
+    order; all of them for an empty spec; exit 2 naming any unknown one."""
+    if not spec:
+        return scenes
+    wanted = spec.split(",")
+    unknown = set(wanted) - {s[0] for s in scenes}
+    if unknown:
+        fail(2, "--scenes: unknown %s (have %s)" % (", ".join(sorted(unknown)),
+                                                     ", ".join(s[0] for s in scenes)))
+    return [s for s in scenes if s[0] in wanted]
+
+
 def find_tools(args):
     build = os.path.abspath(args.build)
     tools = {"vdb_photon": os.path.join(build, "vdb_photon"),
@@ -611,13 +624,7 @@ def main():
     os.makedirs(os.path.join(out, "refs"), exist_ok=True)
     _TMP["dir"] = work
     scenes = scene_list(args.config, out)
-    if args.scenes:
-        wanted = args.scenes.split(",")
-        unknown = set(wanted) - {s[0] for s in scenes}
-        if unknown:
-            fail(2, "--scenes: unknown %s (have %s)" % (", ".join(sorted(unknown)),
-                                                         ", ".join(s[0] for s in scenes)))
-        scenes = [s for s in scenes if s[0] in wanted]
+    scenes = select_scenes(scenes, args.scenes)
     peers = [] if args.config == "ci" or args.peers == "none" else \
         bench_peers.available(args.peers, out)
     methods = [m for m in args.methods.split(",") if m]

@@ -722,13 +722,7 @@ def main():
     os.makedirs(work, exist_ok=True)
     runner = Runner(tools, work)
     scenes = scenes_for(args.config, out)
-    if args.scenes:
-        wanted = args.scenes.split(",")
-        unknown = set(wanted) - {s[0] for s in scenes}
-        if unknown:
-            fail(2, "--scenes: unknown %s (have %s)" % (", ".join(sorted(unknown)),
-                                                         ", ".join(s[0] for s in scenes)))
-        scenes = [s for s in scenes if s[0] in wanted]
+    scenes = be.select_scenes(scenes, args.scenes)
     for _, s in scenes:
         if not os.path.exists(s):
             fail(3, "%s: scene not found" % s)
