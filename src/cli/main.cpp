@@ -48,6 +48,9 @@ void addRenderOptions(CLI::App &cmd, vdbp::RenderOptions &o) {
     cmd.add_option("--threads", o.threads, "Worker threads, 0 = all available [0]");
     cmd.add_option("--seed", o.seed, "Random seed [scene, else 0]");
     cmd.add_option("--integrator", o.integrator, "photon (Jensen-Christensen), path (unbiased reference) or single (single scattering only, no photon pass: a quick preview) [photon]");
+    cmd.add_option("--max-depth", o.maxDepth,
+                   "Scattering events per path at most (render.max_bounces); --integrator path --max-depth 1 "
+                   "is single scattering, the reference of --integrator single [scene, else 100000]");
     cmd.add_option("--set", o.sets, "Override a scene value: key.path=JSON, e.g. volumes.0.phase_g=0.5 (repeatable)");
     cmd.add_option("--aov", o.aovs, "Extra EXR layers: direct,indirect,emission,transmittance,background,depth")->delimiter(',');
     cmd.add_option("--resolution", o.resolution, "Image size W H (overrides the scene)")->expected(2);

@@ -46,6 +46,7 @@ std::string RenderOptions::validate() const {
     if (threads && *threads < 0) return "render: --threads must be >= 0 (0 = all)";
     if (integrator && *integrator != "photon" && *integrator != "path" && *integrator != "single")
         return "render: --integrator must be 'photon', 'path' or 'single', not '" + *integrator + "'";
+    if (maxDepth && *maxDepth < 0) return "render: --max-depth must be >= 0";
     if (up != "y" && up != "z") return "render: --up must be 'y' or 'z'";
     if (resolution && (resolution->size() != 2 || (*resolution)[0] < 1 || (*resolution)[1] < 1 ||
                        (*resolution)[0] > kMaxResolution || (*resolution)[1] > kMaxResolution))
@@ -88,6 +89,7 @@ std::string RenderOptions::commandLine() const {
     if (threads) os << " --threads " << *threads;
     if (seed) os << " --seed " << *seed;
     if (integrator) os << " --integrator " << *integrator;
+    if (maxDepth) os << " --max-depth " << *maxDepth;
     for (const std::string &s : sets) os << " --set '" << s << "'";
     for (const std::string &a : aovs) os << " --aov " << a;
     if (resolution) os << " --resolution " << (*resolution)[0] << ' ' << (*resolution)[1];

@@ -27,6 +27,7 @@ struct RenderOptions {
     std::optional<int> threads;
     std::optional<unsigned long long> seed;
     std::optional<std::string> integrator;  ///< "photon" | "path" | "single"
+    std::optional<int> maxDepth;     ///< --max-depth N: render.max_bounces (1 = single scattering)
     std::vector<std::string> sets;   ///< --set key.path=value
     std::vector<std::string> aovs;   ///< --aov direct,indirect,...
     std::string up = "y";            ///< quick look: the file's up axis

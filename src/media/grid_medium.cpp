@@ -9,6 +9,36 @@
 
 namespace vdbp {
 
+namespace {
+/// openvdb::tools::BoxSampler::sample(acc, idx), bit for bit, with a fast path: when the 2×2×2
+/// stencil lies inside one leaf (about (7/8)³ of the lookups), the leaf is probed once and its
+/// eight values read from it, instead of eight accessor lookups (each a cached-path test and a
+/// walk). The same values in the same interpolation order, so every image is unchanged.
+float trilinear(openvdb::FloatGrid::ConstAccessor &acc, const Vec3 &idx) {
+    using Leaf = openvdb::FloatTree::LeafNodeType;
+    constexpr int kLast = int(Leaf::DIM) - 1;
+    const openvdb::Coord ijk(int(std::floor(idx[0])), int(std::floor(idx[1])), int(std::floor(idx[2])));
+    if ((ijk[0] & kLast) != kLast && (ijk[1] & kLast) != kLast && (ijk[2] & kLast) != kLast) {
+        if (const Leaf *leaf = acc.probeConstLeaf(ijk)) {
+            constexpr openvdb::Index dz = 1, dy = Leaf::DIM, dx = Leaf::DIM * Leaf::DIM;
+            const openvdb::Index o = Leaf::coordToOffset(ijk);
+            float d[2][2][2];
+            d[0][0][0] = leaf->getValue(o);
+            d[0][0][1] = leaf->getValue(o + dz);
+            d[0][1][0] = leaf->getValue(o + dy);
+            d[0][1][1] = leaf->getValue(o + dy + dz);
+            d[1][0][0] = leaf->getValue(o + dx);
+            d[1][0][1] = leaf->getValue(o + dx + dz);
+            d[1][1][0] = leaf->getValue(o + dx + dy);
+            d[1][1][1] = leaf->getValue(o + dx + dy + dz);
+            const Vec3 uvw = idx - Vec3(ijk[0], ijk[1], ijk[2]);
+            return openvdb::tools::BoxSampler::trilinearInterpolation(d, uvw);
+        }
+    }
+    return openvdb::tools::BoxSampler::sample(acc, idx);
+}
+}  // namespace
+
 Affine GridMedium::gridIndexToWorld(const openvdb::GridBase &grid, const std::string &where) {
     const openvdb::math::Transform &xf = grid.transform();
     if (!xf.isLinear())
@@ -88,7 +118,7 @@ GridMedium::Accessor GridMedium::accessor() const {
 
 double GridMedium::density(const Vec3 &pWorld, Accessor &acc) const {
     const Vec3 idx = worldToIndex_.apply(pWorld);
-    return double(openvdb::tools::BoxSampler::sample(acc.density, idx)) * densityScale_;
+    return double(trilinear(acc.density, idx)) * densityScale_;
 }
 
 double GridMedium::minDensityIn(const Box3 &world, Accessor &acc, long maxVoxels) const {
@@ -125,7 +155,7 @@ double GridMedium::minDensityIn(const Box3 &world, Accessor &acc, long maxVoxels
 RGB GridMedium::emittedRadiance(const Vec3 &pWorld, Accessor &acc) const {
     if (!emission_) return RGB(0.0);
     const Vec3 idx = emissionWorldToIndex_.apply(pWorld);
-    const double v = double(openvdb::tools::BoxSampler::sample(*acc.emission, idx));
+    const double v = double(trilinear(*acc.emission, idx));
     if (!(v > 0)) return RGB(0.0);
     if (emissionDesc_.mode == EmissionDesc::Mode::Color)
         return emissionDesc_.color * (emissionDesc_.scale * v);
@@ -138,7 +168,7 @@ RGB GridMedium::emissionSource(const Vec3 &pWorld, double density, Accessor &acc
     double d = density;
     if (mask_) {
         const Vec3 idx = maskWorldToIndex_.apply(pWorld);
-        d = double(openvdb::tools::BoxSampler::sample(*acc.mask, idx)) * densityScale_;
+        d = double(trilinear(*acc.mask, idx)) * densityScale_;
     }
     if (!(d > 0)) return RGB(0.0);
     return sigmaA_ * d * emittedRadiance(pWorld, acc);
