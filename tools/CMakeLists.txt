@@ -65,5 +65,13 @@ if(VDB_PHOTON_BUILD_TESTS)
                      --build ${CMAKE_BINARY_DIR} --out ${CMAKE_BINARY_DIR}/bench-ci
              WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
     set_tests_properties(bench_error_smoke PROPERTIES TIMEOUT 120 LABELS bench)
+    # --integrator single against OpenVDB's vdb_render (tools/bench_single.py --config ci: the
+    # cloud at 48x36, one round, ~2 s). Exit 77, a skip, when vdb_render (Debian
+    # libopenvdb-tools, tools/bench_setup.sh) is not installed.
+    add_test(NAME bench_single_smoke
+             COMMAND ${VDBP_DEBIAN_PYTHON3} ${PROJECT_SOURCE_DIR}/tools/bench_single.py --config ci
+                     --build ${CMAKE_BINARY_DIR} --out ${CMAKE_BINARY_DIR}/bench-single-ci
+             WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+    set_tests_properties(bench_single_smoke PROPERTIES TIMEOUT 60 LABELS bench SKIP_RETURN_CODE 77)
   endif()
 endif()

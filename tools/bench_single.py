@@ -199,7 +199,8 @@ def run_once(tools, work, run):
     if os.path.exists(exr):
         os.remove(exr)
     cmd = run["cmd"](exr)
-    wall, rss, out, err, rc, cpu = be.run_child(cmd)
+    env = dict(os.environ, **run["env"]) if run.get("env") else None
+    wall, rss, out, err, rc, cpu = be.run_child(cmd, env=env)
     if rc != 0 or not os.path.exists(exr):
         fail(4, "%s %s %s failed (%d): %s" % (run["scene"], run["variant"], run["label"], rc,
                                              (err or out).strip()[-500:]))
@@ -335,24 +336,28 @@ def summarise(scenes, rows, meta, target=1.5):
             ow, owm = stats(rs, "wall_s")
             oc, ocm = stats(rs, "cpu_s")
             ratios = (ow / vw, owm / vwm, oc / vc, ocm / vcm)
-            met = max(ratios[1], ratios[3]) <= target
             lines.append("  TIME RATIO %s single %s / vdb_render default: wall min %.2fx, median "
-                         "%.2fx; CPU min %.2fx, median %.2fx (relMSE %.3g vs vdb_render's %.3g)"
-                         "%s" % (variant, label, ratios[0], ratios[1], ratios[2], ratios[3],
-                                 rs[0]["relmse"], vdb[0]["relmse"],
-                                 (": <= %.1fx %s" % (target, "MET" if met else "NOT MET"))
-                                 if variant == "matched" else " (ours with sun + sky)"))
-            if variant == "matched":
-                verdicts.append((name, label, met, ratios))
-        # Equal error: the cheapest single run at or below vdb_render's relMSE.
+                         "%.2fx; CPU min %.2fx, median %.2fx (relMSE %.3g vs vdb_render's %.3g)%s"
+                         % (variant, label, ratios[0], ratios[1], ratios[2], ratios[3],
+                            rs[0]["relmse"], vdb[0]["relmse"],
+                            "" if variant == "matched" else " (ours with sun + sky)"))
+        # The target: the cheapest default single run of the matched scene whose relMSE is at
+        # most vdb_render's (equal or lower error), by median wall and median CPU time.
         better = [g for k, g in groups.items() if k[0] == "matched" and k[1] == "single"
-                  and g[0]["relmse"] <= vdb[0]["relmse"]]
+                  and "sandbox" not in k[2] and g[0]["relmse"] <= vdb[0]["relmse"]]
         if better:
             g = min(better, key=lambda g: stats(g, "cpu_s")[1])
-            lines.append("  at equal error: single %s (relMSE %.3g <= vdb_render's %.3g) costs "
-                         "%.2fx vdb_render's median CPU time" %
-                         (g[0]["label"], g[0]["relmse"], vdb[0]["relmse"],
-                          stats(g, "cpu_s")[1] / vcm))
+            rw, rc = stats(g, "wall_s")[1] / vwm, stats(g, "cpu_s")[1] / vcm
+            met = max(rw, rc) <= target
+            lines.append("  AT EQUAL ERROR: single %s (relMSE %.3g <= vdb_render's %.3g) takes "
+                         "%.2fx vdb_render's median wall time, %.2fx its median CPU time: "
+                         "<= %.1fx %s" % (g[0]["label"], g[0]["relmse"], vdb[0]["relmse"], rw, rc,
+                                          target, "MET" if met else "NOT MET"))
+            verdicts.append((name, g[0]["label"], met, (rw, rc)))
+        else:
+            lines.append("  AT EQUAL ERROR: no single run reached vdb_render's relMSE %.3g"
+                         % vdb[0]["relmse"])
+            verdicts.append((name, "none", False, (math.nan, math.nan)))
     return lines, verdicts
 
 
@@ -442,9 +447,9 @@ def main():
         meta[name] = {"ref_spp": ref_spp, "noise": {k: v[1] for k, v in refs.items()},
                       "translation": tr["note"] if tr else "not translated: " + why}
 
-        def run(variant, method, label, cmd, spp="", step="", shadow=""):
+        def run(variant, method, label, cmd, spp="", step="", shadow="", env=None):
             return {"scene": name, "variant": variant, "method": method, "label": label,
-                    "cmd": cmd, "spp": spp, "step": step, "shadow_step": shadow}
+                    "cmd": cmd, "spp": spp, "step": step, "shadow_step": shadow, "env": env}
 
         timed = []
         for spp in spps:
@@ -454,6 +459,12 @@ def main():
                                  spp, 1.0))
             timed.append(run("full", "single", "spp=%d" % spp,
                              lambda exr, s=spp: ours_single_cmd(tools, scene, res, exr, s), spp, 1.0))
+        if tr and not ci:
+            # For information: without the VDB read sandbox (a child process that reads the
+            # file first, io/read_sandbox.h), the start-up cost vdb_render does not have.
+            timed.append(run("matched", "single", "spp=%d no-sandbox" % spps[0],
+                             lambda exr: ours_single_cmd(tools, tr["scene"], res, exr, spps[0]),
+                             spps[0], 1.0, env={"VDBP_NO_SANDBOX": "1"}))
         if tr:
             c = VDB_RENDER_CONFIGS["default"]
             timed.append(run("matched", "vdb_render", "default",
@@ -476,7 +487,7 @@ def main():
                 key = (r["variant"], r["method"], r["label"])
                 if key not in errs:  # the same seed, so the same image every round
                     errs[key] = be.errors(img, refs[r["variant"]][0])
-                row = {k: v for k, v in r.items() if k != "cmd"}
+                row = {k: v for k, v in r.items() if k not in ("cmd", "env")}
                 row.update(t)
                 row.update(errs[key])
                 row["round"] = rnd
@@ -491,10 +502,11 @@ def main():
     head = ["bench_single: vdb_photon --integrator single against %s; times are whole processes "
             "(wall / CPU = user + system), min / median of the rounds" % vdb_version]
     if verdicts:
-        met = [v for v in verdicts if v[2]]
-        head.append("TARGET (single <= 1.5x vdb_render's time, matched scene, median wall and "
-                    "CPU): %s" % ("; ".join("%s %s %s" % (v[0], v[1], "met" if v[2] else "NOT met")
-                                             for v in verdicts)))
+        head.append("TARGET (single <= 1.5x vdb_render's time at equal or lower relMSE, matched "
+                    "scene, median wall and CPU): %s" %
+                    "; ".join("%s: %s (%.2fx wall, %.2fx CPU) %s" %
+                              (v[0], v[1], v[3][0], v[3][1], "met" if v[2] else "NOT met")
+                              for v in verdicts))
     text = "\n".join(head + lines)
     with open(os.path.join(out, "summary.txt"), "w") as f:
         f.write(text + "\n")
