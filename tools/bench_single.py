@@ -358,6 +358,25 @@ def summarise(scenes, rows, meta, target=1.5):
             lines.append("  AT EQUAL ERROR: no single run reached vdb_render's relMSE %.3g"
                          % vdb[0]["relmse"])
             verdicts.append((name, "none", False, (math.nan, math.nan)))
+        # Against vdb_render's fine settings (its error shrinks, its time grows): ours at the
+        # same relMSE, interpolated from the two lowest default spp (relMSE ~ noise + c/spp,
+        # CPU time ~ a + b*spp).
+        fine = groups.get(("matched", "vdb_render", "fine"))
+        runs = sorted((g for k, g in groups.items() if k[0] == "matched" and k[1] == "single"
+                       and "sandbox" not in k[2]), key=lambda g: g[0]["spp"])
+        noise = m["noise"].get("matched", 0.0)
+        if fine and len(runs) >= 2 and fine[0]["relmse"] > noise:
+            (r1, r2) = runs[0], runs[1]
+            s1, s2 = r1[0]["spp"], r2[0]["spp"]
+            c = max(r1[0]["relmse"] - noise, 0.0) * s1
+            spp_needed = c / (fine[0]["relmse"] - noise)
+            t1, t2 = stats(r1, "cpu_s")[1], stats(r2, "cpu_s")[1]
+            b = (t2 - t1) / (s2 - s1)
+            t_needed = t1 + b * (spp_needed - s1)
+            lines.append("  vs vdb_render fine (relMSE %.3g, mean/ref %.3f, %.2f CPU s): single "
+                         "reaches that relMSE at ~%.2g spp, ~%.2f CPU s (interpolated): %.2fx" %
+                         (fine[0]["relmse"], fine[0]["mean_ratio"], stats(fine, "cpu_s")[1],
+                          spp_needed, t_needed, t_needed / stats(fine, "cpu_s")[1]))
     return lines, verdicts
 
 
