@@ -236,7 +236,8 @@ def reference(tools, cache, work, name, scene, res, spp):
         print("  reference %s: cached %s (noise %.2g)" % (name, os.path.relpath(pfm), noise),
               flush=True)
         return be.read_pfm(pfm), noise
-    print("  reference %s: path --max-depth 1, %d spp at %dx%d (2 x %d, once; cached)..." %
+    print("  reference %s: path --max-depth 1, %d spp at %dx%d (2 x %d; rendered once, then "
+          "cached)..." %
           (name, spp, res[0], res[1], spp // 2), flush=True)
     halves, wall = [], 0.0
     for seed in (7, 8):
