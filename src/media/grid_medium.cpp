@@ -9,36 +9,6 @@
 
 namespace vdbp {
 
-namespace {
-/// openvdb::tools::BoxSampler::sample(acc, idx), bit for bit, with a fast path: when the 2×2×2
-/// stencil lies inside one leaf (about (7/8)³ of the lookups), the leaf is probed once and its
-/// eight values read from it, instead of eight accessor lookups (each a cached-path test and a
-/// walk). The same values in the same interpolation order, so every image is unchanged.
-float trilinear(openvdb::FloatGrid::ConstAccessor &acc, const Vec3 &idx) {
-    using Leaf = openvdb::FloatTree::LeafNodeType;
-    constexpr int kLast = int(Leaf::DIM) - 1;
-    const openvdb::Coord ijk(int(std::floor(idx[0])), int(std::floor(idx[1])), int(std::floor(idx[2])));
-    if ((ijk[0] & kLast) != kLast && (ijk[1] & kLast) != kLast && (ijk[2] & kLast) != kLast) {
-        if (const Leaf *leaf = acc.probeConstLeaf(ijk)) {
-            constexpr openvdb::Index dz = 1, dy = Leaf::DIM, dx = Leaf::DIM * Leaf::DIM;
-            const openvdb::Index o = Leaf::coordToOffset(ijk);
-            float d[2][2][2];
-            d[0][0][0] = leaf->getValue(o);
-            d[0][0][1] = leaf->getValue(o + dz);
-            d[0][1][0] = leaf->getValue(o + dy);
-            d[0][1][1] = leaf->getValue(o + dy + dz);
-            d[1][0][0] = leaf->getValue(o + dx);
-            d[1][0][1] = leaf->getValue(o + dx + dz);
-            d[1][1][0] = leaf->getValue(o + dx + dy);
-            d[1][1][1] = leaf->getValue(o + dx + dy + dz);
-            const Vec3 uvw = idx - Vec3(ijk[0], ijk[1], ijk[2]);
-            return openvdb::tools::BoxSampler::trilinearInterpolation(d, uvw);
-        }
-    }
-    return openvdb::tools::BoxSampler::sample(acc, idx);
-}
-}  // namespace
-
 Affine GridMedium::gridIndexToWorld(const openvdb::GridBase &grid, const std::string &where) {
     const openvdb::math::Transform &xf = grid.transform();
     if (!xf.isLinear())
@@ -109,6 +79,32 @@ Box3 GridMedium::worldBoxOfIndexBox(const Affine &indexToWorld, const openvdb::C
     return w;
 }
 
+namespace {
+/// openvdb::tools::BoxSampler::sample with a fast path: where the 2×2×2 stencil lies inside one
+/// 8³ leaf (7 of 8 positions on each axis, (7/8)³ ≈ 67% of lookups), one leaf probe and eight
+/// reads from its buffer instead of eight accessor probes; where no leaf holds the stencil, the
+/// tile (or background) value shared by the whole 8³ block. The same eight values and
+/// BoxSampler's own interpolation, so the result is bit for bit BoxSampler's.
+float sampleTrilinear(openvdb::FloatGrid::ConstAccessor &acc, const Vec3 &idx) {
+    using openvdb::tools::BoxSampler;
+    const openvdb::Vec3i i = openvdb::tools::local_util::floorVec3(idx);
+    const openvdb::Coord ijk(i.x(), i.y(), i.z());
+    constexpr int kMask = int(openvdb::FloatTree::LeafNodeType::DIM) - 1;
+    if ((ijk.x() & kMask) == kMask || (ijk.y() & kMask) == kMask || (ijk.z() & kMask) == kMask)
+        return BoxSampler::sample(acc, idx);
+    const auto *leaf = acc.probeConstLeaf(ijk);
+    if (!leaf) return acc.getValue(ijk);
+    using Leaf = openvdb::FloatTree::LeafNodeType;
+    const float *v = leaf->buffer().data();
+    const openvdb::Index o = Leaf::coordToOffset(ijk);
+    constexpr openvdb::Index dx = 1u << (2 * Leaf::LOG2DIM), dy = 1u << Leaf::LOG2DIM, dz = 1;
+    float data[2][2][2] = {{{v[o], v[o + dz]}, {v[o + dy], v[o + dy + dz]}},
+                           {{v[o + dx], v[o + dx + dz]}, {v[o + dx + dy], v[o + dx + dy + dz]}}};
+    const openvdb::Vec3R uvw = idx - openvdb::Vec3R(i.x(), i.y(), i.z());
+    return BoxSampler::trilinearInterpolation(data, uvw);
+}
+}  // namespace
+
 GridMedium::Accessor GridMedium::accessor() const {
     Accessor a{density_->getConstAccessor(), std::nullopt, std::nullopt};
     if (emission_) a.emission.emplace(emission_->getConstAccessor());
@@ -118,7 +114,7 @@ GridMedium::Accessor GridMedium::accessor() const {
 
 double GridMedium::density(const Vec3 &pWorld, Accessor &acc) const {
     const Vec3 idx = worldToIndex_.apply(pWorld);
-    return double(trilinear(acc.density, idx)) * densityScale_;
+    return double(sampleTrilinear(acc.density, idx)) * densityScale_;
 }
 
 double GridMedium::minDensityIn(const Box3 &world, Accessor &acc, long maxVoxels) const {
@@ -155,7 +151,7 @@ double GridMedium::minDensityIn(const Box3 &world, Accessor &acc, long maxVoxels
 RGB GridMedium::emittedRadiance(const Vec3 &pWorld, Accessor &acc) const {
     if (!emission_) return RGB(0.0);
     const Vec3 idx = emissionWorldToIndex_.apply(pWorld);
-    const double v = double(trilinear(*acc.emission, idx));
+    const double v = double(sampleTrilinear(*acc.emission, idx));
     if (!(v > 0)) return RGB(0.0);
     if (emissionDesc_.mode == EmissionDesc::Mode::Color)
         return emissionDesc_.color * (emissionDesc_.scale * v);
@@ -168,7 +164,7 @@ RGB GridMedium::emissionSource(const Vec3 &pWorld, double density, Accessor &acc
     double d = density;
     if (mask_) {
         const Vec3 idx = maskWorldToIndex_.apply(pWorld);
-        d = double(trilinear(*acc.mask, idx)) * densityScale_;
+        d = double(sampleTrilinear(*acc.mask, idx)) * densityScale_;
     }
     if (!(d > 0)) return RGB(0.0);
     return sigmaA_ * d * emittedRadiance(pWorld, acc);
