@@ -12,11 +12,6 @@ namespace {
 constexpr double kRouletteWeight = 0.01;
 /// A gather stratum spans at most this optical depth (at the step where it starts).
 constexpr double kStratumTau = 0.1;
-/// Single scattering (no photon map): below this camera transmittance the march plays Russian
-/// roulette (continues with probability T/kCameraRouletteT, T divided by it), unbiased, instead
-/// of marching on to min_transmittance; a quarter of a dense cloud's steps lie there. (Not with
-/// a photon map: the photon integrator's images stay as they were.)
-constexpr double kCameraRouletteT = 0.05;
 
 double roulette(const RGB &T, const RGB &sigmaT, double len) {
     double w = 0;
@@ -42,14 +37,7 @@ struct PhotonIntegrator::March {
     double lastRadius = 0;      ///< gather radius of the last estimate
     double depth = kInfinity;
     bool done = false;
-    double rouletteBelow = 0;   ///< camera transmittance below which the march plays roulette
 };
-
-double PhotonIntegrator::cameraRoulette() const {
-    // Without a photon map (--integrator single, or a photon pass that was skipped: both render
-    // single scattering, bit for bit alike).
-    return scene_.photons && scene_.photons->size() ? 0.0 : kCameraRouletteT;
-}
 
 bool PhotonIntegrator::useFinalGather() const {
     // Not with surfaces: final-gather rays do not follow mirrors and glass, so they would miss
@@ -276,14 +264,7 @@ void PhotonIntegrator::marchStep(March &m, double a, double len, int depth) cons
     m.emission += w * emission;
     if (m.depth == kInfinity && significant(mp)) m.depth = t;
     m.T *= exp(sigmaT * -len);
-    const double tMax = m.T.maxComponent();
-    if (tMax < st.minTransmittance) {
-        m.done = true;
-    } else if (tMax < m.rouletteBelow) {
-        const double q = tMax / m.rouletteBelow;
-        if (m.rng.uniform() >= q) m.done = true;
-        else m.T /= q;
-    }
+    if (m.T.maxComponent() < st.minTransmittance) m.done = true;
 }
 
 void PhotonIntegrator::march(March &m, double tEnd) const {
@@ -305,7 +286,6 @@ RadianceSample PhotonIntegrator::Li(const Ray &ray, Rng &rng, ThreadState &ts) c
     const double tBackground = backgroundHit(ray, bgL);
     const double stepLen = std::max(scene_.settings.step * scene_.media.finestVoxel(), 1e-12);
     March m{ray, rng, ts, stepLen};
-    m.rouletteBelow = cameraRoulette();
     march(m, tBackground);
 
     out.direct = m.direct;
@@ -354,8 +334,7 @@ RadianceSample PhotonIntegrator::liWithSurfaces(const Ray &cameraRay, Rng &rng, 
         const double tLight = backgroundHit(ray, bgL, bounce > 0);
         const bool surfaceFirst = toSurface && hit.t < tLight;
         March m{ray, rng, ts, stepLen};
-        m.rouletteBelow = cameraRoulette();
-        march(m, surfaceFirst ? hit.t : tLight);
+            march(m, surfaceFirst ? hit.t : tLight);
         out.direct += beta * m.direct;
         out.indirect += beta * m.indirect;
         out.emission += beta * m.emission;

@@ -95,8 +95,6 @@ private:
     bool useFinalGather() const;
     /// Environment light left to the photon map (no shadow rays towards it).
     bool environmentByPhotons() const;
-    /// Camera transmittance below which the march plays Russian roulette (0: none; no photon map only).
-    double cameraRoulette() const;
     double densityRatio(const Vec3 &x, double r, const RGB &sigmaS, Media::Accessor &acc) const;
 };
 

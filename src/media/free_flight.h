@@ -51,6 +51,10 @@ FlightEnd walkFlight(const Media &media, Media::Accessor &acc, const Ray &ray, d
     MajorantGrid::Iterator it(media.majorants(), ray, tMin, tMax);
     double t0, t1, maj, minorant;
     uint32_t total = 0;
+    // The optical depth (at the tracking rate) left to the next tentative collision: one
+    // exponential draw per collision, carried across cell boundaries (the rate changes, the
+    // distance in optical depth does not), not one per cell crossed. −1: not drawn yet.
+    double depthLeft = -1;
     while (it.next(t0, t1, maj, minorant)) {
         if (!(maj > 0)) continue;  // empty cell: skip it whole
         const double control = kResidual ? minorant : 0.0;
@@ -60,8 +64,13 @@ FlightEnd walkFlight(const Media &media, Media::Accessor &acc, const Ray &ray, d
         double t = t0;
         uint32_t inCell = 0;
         for (;;) {
-            t -= std::log1p(-rng.uniform()) / rate;
-            if (t >= t1) break;  // memoryless: restart in the next cell from its entry
+            if (depthLeft < 0) depthLeft = -std::log1p(-rng.uniform());
+            if (depthLeft >= (t1 - t) * rate) {  // no collision in the rest of this cell
+                depthLeft = std::max(0.0, depthLeft - (t1 - t) * rate);
+                break;
+            }
+            t += depthLeft / rate;
+            depthLeft = -1;
             if (++inCell > kMaxTentativePerCell || ++total > kMaxTentativeCollisions)
                 return FlightEnd::GaveUp;
             if (total % 4096 == 0 && cancelled()) return FlightEnd::GaveUp;

@@ -170,37 +170,6 @@ TEST_F(SkipWork, SpotLightPointingAwayGetsNoShadowRays) {
     EXPECT_GT(renderWithCounts(d).work.shadowRays, without.work.shadowRays);
 }
 
-TEST_F(SkipWork, SingleScatteringRoulettesDeepCameraRays) {
-    // Optical depth 22 across the cube: without the roulette a camera ray marches on to
-    // T = 1e-4 (depth 9.2), with it to about T = 0.05 (depth 3) and then rarely further.
-    SceneDesc d = cubeScene(vdb_, RenderSettings::Integrator::Single);
-    d.volumes[0].sigmaA = RGB(2.0);
-    d.volumes[0].sigmaS = RGB(20.0);
-    d.render.spp = 64;
-    const Rendered single = renderWithCounts(d);
-    SceneDesc photonDesc = withIntegrator(d, RenderSettings::Integrator::Photon);
-    photonDesc.render.spp = 4;  // the same march, no roulette (it has a photon map)
-    photonDesc.render.finalGather = false;
-    const Rendered photon = renderWithCounts(photonDesc);
-    ASSERT_TRUE(photon.photonPass);
-    const double perSampleSingle = double(single.work.marchSteps) / 64;
-    const double perSamplePhoton = double(photon.work.marchSteps) / 4;
-    std::cout << "[ skip     ] march steps per camera sample: single " << perSampleSingle
-              << ", photon " << perSamplePhoton << std::endl;
-    // Measured 0.77 (the steps halved at the cube's faces are the same in both).
-    EXPECT_LT(perSampleSingle, 0.85 * perSamplePhoton);
-    // Unbiased: against the path tracer with one scattering event.
-    SceneDesc pathDesc = withIntegrator(d, RenderSettings::Integrator::Path);
-    pathDesc.render.spp = 1024;
-    pathDesc.render.maxBounces = 1;
-    const Image ref = renderWithCounts(pathDesc).img;
-    const double e = relMSE(single.img, ref), ratio = imageStats(single.img).mean / imageStats(ref).mean;
-    std::cout << "[ skip     ] single vs path --max-depth 1: relMSE " << e << ", mean ratio " << ratio
-              << std::endl;
-    EXPECT_LT(e, 2e-3);               // measured 7.8e-4
-    EXPECT_NEAR(ratio, 1.0, 0.01);    // measured 0.997
-}
-
 TEST_F(SkipWork, EmptySpaceBetweenVolumesCostsNoSteps) {
     // Two thin slabs 4 apart along the camera axis, and the same slabs touching: the camera
     // rays march the same number of steps (the empty majorant cells between them are skipped).
