@@ -15,8 +15,10 @@
 // | FreeFlight           | trackToCollision() (spectral tracking) along one random ray      |
 // | PhotonTrace          | one photon emitted by PhotonTracer::trace (its whole random walk) |
 // | PhotonMapBuild       | one photon put into the FLANN kd-tree (PhotonMap constructor)    |
-// | FlannKnn             | one bare k-NN query on the same kd-tree (FLANN alone)            |
-// | FlannKnnVariant      | the same with FLANN's other options (leaf order, simple result)  |
+// | PhotonMapMemory      | (one build) bytes a stored photon: heap held, map, peak RSS      |
+// | FlannKnn             | one bare k-NN query on PhotonMap's kd-tree (leaf, result set)    |
+// | FlannKnnPrevious     | the same on the previous map (20-byte photons, leaf 32, FLANN's  |
+// |                      | L2_Simple and sorted KNNResultSet): the baseline of FlannKnn     |
 // | PhotonEstimate       | one PhotonMap::estimate() (k-NN + phase-weighted sum)             |
 // | Li                   | one camera ray through Integrator::Li (photon or path)           |
 //
@@ -29,6 +31,7 @@
 
 #include "integrators/integrator.h"
 #include "media/free_flight.h"
+#include "photons/photon_knn.h"
 #include "photons/photon_map.h"
 #include "photons/photon_tracer.h"
 #include "scene/scene.h"
@@ -40,7 +43,10 @@
 #include <flann/util/result_set.h>
 #include <tbb/global_control.h>
 
+#include <malloc.h>
+
 #include <cmath>
+#include <fstream>
 #include <map>
 #include <memory>
 #include <string>
@@ -233,7 +239,7 @@ const std::vector<Photon> &syntheticPhotons(size_t n) {
         const double u = 2 * rng.uniform() - 1, phi = 2 * kPi * rng.uniform();
         const double sz = std::sqrt(std::max(0.0, 1 - u * u));
         Photon ph;
-        for (int c = 0; c < 3; ++c) ph.pos[c] = float(p[c]);
+        for (int c = 0; c < 3; ++c) ph.pos[c] = float(p[c]);  // PackedFloat
         ph.setFlux(RGB(1.0 / double(n)));
         ph.setDirection(Vec3(sz * std::cos(phi), sz * std::sin(phi), u));
         v.push_back(ph);
@@ -367,40 +373,78 @@ void BM_PhotonMapBuild(benchmark::State &state) {
     state.SetItemsProcessed(int64_t(state.iterations()) * state.range(0));
 }
 
-/// Bare FLANN k-NN queries: k nearest of n synthetic photons at density-weighted points.
-/// `reorder` copies the points into the tree's leaf order (PhotonMap does not: reorder=false
-/// keeps photon indices); `Result` is the result set (PhotonMap uses flann::KNNResultSet).
-using KdTree = flann::KDTreeSingleIndex<flann::L2_Simple<float>>;
-
-/// The bare kd-tree over syntheticPhotons(n), built once per (n, reorder).
-const KdTree &flannTree(size_t n, bool reorder) {
-    struct Tree {
-        std::vector<float> pts;  // the tree points into it (reorder=false)
-        std::unique_ptr<KdTree> tree;
-    };
-    static std::map<std::pair<size_t, bool>, Tree> trees;
-    Tree &t = trees[{n, reorder}];
-    if (t.tree) return *t.tree;
-    const std::vector<Photon> &photons = syntheticPhotons(n);
-    t.pts.resize(n * 3);
-    for (size_t i = 0; i < n; ++i)
-        for (int c = 0; c < 3; ++c) t.pts[i * 3 + c] = photons[i].pos[c];
-    t.tree = std::make_unique<KdTree>(flann::Matrix<float>(t.pts.data(), n, 3),
-                                      flann::KDTreeSingleIndexParams(12, reorder));
-    t.tree->buildIndex();
-    return *t.tree;
+/// Heap bytes in use (glibc's arena and mmapped chunks).
+size_t heapInUse() {
+    const struct mallinfo2 m = mallinfo2();
+    return m.uordblks + m.hblkhd;
 }
 
-template <class Result>
-void flannKnnLoop(benchmark::State &state, int k, size_t n, bool reorder) {
-    const KdTree &tree = flannTree(n, reorder);
-    Result result(k);
+/// VmHWM (peak resident set) of this process, in bytes; 0 when /proc is not there.
+size_t peakRss() {
+    std::ifstream f("/proc/self/status");
+    std::string key;
+    while (f >> key) {
+        if (key == "VmHWM:") {
+            size_t kb = 0;
+            f >> kb;
+            return kb * 1024;
+        }
+        f.ignore(1 << 16, '\n');
+    }
+    return 0;
+}
+
+/// What a map of range(0) synthetic photons costs, per stored photon: `heap_B` the heap the map
+/// holds (mallinfo2 before the photons are copied and after the map is built: the photons and
+/// everything FLANN allocates), `map_B` PhotonMap::memoryBytes() (its own accounting: photons,
+/// FLANN's row pointers, permutation and node pool), `peak_rss_B` the growth of the peak RSS
+/// over the copy and the build (reset with /proc/self/clear_refs; run this benchmark alone in
+/// its process for a clean figure: memory freed by earlier benchmarks is reused without
+/// growing the RSS). One iteration; the time is the build's.
+void BM_PhotonMapMemory(benchmark::State &state) {
+    const size_t n = size_t(state.range(0));
+    const int leaf = int(state.range(1));
+    const std::vector<Photon> &photons = syntheticPhotons(n);
+    double heap = 0, map = 0, rss = 0;
+    for (auto _ : state) {
+        std::ofstream("/proc/self/clear_refs") << "5";
+        const size_t rss0 = peakRss(), heap0 = heapInUse();
+        PhotonMap m(std::vector<Photon>(photons), Vec3(0, 0, 0), leaf);
+        heap = double(heapInUse() - heap0) / double(n);
+        rss = double(peakRss() - rss0) / double(n);
+        map = double(m.memoryBytes()) / double(n);
+        benchmark::DoNotOptimize(m.size());
+    }
+    state.counters["heap_B"] = heap;
+    state.counters["map_B"] = map;
+    state.counters["peak_rss_B"] = rss;
+}
+
+/// The photons of PhotonMap's own map of n synthetic photons, in its (Morton) order.
+const std::vector<Photon> &sortedPhotons(size_t n) { return syntheticMap(n).photons(); }
+
+/// Bare FLANN k-NN queries on the tree PhotonMap builds (PhotonDistance over the 18-byte
+/// photons in place, Morton order, reorder=false), built once per (n, leaf size).
+const PhotonKdTree &photonTree(size_t n, int leaf) {
+    static std::map<std::pair<size_t, int>, std::unique_ptr<PhotonKdTree>> trees;
+    auto &t = trees[{n, leaf}];
+    if (t) return *t;
+    const std::vector<Photon> &p = sortedPhotons(n);
+    t = std::make_unique<PhotonKdTree>(
+        flann::Matrix<PackedFloat>(const_cast<PackedFloat *>(p.data()->pos), n, 3, sizeof(Photon)),
+        flann::KDTreeSingleIndexParams(leaf, false));
+    t->buildIndex();
+    return *t;
+}
+
+template <class Tree, class Element, class Result>
+void knnLoop(benchmark::State &state, const Tree &tree, Result &result) {
     const flann::SearchParams params(flann::FLANN_CHECKS_UNLIMITED, 0.0f);
     const std::vector<Vec3> &queries = scene(Which::Procedural).densePoints;
     size_t i = 0;
     for (auto _ : state) {
         result.clear();
-        const float q[3] = {float(queries[i].x()), float(queries[i].y()), float(queries[i].z())};
+        const Element q[3] = {float(queries[i].x()), float(queries[i].y()), float(queries[i].z())};
         tree.findNeighbors(result, q, params);
         benchmark::DoNotOptimize(result.worstDist());
         i = (i + 1) % queries.size();
@@ -408,22 +452,44 @@ void flannKnnLoop(benchmark::State &state, int k, size_t n, bool reorder) {
     state.SetItemsProcessed(int64_t(state.iterations()));
 }
 
-/// FLANN alone, with PhotonMap's parameters (single kd-tree, leaf 12, exact search, no reorder,
-/// KNNResultSet), so that PhotonEstimate minus FlannKnn is the estimate's own work.
+/// FLANN alone on PhotonMap's tree: k = range(0), photons range(1), leaf size range(2), result
+/// set range(3): 0 FLANN's KNNResultSet (sorted, duplicate check), 1 NearestPhotons (the
+/// bounded heap PhotonMap uses). PhotonEstimate minus this is the estimate's own work.
 void BM_FlannKnn(benchmark::State &state) {
-    flannKnnLoop<flann::KNNResultSet<float>>(state, int(state.range(0)), size_t(state.range(1)),
-                                             false);
+    const int k = int(state.range(0));
+    const PhotonKdTree &tree = photonTree(size_t(state.range(1)), int(state.range(2)));
+    if (state.range(3) == 0) {
+        flann::KNNResultSet<float> result(k);
+        knnLoop<PhotonKdTree, PackedFloat>(state, tree, result);
+    } else {
+        NearestPhotons result(k);
+        knnLoop<PhotonKdTree, PackedFloat>(state, tree, result);
+    }
 }
 
-/// What two changes inside FLANN's own options would give (k = 32; docs/performance.md):
-/// variant 1 = points in leaf order (reorder=true), 2 = that and KNNSimpleResultSet (no
-/// duplicate-index check).
-void BM_FlannKnnVariant(benchmark::State &state) {
+/// The previous PhotonMap's query (before the 18-byte photons and the heap): 20-byte records of
+/// floats (the positions at offset 0, Morton order), FLANN's L2_Simple<float>, leaf size 32,
+/// KNNResultSet. k = range(0), photons range(1).
+void BM_FlannKnnPrevious(benchmark::State &state) {
+    using OldTree = flann::KDTreeSingleIndex<flann::L2_Simple<float>>;
+    struct Old {
+        std::vector<float> rows;  // 5 floats (20 bytes) a photon: position + 8 bytes of payload
+        std::unique_ptr<OldTree> tree;
+    };
+    static std::map<size_t, Old> olds;
     const size_t n = size_t(state.range(1));
-    if (state.range(0) == 1)
-        flannKnnLoop<flann::KNNResultSet<float>>(state, 32, n, true);
-    else
-        flannKnnLoop<flann::KNNSimpleResultSet<float>>(state, 32, n, true);
+    Old &o = olds[n];
+    if (!o.tree) {
+        const std::vector<Photon> &p = sortedPhotons(n);
+        o.rows.assign(n * 5, 0.0f);
+        for (size_t i = 0; i < n; ++i)
+            for (int c = 0; c < 3; ++c) o.rows[i * 5 + size_t(c)] = p[i].pos[c];
+        o.tree = std::make_unique<OldTree>(flann::Matrix<float>(o.rows.data(), n, 3, 5 * sizeof(float)),
+                                           flann::KDTreeSingleIndexParams(32, false));
+        o.tree->buildIndex();
+    }
+    flann::KNNResultSet<float> result(int(state.range(0)));
+    knnLoop<OldTree, float>(state, *o.tree, result);
 }
 
 void estimateLoop(benchmark::State &state, const PhotonMap &map, const BenchScene &s, int k) {
@@ -456,6 +522,15 @@ void estimateLoop(benchmark::State &state, const PhotonMap &map, const BenchScen
 void BM_PhotonEstimate(benchmark::State &state) {
     estimateLoop(state, syntheticMap(size_t(state.range(1))), scene(Which::Procedural),
                  int(state.range(0)));
+}
+
+/// The same on maps built with leaf size range(2) (PhotonMap::kLeafSize is the default).
+void BM_PhotonEstimateLeaf(benchmark::State &state) {
+    static std::map<std::pair<size_t, int>, std::unique_ptr<PhotonMap>> maps;
+    const size_t n = size_t(state.range(1));
+    auto &m = maps[{n, int(state.range(2))}];
+    if (!m) m = std::make_unique<PhotonMap>(syntheticPhotons(n), Vec3(0, 0, 0), int(state.range(2)));
+    estimateLoop(state, *m, scene(Which::Procedural), int(state.range(0)));
 }
 
 /// PhotonMap::estimate on a scene's own traced map (kScenePhotons emitted), k = range(0).
@@ -522,13 +597,21 @@ BENCHMARK(BM_PhotonMapBuild)
     ->Arg(100000)
     ->Arg(1000000)
     ->Unit(benchmark::kMillisecond);
-BENCHMARK(BM_FlannKnn)->ArgNames({"k", "photons"})->ArgsProduct({{32, 64}, {100000, 1000000}});
-BENCHMARK(BM_FlannKnnVariant)
-    ->ArgNames({"variant", "photons"})
-    ->ArgsProduct({{1, 2}, {100000, 1000000}});
+BENCHMARK(BM_PhotonMapMemory)
+    ->ArgNames({"photons", "leaf"})
+    ->ArgsProduct({{100000, 1000000}, {PhotonMap::kLeafSize}})
+    ->Iterations(1)
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_FlannKnn)
+    ->ArgNames({"k", "photons", "leaf", "heap"})
+    ->ArgsProduct({{32, 64}, {100000, 1000000}, {16, 32, 64}, {0, 1}});
+BENCHMARK(BM_FlannKnnPrevious)->ArgNames({"k", "photons"})->ArgsProduct({{32, 64}, {100000, 1000000}});
 BENCHMARK(BM_PhotonEstimate)
     ->ArgNames({"k", "photons"})
     ->ArgsProduct({{32, 64}, {100000, 1000000}});
+BENCHMARK(BM_PhotonEstimateLeaf)
+    ->ArgNames({"k", "photons", "leaf"})
+    ->ArgsProduct({{32, 64}, {100000, 1000000}, {16, 32, 128}});
 BENCHMARK_CAPTURE(BM_PhotonEstimateTraced, cloud, Which::Cloud)->ArgName("k")->Arg(32)->Arg(64);
 BENCHMARK_CAPTURE(BM_Li, procedural_photon, Which::Procedural, I::Photon)
     ->Unit(benchmark::kMicrosecond);

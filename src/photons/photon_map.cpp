@@ -1,10 +1,7 @@
 #include "photons/photon_map.h"
 
-#include <flann/algorithms/dist.h>
-#include <flann/algorithms/kdtree_single_index.h>
-#include <flann/util/result_set.h>
-
 #include "core/error.h"
+#include "photons/photon_knn.h"
 
 #include <tbb/parallel_for.h>
 #include <tbb/parallel_sort.h>
@@ -14,18 +11,14 @@
 
 namespace vdbp {
 
-using KdTree = flann::KDTreeSingleIndex<flann::L2_Simple<float>>;
-
 struct PhotonMap::Index {
-    std::unique_ptr<KdTree> tree;
+    std::unique_ptr<PhotonKdTree> tree;
 };
 
 struct PhotonMap::Scratch::Impl {
-    explicit Impl(int k_) : k(k_), result(k_), indices(size_t(k_)), dists(size_t(k_)) {}
+    explicit Impl(int k_) : k(k_), result(k_) {}
     int k;
-    flann::KNNResultSet<float> result;
-    std::vector<size_t> indices;
-    std::vector<float> dists;
+    NearestPhotons result;
 };
 
 PhotonMap::Scratch::Scratch(int k) : impl(std::make_shared<Impl>(std::max(k, 1))) {}
@@ -57,7 +50,7 @@ void sortAlongMortonCurve(std::vector<Photon> &photons) {
     float lo[3], hi[3];
     for (int c = 0; c < 3; ++c) lo[c] = hi[c] = photons[0].pos[c];
     for (const Photon &p : photons)
-        for (int c = 0; c < 3; ++c) lo[c] = std::min(lo[c], p.pos[c]), hi[c] = std::max(hi[c], p.pos[c]);
+        for (int c = 0; c < 3; ++c) lo[c] = std::min(lo[c], float(p.pos[c])), hi[c] = std::max(hi[c], float(p.pos[c]));
     std::vector<uint32_t> order(n);
     {
         std::vector<uint64_t> code(n);
@@ -93,7 +86,7 @@ void sortAlongMortonCurve(std::vector<Photon> &photons) {
 
 }  // namespace
 
-PhotonMap::PhotonMap(std::vector<Photon> photons, const Vec3 &origin)
+PhotonMap::PhotonMap(std::vector<Photon> photons, const Vec3 &origin, int leafSize)
     : photons_(std::move(photons)), origin_(origin) {
     if (photons_.empty()) return;
     if (photons_.size() >= size_t(0x7fffffff))
@@ -104,19 +97,31 @@ PhotonMap::PhotonMap(std::vector<Photon> photons, const Vec3 &origin)
     // FLANN's exact single kd-tree, indexing the photons' positions in place (a row stride of
     // sizeof(Photon); reorder=false, so it keeps no copy of the points): with the photons in
     // Morton order a leaf's photons are neighbours in memory anyway. Memory per stored photon:
-    // 20 (the photon) + 8 (FLANN's row pointer) + 4 (its index permutation) + the nodes.
-    flann::KDTreeSingleIndexParams params(/*leaf_max_size=*/kLeafSize, /*reorder=*/false);
-    index_->tree = std::make_unique<KdTree>(
-        flann::Matrix<float>(photons_.data()->pos, photons_.size(), 3, sizeof(Photon)), params);
+    // 18 (the photon) + 8 (FLANN's row pointer) + 4 (its index permutation) + the nodes.
+    flann::KDTreeSingleIndexParams params(/*leaf_max_size=*/std::max(1, leafSize), /*reorder=*/false);
+    index_->tree = std::make_unique<PhotonKdTree>(
+        flann::Matrix<PackedFloat>(photons_.data()->pos, photons_.size(), 3, sizeof(Photon)), params);
     index_->tree->buildIndex();
 }
 
 size_t PhotonMap::memoryBytes() const {
     if (!index_) return photons_.capacity() * sizeof(Photon);
-    // FLANN's usedMemory counts its node pool and permutation, not its row pointers.
+    // FLANN's usedMemory counts its node pool and permutation, not its row pointers
+    // (NNIndex::points_, resized to exactly one pointer a photon).
     return photons_.capacity() * sizeof(Photon) + size_t(index_->tree->usedMemory()) +
-           photons_.size() * sizeof(float *);
+           photons_.size() * sizeof(PackedFloat *);
 }
+
+namespace {
+/// The k nearest photons to the query into s.result (finished: entry 0 the farthest).
+size_t query(const PhotonKdTree &tree, const Vec3 &rel, PhotonMap::Scratch::Impl &s) {
+    s.result.clear();
+    const PackedFloat q[3] = {float(rel.x()), float(rel.y()), float(rel.z())};
+    tree.findNeighbors(s.result, q, flann::SearchParams(flann::FLANN_CHECKS_UNLIMITED, 0.0f));
+    s.result.finish();
+    return s.result.size();
+}
+}  // namespace
 
 RGB PhotonMap::estimate(const Vec3 &x, const Vec3 &dOut, const PhaseMix &phase, int k,
                         double maxRadius, Scratch &scratch, double *radius, int phaseOrder) const {
@@ -124,50 +129,41 @@ RGB PhotonMap::estimate(const Vec3 &x, const Vec3 &dOut, const PhaseMix &phase, 
     if (!index_ || k < 1) return RGB(0.0);
     Scratch::Impl &s = *scratch.impl;
     if (s.k != k) s = Scratch::Impl(k);
-    s.result.clear();
-    const Vec3 rel = x - origin_;  // in double, then to the photons' float frame
-    const float q[3] = {float(rel.x()), float(rel.y()), float(rel.z())};
-    index_->tree->findNeighbors(s.result, q, flann::SearchParams(flann::FLANN_CHECKS_UNLIMITED, 0.0f));
-    const size_t n = s.result.size();
+    const size_t n = query(*index_->tree, x - origin_, s);  // in double, then to the photons' float frame
     if (n < 2) return RGB(0.0);
-    s.result.copy(s.indices.data(), s.dists.data(), n, true);
+    const PhotonNeighbour *found = s.result.entries();
 
-    // Gather radius: the farthest photon found (left out of the sum), or the cap.
-    double r2 = double(s.dists[n - 1]);
+    // Gather radius: the farthest photon found (found[0], left out of the sum), or the cap
+    // (then every photon inside it counts).
+    double r2 = double(found[0].dist2);
     const double max2 = maxRadius > 0 ? maxRadius * maxRadius : kInfinity;
-    size_t inside = n - 1;
-    if (r2 > max2) {
-        r2 = max2;
-        inside = 0;
-        while (inside < n && double(s.dists[inside]) < r2) ++inside;
-    }
-    if (!(r2 > 0) || inside == 0) return RGB(0.0);  // all photons at one point: no density
+    const bool capped = r2 > max2;
+    if (capped) r2 = max2;
+    if (!(r2 > 0)) return RGB(0.0);  // all photons at one point: no density
 
     RGB sum(0.0);
-    for (size_t i = 0; i < inside; ++i) {
-        const Photon &p = photons_[s.indices[i]];
+    size_t inside = 0;
+    for (size_t i = capped ? 0 : 1; i < n; ++i) {
+        if (capped && !(double(found[i].dist2) < r2)) continue;
+        ++inside;
+        const Photon &p = photons_[found[i].index];
         sum += p.flux() * (phaseOrder < 0 ? phase.eval(p.direction(), dOut)
                                           : phase.evalBandLimited(p.direction(), dOut, phaseOrder));
     }
+    if (inside == 0) return RGB(0.0);
     sum = max(sum, RGB(0.0));  // a band-limited phase function can dip below zero
     if (radius) *radius = std::sqrt(r2);
     const double volume = (4.0 / 3.0) * kPi * r2 * std::sqrt(r2);
     return sum / volume;
 }
 
-size_t PhotonMap::nearest(const Vec3 &x, int k, Scratch &scratch, const size_t *&indices,
-                          const float *&dist2) const {
+size_t PhotonMap::nearest(const Vec3 &x, int k, Scratch &scratch, const PhotonNeighbour *&found) const {
+    found = nullptr;
     if (!index_ || k < 1) return 0;
     Scratch::Impl &s = *scratch.impl;
     if (s.k != k) s = Scratch::Impl(k);
-    s.result.clear();
-    const Vec3 rel = x - origin_;
-    const float q[3] = {float(rel.x()), float(rel.y()), float(rel.z())};
-    index_->tree->findNeighbors(s.result, q, flann::SearchParams(flann::FLANN_CHECKS_UNLIMITED, 0.0f));
-    const size_t n = s.result.size();
-    s.result.copy(s.indices.data(), s.dists.data(), n, true);
-    indices = s.indices.data();
-    dist2 = s.dists.data();
+    const size_t n = query(*index_->tree, x - origin_, s);
+    found = s.result.entries();
     return n;
 }
 

@@ -15,10 +15,18 @@
 #include "media/phase_hg.h"
 #include "photons/photon.h"
 
+#include <cstdint>
 #include <memory>
 #include <vector>
 
 namespace vdbp {
+
+/// One of the k nearest photons of a query (PhotonMap::nearest).
+struct PhotonNeighbour {
+    float dist2;     ///< squared distance to the query point
+    uint32_t index;  ///< in PhotonMap::photons()
+    uint32_t order;  ///< when the search found it (ties at one distance: the first found is nearer)
+};
 
 class PhotonMap {
 public:
@@ -31,17 +39,22 @@ public:
 
     PhotonMap();
     ~PhotonMap();
-    /// Photons a kd-tree leaf holds at most (FLANN's leaf_max_size).
-    static constexpr int kLeafSize = 32;
+    /// Photons a kd-tree leaf holds at most (FLANN's leaf_max_size), chosen by measurement
+    /// (docs/performance.md, "k-NN queries"): 64 costs ~1.5 bytes a photon in tree nodes against
+    /// ~3 at 32, and queries at k = 32…64 are as fast or faster with the photons in Morton order.
+    static constexpr int kLeafSize = 64;
 
     /// Takes the photons, whose positions are relative to `origin` (photonOrigin()), puts them
     /// in Morton order (photons() is in that order) and builds the kd-tree over them.
-    PhotonMap(std::vector<Photon> photons, const Vec3 &origin);
+    /// `leafSize` other than kLeafSize is for the micro-benchmarks.
+    PhotonMap(std::vector<Photon> photons, const Vec3 &origin, int leafSize = kLeafSize);
     PhotonMap(PhotonMap &&) noexcept;
     PhotonMap &operator=(PhotonMap &&) noexcept;
 
     size_t size() const { return photons_.size(); }
     const std::vector<Photon> &photons() const { return photons_; }
+    /// What the map holds: the photons, FLANN's row pointers (8 bytes a photon), its index
+    /// permutation (4) and its node pool (48-byte nodes, ~1.5 bytes a photon at kLeafSize).
     size_t memoryBytes() const;
 
     /// In-scattered radiance from the stored photons at x towards dOut (direction of travel
@@ -52,10 +65,11 @@ public:
                  double maxRadius, Scratch &scratch, double *radius = nullptr,
                  int phaseOrder = -1) const;
 
-    /// The k nearest photons to x (fewer in a smaller map), nearest first: their indices in
-    /// photons() and squared distances, held in `scratch` until its next query. Returns how many.
-    size_t nearest(const Vec3 &x, int k, Scratch &scratch, const size_t *&indices,
-                   const float *&dist2) const;
+    /// The k nearest photons to x (fewer in a smaller map), held in `scratch` until its next
+    /// query: `found[0]` is the farthest (of equally far ones, the last the search found: the
+    /// one FLANN's sorted KNNResultSet would put last), the others in no particular order.
+    /// Returns how many. The estimates need no more (photons/photon_knn.h).
+    size_t nearest(const Vec3 &x, int k, Scratch &scratch, const PhotonNeighbour *&found) const;
 
 private:
     struct Index;

@@ -18,8 +18,8 @@ constexpr char kMagic[8] = {'V', 'D', 'B', 'P', 'P', 'M', 'A', 'P'};
 constexpr uint64_t kByteOrderMark = 0x0102030405060708ULL;
 constexpr size_t kHashBytes = 64;
 constexpr size_t kHeaderBytes = 136;
-static_assert(sizeof(Photon) == 20 && std::is_trivially_copyable_v<Photon>,
-              "the photon-map file stores Photon as 9 packed floats");
+static_assert(sizeof(Photon) == 18 && std::is_trivially_copyable_v<Photon>,
+              "the photon-map file stores Photon's 18 packed bytes");
 
 /// A header built or parsed field by field at fixed offsets.
 struct Header {
@@ -116,8 +116,8 @@ PhotonMapFile readPhotonMapFile(const std::string &path) {
     sum = crc(sum, m.photons.data(), m.photons.size() * sizeof(Photon));
     if (sum != stored) throw badMap(path, "checksum mismatch: the file is corrupt");
     for (const Photon &p : m.photons)
-        for (float v : p.pos)
-            if (!std::isfinite(v)) throw badMap(path, "a photon position is not finite");
+        for (const PackedFloat &v : p.pos)
+            if (!std::isfinite(float(v))) throw badMap(path, "a photon position is not finite");
     return m;
 }
 

@@ -11,15 +11,16 @@
 // |--------|-------|--------------------------------------------------------------------|
 // | 0      | 8     | magic "VDBPPMAP"                                                   |
 // | 8      | 4     | u32 format version (kPhotonMapVersion)                             |
-// | 12     | 4     | u32 bytes per photon (20: photon.h — position 3 f32, power RGBE u32, |
-// |        |       | direction 2 u16 octahedral)                                        |
+// | 12     | 4     | u32 bytes per photon (18: photon.h — position 3 f32, power 3 bytes |
+// |        |       | (3 × 5-bit mantissa, exponent byte), direction 3 bytes (2 × 12-bit |
+// |        |       | octahedral)                                                        |
 // | 16     | 8     | u64 byte-order mark 0x0102030405060708                             |
 // | 24     | 64    | scene hash, ASCII, NUL-padded (scene/scene_hash.h photonSceneHash) |
 // | 88     | 24    | f64 ×3 photon origin (positions are relative to it)                |
 // | 112    | 8     | u64 photons stored (N)                                             |
 // | 120    | 8     | u64 photons emitted                                                |
 // | 128    | 8     | f64 seconds the pass took                                          |
-// | 136    | 20·N  | the photons, in the order pass 1 stored them                       |
+// | 136    | 18·N  | the photons, in the order pass 1 stored them                       |
 // | end−4  | 4     | u32 zlib crc32 of every byte before it                             |
 #pragma once
 
@@ -32,8 +33,9 @@
 
 namespace vdbp {
 
-/// 2: 20-byte photons (RGBE power, octahedral direction); 1 had 36 (3 f32 each).
-constexpr uint32_t kPhotonMapVersion = 2;
+/// 3: 18-byte photons (3-byte power, 12-bit octahedral direction); 2 had 20 (RGBE power,
+/// 16-bit octahedral direction); 1 had 36 (3 f32 each). Another version is refused (exit 3).
+constexpr uint32_t kPhotonMapVersion = 3;
 
 /// @brief The contents of a photon-map file.
 struct PhotonMapFile {

@@ -59,7 +59,7 @@ TEST(PhotonMapFile, RoundTripsAndRefusesDamage) {
     }
     const std::string path = dir.file("m.photons");
     writePhotonMapFile(path, m);
-    EXPECT_EQ(fs::file_size(path), 136u + 5 * 20 + 4);
+    EXPECT_EQ(fs::file_size(path), 136u + 5 * sizeof(Photon) + 4);
     const PhotonMapFile r = readPhotonMapFile(path);
     EXPECT_EQ(r.sceneHash, m.sceneHash);
     EXPECT_EQ(r.origin.z(), 1e5);
