@@ -524,14 +524,6 @@ void BM_PhotonEstimate(benchmark::State &state) {
                  int(state.range(0)));
 }
 
-/// The same on maps built with leaf size range(2) (PhotonMap::kLeafSize is the default).
-void BM_PhotonEstimateLeaf(benchmark::State &state) {
-    static std::map<std::pair<size_t, int>, std::unique_ptr<PhotonMap>> maps;
-    const size_t n = size_t(state.range(1));
-    auto &m = maps[{n, int(state.range(2))}];
-    if (!m) m = std::make_unique<PhotonMap>(syntheticPhotons(n), Vec3(0, 0, 0), int(state.range(2)));
-    estimateLoop(state, *m, scene(Which::Procedural), int(state.range(0)));
-}
 
 /// PhotonMap::estimate on a scene's own traced map (kScenePhotons emitted), k = range(0).
 void BM_PhotonEstimateTraced(benchmark::State &state, Which which) {
@@ -599,19 +591,22 @@ BENCHMARK(BM_PhotonMapBuild)
     ->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_PhotonMapMemory)
     ->ArgNames({"photons", "leaf"})
-    ->ArgsProduct({{100000, 1000000}, {PhotonMap::kLeafSize}})
+    ->ArgsProduct({{100000, 1000000}, {16, 32, 64, 96, 128}})
     ->Iterations(1)
     ->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_FlannKnn)
     ->ArgNames({"k", "photons", "leaf", "heap"})
-    ->ArgsProduct({{32, 64}, {100000, 1000000}, {16, 32, 64}, {0, 1}});
+    ->Apply([](benchmark::internal::Benchmark *b) {
+        for (int k : {32, 64})
+            for (int n : {100000, 1000000}) {
+                for (int leaf : {16, 32, 64, 96, 128}) b->Args({k, n, leaf, 1});
+                for (int leaf : {32, 96}) b->Args({k, n, leaf, 0});
+            }
+    });
 BENCHMARK(BM_FlannKnnPrevious)->ArgNames({"k", "photons"})->ArgsProduct({{32, 64}, {100000, 1000000}});
 BENCHMARK(BM_PhotonEstimate)
     ->ArgNames({"k", "photons"})
     ->ArgsProduct({{32, 64}, {100000, 1000000}});
-BENCHMARK(BM_PhotonEstimateLeaf)
-    ->ArgNames({"k", "photons", "leaf"})
-    ->ArgsProduct({{32, 64}, {100000, 1000000}, {16, 32, 128}});
 BENCHMARK_CAPTURE(BM_PhotonEstimateTraced, cloud, Which::Cloud)->ArgName("k")->Arg(32)->Arg(64);
 BENCHMARK_CAPTURE(BM_Li, procedural_photon, Which::Procedural, I::Photon)
     ->Unit(benchmark::kMicrosecond);

@@ -40,9 +40,12 @@ public:
     PhotonMap();
     ~PhotonMap();
     /// Photons a kd-tree leaf holds at most (FLANN's leaf_max_size), chosen by measurement
-    /// (docs/performance.md, "k-NN queries"): 64 costs ~1.5 bytes a photon in tree nodes against
-    /// ~3 at 32, and queries at k = 32…64 are as fast or faster with the photons in Morton order.
-    static constexpr int kLeafSize = 64;
+    /// (docs/performance.md, "The three hottest functions"): FLANN's 48-byte nodes cost 8.6,
+    /// 4.3, 2.1, 1.4 and 1.05 bytes a photon at leaves of 16, 32, 64, 96 and 128, while k = 32
+    /// and 64 queries took the same time from 16 to 128 within the busy machine's ±20 % (the
+    /// photons are in Morton order, so a leaf is one run of memory). 96 keeps a map under 32
+    /// bytes a photon.
+    static constexpr int kLeafSize = 96;
 
     /// Takes the photons, whose positions are relative to `origin` (photonOrigin()), puts them
     /// in Morton order (photons() is in that order) and builds the kd-tree over them.
@@ -54,7 +57,7 @@ public:
     size_t size() const { return photons_.size(); }
     const std::vector<Photon> &photons() const { return photons_; }
     /// What the map holds: the photons, FLANN's row pointers (8 bytes a photon), its index
-    /// permutation (4) and its node pool (48-byte nodes, ~1.5 bytes a photon at kLeafSize).
+    /// permutation (4) and its node pool (48-byte nodes, ~1.4 bytes a photon at kLeafSize).
     size_t memoryBytes() const;
 
     /// In-scattered radiance from the stored photons at x towards dOut (direction of travel

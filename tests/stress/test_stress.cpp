@@ -369,9 +369,10 @@ TEST(Stress, PhotonMapOutgrowingTheBudgetIsRefused) {
 TEST(Stress, PhotonMapMemoryMatchesTheEstimate) {
     // PhotonTracer::kBytesPerStoredPhoton must not underestimate the peak of the pass and the
     // map built from it. Measured in a fresh process (this test alone, Release): 995000 stored
-    // photons, peak growth 35.3 MiB = 37 bytes a photon, 0.77 of the estimate (48 bytes; it was
-    // 84 with 36-byte photons, a copy of the points and FLANN's reordered copy of them). The
-    // finished map holds 36 bytes a photon (PhotonMap::memoryBytes, checked below).
+    // photons, peak growth 31.3 MiB = 33 bytes a photon, 0.69 of the estimate (40 bytes; 37 of
+    // 48 with 20-byte photons, 84 with 36-byte photons and FLANN's reordered copy). The
+    // finished map holds 31.5 bytes a photon (PhotonMap::memoryBytes, checked below against
+    // issue 5's 32).
     // ASan's allocator adds redzones and keeps freed memory in quarantine (hundreds of MiB):
     // its peak says nothing about a Release build.
     if (builtWithAddressSanitizer()) GTEST_SKIP() << "memory use under AddressSanitizer is not representative";
@@ -395,7 +396,7 @@ TEST(Stress, PhotonMapMemoryMatchesTheEstimate) {
     EXPECT_LE(peak, estimate + (uint64_t(2) << 20));
     const double mapBytesPerPhoton = double(map.memoryBytes()) / double(map.size());
     std::cout << "map: " << mapBytesPerPhoton << " bytes a stored photon\n";
-    EXPECT_LE(mapBytesPerPhoton, 40.0);
+    EXPECT_LE(mapBytesPerPhoton, 32.0);
 }
 
 // ---------------------------------------------------------------------------------------------
