@@ -39,6 +39,15 @@ struct PhotonIntegrator::March {
     bool done = false;
 };
 
+bool PhotonIntegrator::useFinalGather() const {
+    // Not with surfaces: final-gather rays do not follow mirrors and glass, so they would miss
+    // the volume caustics the direct estimate holds. "auto": not in emitting media, where the
+    // back ray's collision estimate of the emission along it is far noisier than the emitted
+    // photons in the map (the fireball sample, 200k photons, 2 spp: relMSE 1.0e-2 final-gathered,
+    // 1.5e-3 plain).
+    return !scene_.surfaces && scene_.settings.finalGather.value_or(!scene_.media.hasEmission());
+}
+
 bool PhotonIntegrator::environmentByPhotons() const {
     return scene_.settings.environmentByPhotons && scene_.photons && scene_.photons->size();
 }
@@ -83,9 +92,7 @@ RGB PhotonIntegrator::gatherAt(March &m, double a, double h, double weight) cons
     }
     if (mp.sigmaS.isBlack()) return RGB(0.0);
     const RGB sigmaT = mp.sigmaT();
-    // Not with surfaces: final-gather rays do not follow mirrors and glass, so they would miss
-    // the volume caustics the direct estimate holds.
-    if (st.finalGather && !scene_.surfaces) {
+    if (useFinalGather()) {
         // ω(x)·∫p·L_in by one phase-sampled ray (per unit length: σ_s(x)·∫p·L_in).
         const RGB F = finalGather(m, x, mp.phase);
         if (!st.densityNormalizedGather) return mp.sigmaS * F / p;
@@ -134,7 +141,6 @@ RGB PhotonIntegrator::finalGather(March &m, const Vec3 &x, const PhaseMix &phase
     if (!rc.scattered || beta.isBlack()) return F;
     // At x': the direct light and the photon estimate of the indirect light, both as ∫p·L
     // towards x (the photon estimate is σ_s·∫p·L: divided by σ_s(x')).
-    const MediumPoint mq = media.sample(rc.position, m.ts.acc, false);
     // (One shadow ray: more did not lower the noise of an albedo-1 cube at depth 4, g = 0.9.)
     RGB Ls = directLight(rc.position, dIn, rc.phase, m.rng, m.ts.acc, environmentByPhotons());
     double r = 0;
@@ -142,8 +148,8 @@ RGB PhotonIntegrator::finalGather(March &m, const Vec3 &x, const PhaseMix &phase
     RGB E = scene_.photons->estimate(rc.position, dIn, rc.phase, st.gatherK, st.maxGatherRadius,
                                      m.ts.scratch, &r, st.gatherPhaseOrder);
     if (r > 0) m.lastRadius = r;
-    if (r > 0 && st.densityNormalizedGather) E *= densityRatio(rc.position, r, mq.sigmaS, m.ts.acc);
-    for (int c = 0; c < 3; ++c) Ls[c] += mq.sigmaS[c] > 0 ? E[c] / mq.sigmaS[c] : 0.0;
+    if (r > 0 && st.densityNormalizedGather) E *= densityRatio(rc.position, r, rc.sigmaS, m.ts.acc);
+    for (int c = 0; c < 3; ++c) Ls[c] += rc.sigmaS[c] > 0 ? E[c] / rc.sigmaS[c] : 0.0;
     return F + beta * Ls;
 }
 
