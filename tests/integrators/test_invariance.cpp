@@ -122,13 +122,17 @@ TEST_F(Invariance, PhotonIntegratorScale) {
     // gather 3.3e-4 / 2.5e-4. It was 1.1e-7 / 1.3e-7 before the 20-byte, Morton-sorted photons
     // (photon.h, photon_map.cpp): not yet pinned down; the likely cause is the Morton order of
     // the float positions, which differs between scales and with it the order in which FLANN
-    // meets, and ties, photons at equal distance. Bound: 1e-3, still 10^-7 of the noise in MSE.
+    // meets, and ties, photons at equal distance. With the 18-byte photons (5-bit power
+    // mantissas, 1/32 rather than 1/256 of the largest channel) a power scaled by a factor other
+    // than a power of two is dithered onto another grid: s = 0.3 / 1000 give 1.8e-3 / 7.6e-4
+    // (relMSE 3.2e-8 / 1.0e-8 against the noise's 3.0e-3), s = 8 stays float-identical.
+    // Bound: 5e-3, still 10^-5 of the noise in MSE.
     const auto photon = RenderSettings::Integrator::Photon;
     const Image ref = render(photon, 1.0, kNoOffset), other = render(photon, 1.0, kNoOffset, 1);
     for (double s : {8.0, 0.3, 1000.0}) {
         const std::string label = "photon, s = " + std::to_string(s);
         const Comparison c = compare(label.c_str(), render(photon, s, kNoOffset), ref, other);
-        EXPECT_LT(c.maxRel, 1e-3) << label;
+        EXPECT_LT(c.maxRel, 5e-3) << label;
     }
 }
 
