@@ -64,12 +64,12 @@ struct PhotonPassStats {
 class PhotonTracer {
 public:
     /// Bytes one stored photon costs at the peak of the pass and of the map built from it, with
-    /// a margin: 18 (photon.h) in the concatenated array while the per-block copies (18,
-    /// trimmed) are being freed; then 18 + 12 while the map sorts them (Morton codes and a
-    /// permutation); then 18 + ~13.5 (FLANN's row pointer 8, permutation 4 and nodes ~1.4 at
-    /// leaves of 96). Measured (tests/stress/test_stress.cpp, PhotonMapMemoryMatchesTheEstimate,
-    /// 995k photons): peak growth 33.0 bytes a photon, 31.5 in the finished map; the RSS slope
-    /// over stored photons of whole renders (docs/performance.md) agrees.
+    /// a margin: 18 (photon.h) in the concatenated array while the per-block copies (18, trimmed)
+    /// are freed; 18 + 12 while the map sorts them (Morton codes, permutation); then 18 + ~13.5
+    /// (FLANN's row pointer 8, permutation 4, nodes ~1.4 at leaves of 96). Measured: 31.5 in the
+    /// finished map (heap and peak-RSS slope of map builds, docs/performance.md); the pass and
+    /// map together peak at 33–36 from run to run (tests/stress PhotonMapMemoryMatchesTheEstimate,
+    /// 995k photons; how the workers' per-block buffers fall in malloc's arenas).
     static constexpr uint64_t kBytesPerStoredPhoton = 40;
     /// What a map of `stored` photons needs (the estimate `render` checks before the pass).
     static uint64_t memoryForPhotons(uint64_t stored) { return stored * kBytesPerStoredPhoton; }

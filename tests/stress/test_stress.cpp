@@ -369,7 +369,8 @@ TEST(Stress, PhotonMapOutgrowingTheBudgetIsRefused) {
 TEST(Stress, PhotonMapMemoryMatchesTheEstimate) {
     // PhotonTracer::kBytesPerStoredPhoton must not underestimate the peak of the pass and the
     // map built from it. Measured in a fresh process (this test alone, Release): 995000 stored
-    // photons, peak growth 31.3 MiB = 33 bytes a photon, 0.69 of the estimate (40 bytes; 37 of
+    // photons, peak growth 31.3–34.3 MiB = 33–36 bytes a photon from run to run, 0.83–0.91 of the
+    // estimate (40 bytes; 37 of
     // 48 with 20-byte photons, 84 with 36-byte photons and FLANN's reordered copy). The
     // finished map holds 31.5 bytes a photon (PhotonMap::memoryBytes, checked below against
     // issue 5's 32).
