@@ -15,10 +15,18 @@
 #include "media/phase_hg.h"
 #include "photons/photon.h"
 
+#include <cstdint>
 #include <memory>
 #include <vector>
 
 namespace vdbp {
+
+/// One of the k nearest photons of a query (PhotonMap::nearest).
+struct PhotonNeighbour {
+    float dist2;     ///< squared distance to the query point
+    uint32_t index;  ///< in PhotonMap::photons()
+    uint32_t order;  ///< when the search found it (ties at one distance: the first found is nearer)
+};
 
 class PhotonMap {
 public:
@@ -31,17 +39,25 @@ public:
 
     PhotonMap();
     ~PhotonMap();
-    /// Photons a kd-tree leaf holds at most (FLANN's leaf_max_size).
-    static constexpr int kLeafSize = 32;
+    /// Photons a kd-tree leaf holds at most (FLANN's leaf_max_size), chosen by measurement
+    /// (docs/performance.md, "The three hottest functions"): FLANN's 48-byte nodes cost 8.6,
+    /// 4.3, 2.1, 1.4 and 1.05 bytes a photon at leaves of 16, 32, 64, 96 and 128, while k = 32
+    /// and 64 queries took the same time from 16 to 128 within the busy machine's ±20 % (the
+    /// photons are in Morton order, so a leaf is one run of memory). 96 keeps a map under 32
+    /// bytes a photon.
+    static constexpr int kLeafSize = 96;
 
     /// Takes the photons, whose positions are relative to `origin` (photonOrigin()), puts them
     /// in Morton order (photons() is in that order) and builds the kd-tree over them.
-    PhotonMap(std::vector<Photon> photons, const Vec3 &origin);
+    /// `leafSize` other than kLeafSize is for the micro-benchmarks.
+    PhotonMap(std::vector<Photon> photons, const Vec3 &origin, int leafSize = kLeafSize);
     PhotonMap(PhotonMap &&) noexcept;
     PhotonMap &operator=(PhotonMap &&) noexcept;
 
     size_t size() const { return photons_.size(); }
     const std::vector<Photon> &photons() const { return photons_; }
+    /// What the map holds: the photons, FLANN's row pointers (8 bytes a photon), its index
+    /// permutation (4) and its node pool (48-byte nodes, ~1.4 bytes a photon at kLeafSize).
     size_t memoryBytes() const;
 
     /// In-scattered radiance from the stored photons at x towards dOut (direction of travel
@@ -52,10 +68,11 @@ public:
                  double maxRadius, Scratch &scratch, double *radius = nullptr,
                  int phaseOrder = -1) const;
 
-    /// The k nearest photons to x (fewer in a smaller map), nearest first: their indices in
-    /// photons() and squared distances, held in `scratch` until its next query. Returns how many.
-    size_t nearest(const Vec3 &x, int k, Scratch &scratch, const size_t *&indices,
-                   const float *&dist2) const;
+    /// The k nearest photons to x (fewer in a smaller map), held in `scratch` until its next
+    /// query: `found[0]` is the farthest (of equally far ones, the last the search found: the
+    /// one FLANN's sorted KNNResultSet would put last), the others in no particular order.
+    /// Returns how many. The estimates need no more (photons/photon_knn.h).
+    size_t nearest(const Vec3 &x, int k, Scratch &scratch, const PhotonNeighbour *&found) const;
 
 private:
     struct Index;
