@@ -183,7 +183,10 @@ TEST_F(SurfaceTransport, DielectricSphereConservesEnergyInAFurnace) {
     d.volumes.push_back(volumeDesc(slab_, RGB(0.0), RGB(1.5)));
     d.lights.push_back(environmentLight(RGB(1.0)));
     d.surfaces.push_back(sphere(Vec3(0, -0.3, 0), 0.2, material(MaterialDesc::Type::Dielectric)));
-    d.render.photons = 300000;
+    // The photon integrator's three rays read one frozen photon map each: at 300k photons they
+    // were 1.021, 1.089, 0.989 with one realisation and within 8% with the previous, at 1M 1.026,
+    // 1.041, 0.959, at 2M 1.005, 1.040, 0.984 (the per-sample noise is ±0.4–0.9%).
+    d.render.photons = 1000000;
     d.render.integrator = RenderSettings::Integrator::Path;
     const TestRenderer path(d);
     // Through the sphere's centre, off-centre (grazing: most of it reflected), and beside it.
