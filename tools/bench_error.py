@@ -547,6 +547,17 @@ def replot(args):
     print(summary(scenes, rows, out))
 
 
+def write_csv(path, rows, fields):
+    """`rows` (dicts) as a CSV with columns `fields`, floats to 6 significant digits; written
+    to a temporary file and renamed, so a reader never sees half a file."""
+    with open(path + ".tmp", "w", newline="") as f:
+        w = csv.DictWriter(f, fieldnames=fields, extrasaction="ignore")
+        w.writeheader()
+        for r in rows:
+            w.writerow({k: (("%.6g" % v) if isinstance(v, float) else v) for k, v in r.items()})
+    os.replace(path + ".tmp", path)
+
+
 def select_scenes(scenes, spec):
     """The scenes (tuples whose first item is the name) that --scenes `spec` names, in their
     order; all of them for an empty spec; exit 2 naming any unknown one."""
@@ -661,13 +672,7 @@ def main():
                       (peer.name, r["label"], r["wall_s"], r["relmse"], r["mean_ratio"]),
                       flush=True)
         # The CSV is rewritten after every scene, so a cut-off run keeps what it measured.
-        with open(csv_path + ".tmp", "w", newline="") as f:
-            w = csv.DictWriter(f, fieldnames=CSV_FIELDS, extrasaction="ignore")
-            w.writeheader()
-            for r in rows:
-                w.writerow({k: (("%.6g" % v) if isinstance(v, float) else v)
-                            for k, v in r.items()})
-        os.replace(csv_path + ".tmp", csv_path)
+        write_csv(csv_path, rows, CSV_FIELDS)
 
     bad = [r for r in rows if not all(math.isfinite(r[k]) for k in ("relmse", "rmse", "p99"))]
     if bad:

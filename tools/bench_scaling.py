@@ -523,12 +523,7 @@ def cpu_model():
 # ---------------------------------------------------------------------------------------------
 
 def write_csv(path, rows):
-    with open(path + ".tmp", "w", newline="") as f:
-        w = csv.DictWriter(f, fieldnames=CSV_FIELDS, extrasaction="ignore")
-        w.writeheader()
-        for r in rows:
-            w.writerow({k: (("%.6g" % v) if isinstance(v, float) else v) for k, v in r.items()})
-    os.replace(path + ".tmp", path)
+    be.write_csv(path, rows, CSV_FIELDS)
 
 
 def read_csv(path):

@@ -382,12 +382,7 @@ def summarise(scenes, rows, meta, target=1.5):
 
 
 def write_csv(path, rows):
-    with open(path + ".tmp", "w", newline="") as f:
-        w = csv.DictWriter(f, fieldnames=CSV_FIELDS, extrasaction="ignore")
-        w.writeheader()
-        for r in rows:
-            w.writerow({k: (("%.6g" % v) if isinstance(v, float) else v) for k, v in r.items()})
-    os.replace(path + ".tmp", path)
+    be.write_csv(path, rows, CSV_FIELDS)
 
 
 def check_outputs(csv_path):
