@@ -12,7 +12,7 @@
 // kMaxTentativePerCell tentative collisions in one majorant cell or kMaxTentativeCollisions in
 // all; the callers count that as absorption (zero transmittance, an absorbed photon or path).
 // Real media stay far below both: a cell spans ~4 voxels and its majorant is the densest voxel of
-// the 8³ leaves it overlaps, so 4096 collisions in one cell need that voxel to be ~500 mean free
+// the 4³ blocks it overlaps (grown by a voxel), so 4096 collisions in one cell need that voxel to be ~500 mean free
 // paths thick; and a flight survives each null collision only with probability 1 − σ_t/σ̄. Only extreme densities (density scale 1e8 on a unit cube:
 // rays that leave through the outermost 1e-4 of a voxel) reach them. A flight also gives up when
 // a SIGINT/SIGTERM arrived (core/cancel.h), checked at its start and every 4096 tentative

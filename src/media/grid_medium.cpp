@@ -174,11 +174,28 @@ namespace {
 /// f(index box, max value) for every leaf (max over all its values) and active tile.
 void forEachBlock(const openvdb::FloatGrid &grid,
                   const std::function<void(const openvdb::CoordBBox &, float)> &f) {
+    // Leaves as 2×2×2 blocks of 4³ voxels, each with the maximum of its own voxels (a leaf's
+    // maximum over all 8³ is a loose bound where the density is steep; measured: dense smoke's
+    // shadow rays made ~13.5 tentative collisions each with whole-leaf maxima). Callers grow each
+    // block by a voxel, which covers every trilinear stencil that reads one of its voxels.
+    using Leaf = openvdb::FloatTree::LeafNodeType;
+    constexpr int kHalf = int(Leaf::DIM) / 2;
     const auto &tree = grid.tree();
     for (auto leaf = tree.cbeginLeaf(); leaf; ++leaf) {
-        float mx = 0.0f;
-        for (auto v = leaf->cbeginValueAll(); v; ++v) mx = std::max(mx, *v);
-        if (mx > 0.0f) f(leaf->getNodeBoundingBox(), mx);
+        const float *v = leaf->buffer().data();
+        float mx[8] = {0, 0, 0, 0, 0, 0, 0, 0};
+        for (openvdb::Index n = 0; n < Leaf::SIZE; ++n) {
+            const openvdb::Coord c = Leaf::offsetToLocalCoord(n);
+            float &m = mx[(c.x() / kHalf) << 2 | (c.y() / kHalf) << 1 | (c.z() / kHalf)];
+            m = std::max(m, v[n]);
+        }
+        const openvdb::Coord o = leaf->origin();
+        for (int b = 0; b < 8; ++b) {
+            if (!(mx[b] > 0.0f)) continue;
+            const openvdb::Coord lo(o.x() + (b >> 2 & 1) * kHalf, o.y() + (b >> 1 & 1) * kHalf,
+                                    o.z() + (b & 1) * kHalf);
+            f(openvdb::CoordBBox(lo, lo + openvdb::Coord(kHalf - 1)), mx[b]);
+        }
     }
     for (auto it = tree.cbeginValueOn(); it; ++it) {
         if (it.isVoxelValue()) continue;  // voxels were covered leaf by leaf
