@@ -218,21 +218,25 @@ void GridMedium::forEachMaskBlock(const std::function<void(const Box3 &)> &f) co
     });
 }
 
-void GridMedium::forEachEmissionVoxel(const std::function<void(const Vec3 &, double)> &f) const {
+void GridMedium::forEachEmissionVoxel(const std::function<void(const Vec3 &, double, int)> &f) const {
     if (!emission_) return;
     const Affine &emissionToWorld = emissionIndexToWorld_;
+    const double voxelVolume = std::abs(emissionToWorld.determinant());
+    constexpr int kBlock = int(openvdb::FloatTree::LeafNodeType::DIM);
     for (auto it = emission_->tree().cbeginValueOn(); it; ++it) {
         if (!(*it > 0.0f)) continue;
         if (it.isVoxelValue()) {
             f(emissionToWorld.apply(Vec3(it.getCoord().x(), it.getCoord().y(), it.getCoord().z())),
-              std::abs(emissionToWorld.determinant()));
-        } else {  // active tile: visit each voxel it stands for
+              voxelVolume, 1);
+        } else {  // active tile: its 8³ blocks (tiles are whole multiples of a leaf)
             const openvdb::CoordBBox b = it.getBoundingBox();
-            for (auto c = b.begin(); c; ++c) {
-                const openvdb::Coord ijk = *c;
-                f(emissionToWorld.apply(Vec3(ijk.x(), ijk.y(), ijk.z())),
-                  std::abs(emissionToWorld.determinant()));
-            }
+            for (int z = b.min().z(); z <= b.max().z(); z += kBlock)
+                for (int y = b.min().y(); y <= b.max().y(); y += kBlock)
+                    for (int x = b.min().x(); x <= b.max().x(); x += kBlock) {
+                        const double h = 0.5 * (kBlock - 1);
+                        f(emissionToWorld.apply(Vec3(x + h, y + h, z + h)),
+                          voxelVolume * kBlock * kBlock * kBlock, kBlock);
+                    }
         }
     }
 }

@@ -70,9 +70,11 @@ public:
     /// Calls f(world box) for every leaf and active tile of the density mask (if any): the
     /// free-flight walk must propose collisions there to collect its emission.
     void forEachMaskBlock(const std::function<void(const Box3 &)> &f) const;
-    /// Calls f(world position of a voxel centre, world voxel volume) for every active, positive
-    /// emission voxel (active tiles voxel by voxel); used to build the emission photon source.
-    void forEachEmissionVoxel(const std::function<void(const Vec3 &, double)> &f) const;
+    /// Used to build the emission photon source.
+    /// f(centre, volume, size) for every emitting cell: each active voxel (size 1), and each
+    /// active tile in blocks of 8³ voxels (size 8: a tile of 128³ voxels is 4096 blocks, not
+    /// 2 million voxels). `size` is the cell's edge in index voxels, `volume` its world volume.
+    void forEachEmissionVoxel(const std::function<void(const Vec3 &, double, int)> &f) const;
     double voxelVolume() const { return voxelVolume_; }
     /// Index-to-world map of the emission grid (identity when there is none).
     const Affine &emissionIndexToWorld() const { return emissionIndexToWorld_; }

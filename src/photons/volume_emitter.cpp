@@ -16,12 +16,22 @@ VolumeEmitter::VolumeEmitter(const Media &media) : media_(&media) {
         const GridMedium &v = *media.volumes()[vi];
         if (!v.hasEmission()) continue;
         GridMedium::Accessor &a = acc.perVolume[vi];
-        v.forEachEmissionVoxel([&](const Vec3 &center, double volume) {
-            const RGB e = emissionOf(v, center, a);
+        const Affine &A = v.emissionIndexToWorld();
+        v.forEachEmissionVoxel([&](const Vec3 &center, double volume, int size) {
+            // A block of a tile is weighted by the most it emits at its centre and eight points
+            // a quarter of its edge around it (the density can vary across it); photons start
+            // uniformly over it, weighted by what is emitted where they start.
+            RGB e = emissionOf(v, center, a);
+            for (int i = 0; size > 1 && i < 8; ++i) {
+                const double q = 0.25 * size;
+                const RGB ei = emissionOf(v, center + A.applyVector(Vec3(i & 1 ? q : -q, i & 2 ? q : -q,
+                                                                         i & 4 ? q : -q)), a);
+                if (ei.average() > e.average()) e = ei;
+            }
             const double w = e.average() * volume;
             if (!(w > 0)) return;
             total_ += w;
-            voxels_.push_back({center, uint32_t(vi)});
+            voxels_.push_back({center, uint32_t(vi), size});
             cdf_.push_back(total_);
             power_ += e * (4.0 * kPi * volume);
         });
@@ -38,9 +48,9 @@ PhotonEmission VolumeEmitter::emitPhoton(Rng &rng, Media::Accessor &acc) const {
     const GridMedium &v = *media_->volumes()[vx.volume];
     const Affine &A = v.emissionIndexToWorld();
     const Vec3 jitter(rng.uniform() - 0.5, rng.uniform() - 0.5, rng.uniform() - 0.5);
-    const Vec3 p = vx.center + A.applyVector(jitter);
-    // Weight = 4π σ_a Le(p) / pdf(p), pdf(p) = wi / (total · voxelVolume).
-    const double volume = std::abs(A.determinant());
+    const Vec3 p = vx.center + A.applyVector(jitter * double(vx.size));
+    // Weight = 4π σ_a Le(p) / pdf(p), pdf(p) = wi / (total · cell volume).
+    const double volume = std::abs(A.determinant()) * vx.size * vx.size * vx.size;
     const RGB e = emissionOf(v, p, acc.perVolume[vx.volume]);
     const double u1 = rng.uniform(), u2 = rng.uniform();
     return {{p, uniformSphere(u1, u2)}, e * (4.0 * kPi * total_ * volume / wi)};

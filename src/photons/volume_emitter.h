@@ -26,6 +26,7 @@ private:
     struct Voxel {
         Vec3 center;
         uint32_t volume;
+        int size;  ///< edge of the emitting cell in index voxels (1, or 8 for a block of a tile)
     };
     const Media *media_;
     std::vector<Voxel> voxels_;
