@@ -273,6 +273,7 @@ bool renderFrame(const RenderOptions &o) {
     verbose("pass 2 work: ", w.marchSteps, " march steps, ", w.densityLookups, " density lookups, ",
             w.emissionLookups, " emission lookups, ", w.shadowRays, " shadow rays, ", w.photonQueries,
             " photon queries");
+    if (const std::string note = integrator->statsLine(); !note.empty()) verbose(note);
     if (rstats.seconds > 0)
         verbose("pass 2 threads: ", rstats.threads, ", ", rstats.tiles, " tiles, busy ",
                 100.0 * rstats.busySeconds / (rstats.seconds * rstats.threads),

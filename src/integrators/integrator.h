@@ -8,6 +8,7 @@
 #include "surfaces/surface_scene.h"
 
 #include <memory>
+#include <string>
 #include <vector>
 
 namespace vdbp {
@@ -44,6 +45,8 @@ public:
     explicit Integrator(const SceneView &scene) : scene_(scene) {}
     virtual ~Integrator() = default;
     virtual RadianceSample Li(const Ray &ray, Rng &rng, ThreadState &ts) const = 0;
+    /// What the integrator built for itself and how it was used, for `-v` ("" when nothing).
+    virtual std::string statsLine() const { return {}; }
     ThreadState makeThreadState() const {
         return {scene_.media.accessor(), PhotonMap::Scratch(scene_.settings.gatherK),
                 PhotonMap::Scratch(scene_.settings.causticGatherK),

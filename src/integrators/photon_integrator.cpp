@@ -1,6 +1,9 @@
 #include "integrators/photon_integrator.h"
 
+#include "core/memory.h"
 #include "media/free_flight.h"
+
+#include <sstream>
 
 namespace vdbp {
 
@@ -39,6 +42,40 @@ struct PhotonIntegrator::March {
     bool done = false;
 };
 
+PhotonIntegrator::PhotonIntegrator(const SceneView &scene) : Integrator(scene) {
+    const RenderSettings &st = scene_.settings;
+    if (!scene_.photons || scene_.photons->size() == 0 || !wantsRadianceCache(st, scene_.media)) return;
+    RadianceCache::Params p;
+    p.k = st.gatherK;
+    p.maxRadius = st.maxGatherRadius;
+    p.order = st.gatherPhaseOrder >= 0 ? st.gatherPhaseOrder : 2;
+    p.spacingRadii = st.radianceCacheSpacing;
+    p.densityNormalized = st.densityNormalizedGather;
+    // A quarter of the run's limit (not of what is free now, which varies from run to run: the
+    // lattice, and so the image, must not).
+    const uint64_t limit = memoryLimitBytes();
+    p.memoryBudget = limit == UINT64_MAX ? 0 : limit / 4;
+    auto cache = std::make_unique<RadianceCache>(*scene_.photons, scene_.media, p);
+    if (cache->usable()) cache_ = std::move(cache);
+}
+
+std::string PhotonIntegrator::statsLine() const {
+    if (!cache_) return {};
+    std::ostringstream os;
+    os << "radiance cache: spacing " << cache_->spacing() << " (order " << cache_->order() << "), "
+       << cache_->filledPoints() << " of " << cache_->capacityPoints() << " points filled, "
+       << formatBytes(cache_->filledPoints() * cache_->capacityBytes() / std::max<size_t>(1, cache_->capacityPoints()))
+       << " of at most " << formatBytes(cache_->capacityBytes());
+    return os.str();
+}
+
+bool PhotonIntegrator::wantsRadianceCache(const RenderSettings &st, const Media &media) {
+    if (st.radianceCache) return *st.radianceCache;
+    for (const auto &v : media.volumes())
+        if (std::abs(v->phaseG()) > 0.5) return false;
+    return true;
+}
+
 bool PhotonIntegrator::useFinalGather() const {
     // Not with surfaces: final-gather rays do not follow mirrors and glass, so they would miss
     // the volume caustics the direct estimate holds. "auto": not in emitting media, where the
@@ -64,15 +101,22 @@ double PhotonIntegrator::gatherSpacing(const March &m, const RGB &sigmaT) const 
 double PhotonIntegrator::densityRatio(const Vec3 &x, double r, const RGB &sigmaS,
                                       Media::Accessor &acc) const {
     // σ_s averaged over the gather ball at 8 fixed points (±r/2 on each axis) and the centre.
-    double sum = sigmaS.average();
-    const double h = 0.5 * r;
-    for (int i = 0; i < 8; ++i) {
-        const Vec3 q = x + Vec3(i & 1 ? h : -h, i & 2 ? h : -h, i & 4 ? h : -h);
-        sum += scene_.media.sample(q, acc, false).sigmaS.average();
-    }
-    const double mean = sum / 9.0;
+    const double mean = RadianceCache::meanSigmaS(scene_.media, x, r, sigmaS.average(), acc);
     if (!(mean > 0)) return 1.0;
     return std::min(sigmaS.average() / mean, 8.0);
+}
+
+RGB PhotonIntegrator::photonEstimate(const Vec3 &x, const Vec3 &dOut, const MediumPoint &mp,
+                                     ThreadState &ts, double &r) const {
+    r = 0;
+    RGB E;
+    if (cache_ && cache_->lookup(x, dOut, mp.phase, mp.sigmaS, ts.acc, ts.scratch, E, r)) return E;
+    const RenderSettings &st = scene_.settings;
+    ++ts.acc.counts.photonQueries;
+    E = scene_.photons->estimate(x, dOut, mp.phase, st.gatherK, st.maxGatherRadius, ts.scratch, &r,
+                                 st.gatherPhaseOrder);
+    if (r > 0 && st.densityNormalizedGather) E *= densityRatio(x, r, mp.sigmaS, ts.acc);
+    return E;
 }
 
 RGB PhotonIntegrator::gatherAt(March &m, double a, double h, double weight) const {
@@ -101,12 +145,9 @@ RGB PhotonIntegrator::gatherAt(March &m, double a, double h, double weight) cons
         return albedo * F / p;
     }
     double r = 0;
-    ++m.ts.acc.counts.photonQueries;
-    RGB E = scene_.photons->estimate(x, -m.ray.dir, mp.phase, st.gatherK, st.maxGatherRadius,
-                                     m.ts.scratch, &r, st.gatherPhaseOrder);
+    const RGB E = photonEstimate(x, -m.ray.dir, mp, m.ts, r);
     if (r > 0) m.lastRadius = r;
     if (!st.densityNormalizedGather) return E / p;  // per unit length, σ_s·L blurred over the ball
-    if (r > 0) E *= densityRatio(x, r, mp.sigmaS, m.ts.acc);
     // E estimates σ_s(x)·L_in; per unit of extinction that is ω(x)·L_in.
     RGB perExtinction;
     for (int c = 0; c < 3; ++c) perExtinction[c] = sigmaT[c] > 0 ? E[c] / sigmaT[c] : 0.0;
@@ -114,7 +155,6 @@ RGB PhotonIntegrator::gatherAt(March &m, double a, double h, double weight) cons
 }
 
 RGB PhotonIntegrator::finalGather(March &m, const Vec3 &x, const PhaseMix &phase) const {
-    const RenderSettings &st = scene_.settings;
     const Media &media = scene_.media;
     // The light arriving at x along dIn and scattering into the camera ray's direction: dIn drawn
     // with density p(dIn → dOut), so the phase function needs no weight.
@@ -144,11 +184,11 @@ RGB PhotonIntegrator::finalGather(March &m, const Vec3 &x, const PhaseMix &phase
     // (One shadow ray: more did not lower the noise of an albedo-1 cube at depth 4, g = 0.9.)
     RGB Ls = directLight(rc.position, dIn, rc.phase, m.rng, m.ts.acc, environmentByPhotons());
     double r = 0;
-    ++m.ts.acc.counts.photonQueries;
-    RGB E = scene_.photons->estimate(rc.position, dIn, rc.phase, st.gatherK, st.maxGatherRadius,
-                                     m.ts.scratch, &r, st.gatherPhaseOrder);
+    MediumPoint at;
+    at.sigmaS = rc.sigmaS;
+    at.phase = rc.phase;
+    const RGB E = photonEstimate(rc.position, dIn, at, m.ts, r);
     if (r > 0) m.lastRadius = r;
-    if (r > 0 && st.densityNormalizedGather) E *= densityRatio(rc.position, r, rc.sigmaS, m.ts.acc);
     for (int c = 0; c < 3; ++c) Ls[c] += rc.sigmaS[c] > 0 ? E[c] / rc.sigmaS[c] : 0.0;
     return F + beta * Ls;
 }

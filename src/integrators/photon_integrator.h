@@ -12,6 +12,8 @@
 // | gather_phase_order | int    | -1      | −1 exact HG in the gather; 0..3 band-limited       |
 // | environment_direct | string | shadow_rays | or "photons": the sky through the photon map |
 // | shadow_rays        | int    | 1       | shadow rays per light at each step               |
+// | radiance_cache     | bool / "auto" | "auto" | photon estimates from a lattice (photons/radiance_cache.h); auto: every volume |g| ≤ 0.5 |
+// | radiance_cache_spacing | double | 0.5  | its spacing, in median gather radii              |
 //
 // Along each camera ray, inside the media bounds and skipping empty majorant cells, a step of
 // length Δ gets its optical depth from two antithetic samples of σ_t (at a + uΔ and a + (1−u)Δ:
@@ -62,13 +64,26 @@
 #pragma once
 
 #include "integrators/integrator.h"
+#include "photons/radiance_cache.h"
+
+#include <memory>
 
 namespace vdbp {
 
 class PhotonIntegrator : public Integrator {
 public:
-    using Integrator::Integrator;
+    /// Builds the radiance cache's lattice (not its values) when the scene has photons and
+    /// render.radiance_cache resolves to on.
+    explicit PhotonIntegrator(const SceneView &scene);
     RadianceSample Li(const Ray &ray, Rng &rng, ThreadState &ts) const override;
+    /// The radiance cache's spacing and fill.
+    std::string statsLine() const override;
+    /// The radiance cache in use, or null.
+    const RadianceCache *radianceCache() const { return cache_.get(); }
+    /// render.radiance_cache, "auto" resolved against the media: on when every volume's
+    /// |g| ≤ 0.5 (the cache band-limits the phase function to order 2 unless
+    /// gather_phase_order says otherwise; at g = 0.5 the first band left out weighs 0.125).
+    static bool wantsRadianceCache(const RenderSettings &st, const Media &media);
 
 private:
     /// Mirror and glass bounces a camera ray follows at most.
@@ -96,6 +111,13 @@ private:
     /// Environment light left to the photon map (no shadow rays towards it).
     bool environmentByPhotons() const;
     double densityRatio(const Vec3 &x, double r, const RGB &sigmaS, Media::Accessor &acc) const;
+    /// The photon estimate at x towards dOut (σ_s·∫p·L_in; × the density ratio when
+    /// density-normalised): from the radiance cache where it covers x, else the k-NN estimate.
+    /// Writes the gather radius to r (0: no estimate).
+    RGB photonEstimate(const Vec3 &x, const Vec3 &dOut, const MediumPoint &mp, ThreadState &ts,
+                       double &r) const;
+
+    std::unique_ptr<RadianceCache> cache_;
 };
 
 }  // namespace vdbp

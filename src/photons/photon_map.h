@@ -56,6 +56,8 @@ public:
 
     size_t size() const { return photons_.size(); }
     const std::vector<Photon> &photons() const { return photons_; }
+    /// What the photons' positions are relative to (world = position() + origin()).
+    const Vec3 &origin() const { return origin_; }
     /// What the map holds: the photons, FLANN's row pointers (8 bytes a photon), its index
     /// permutation (4) and its node pool (48-byte nodes, ~1.4 bytes a photon at kLeafSize).
     size_t memoryBytes() const;

@@ -107,6 +107,10 @@ struct RenderSettings {
     /// Photon integrator: photon estimates one scattering further back. nullopt ("auto"): on,
     /// except in media with emission (photon_integrator.h says why).
     std::optional<bool> finalGather;
+    /// Photon integrator: photon estimates from a lazily filled lattice (photons/radiance_cache.h).
+    /// nullopt ("auto"): on when every volume's |g| ≤ 0.5.
+    std::optional<bool> radianceCache;
+    double radianceCacheSpacing = 0.5; ///< the cache's lattice spacing, in median gather radii
     int shadowRays = 1;          ///< photon integrator: shadow rays per light at each march step
     int spp = 16;                ///< camera samples per pixel
     uint64_t seed = 0;

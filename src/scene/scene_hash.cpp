@@ -128,6 +128,10 @@ std::string imageHash(const SceneDesc &desc, const std::string &photonHash, cons
                       << (long long)r.shadowRays << ',' << (long long)r.spp << ',' << r.step << ','
                       << r.adaptiveThreshold << ',' << (long long)r.maxSubdivisions << ','
                       << r.minTransmittance;
+    // "auto" is its own value: what it resolves to depends only on the scene, hashed above.
+    const auto tri = [](const std::optional<bool> &b) { return b ? (long long)*b : -1LL; };
+    d.key("gather_mode") << tri(r.finalGather) << ',' << tri(r.radianceCache) << ','
+                         << r.radianceCacheSpacing;
     d.key("aovs");
     for (const std::string &a : r.aovs) d << a << ',';
     d.key("extra") << extra;

@@ -426,6 +426,8 @@ RenderSettings parseRender(ParamDict d) {
     r.gatherPhaseOrder = d.getInt("gather_phase_order", r.gatherPhaseOrder, ParamRange::closed(-1, 3));
     r.shadowRays = d.getInt("shadow_rays", r.shadowRays, R::closed(1, 1024));
     r.finalGather = d.getBoolOrAuto("final_gather", r.finalGather);
+    r.radianceCache = d.getBoolOrAuto("radiance_cache", r.radianceCache);
+    r.radianceCacheSpacing = d.getDouble("radiance_cache_spacing", r.radianceCacheSpacing, R::closed(0.05, 8));
     r.spp = d.getInt("spp", r.spp, R::atLeast(1));
     r.seed = uint64_t(d.getInt64("seed", (long long)r.seed, R::atLeast(0)));
     r.step = d.getDouble("step", r.step, R::above(0));
