@@ -49,7 +49,11 @@ PhotonIntegrator::PhotonIntegrator(const SceneView &scene) : Integrator(scene) {
     p.k = st.gatherK;
     p.maxRadius = st.maxGatherRadius;
     p.order = st.gatherPhaseOrder >= 0 ? st.gatherPhaseOrder : 2;
-    p.spacingRadii = st.radianceCacheSpacing;
+    // Measured on the cloud sample (320×240, 500k photons, 4 spp; relMSE × CPU time against the
+    // path reference): final gather 4.7e-3 at 1 radius, 3.8e-3 at 2, 3.7e-3 at 3 (its mean 0.7%
+    // low); plain gather (96×72, 200k photons, 2 spp: relMSE) 1.72e-3 at 1 radius, 1.85e-3 at 2
+    // (its mean 2% high), 2.04e-3 without the cache.
+    p.spacingRadii = st.radianceCacheSpacing > 0 ? st.radianceCacheSpacing : useFinalGather() ? 2.0 : 1.0;
     p.densityNormalized = st.densityNormalizedGather;
     // A quarter of the run's limit (not of what is free now, which varies from run to run: the
     // lattice, and so the image, must not).
@@ -82,7 +86,7 @@ bool PhotonIntegrator::useFinalGather() const {
     // back ray's collision estimate of the emission along it is far noisier than the emitted
     // photons in the map (the fireball sample, 200k photons, 2 spp: relMSE 1.0e-2 final-gathered,
     // 1.5e-3 plain).
-    return !scene_.surfaces && scene_.settings.finalGather.value_or(!scene_.media.hasEmission());
+    return scene_.settings.finalGatherOn(scene_.media.hasEmission(), scene_.surfaces != nullptr);
 }
 
 bool PhotonIntegrator::environmentByPhotons() const {
@@ -101,7 +105,7 @@ double PhotonIntegrator::gatherSpacing(const March &m, const RGB &sigmaT) const 
 double PhotonIntegrator::densityRatio(const Vec3 &x, double r, const RGB &sigmaS,
                                       Media::Accessor &acc) const {
     // σ_s averaged over the gather ball at 8 fixed points (±r/2 on each axis) and the centre.
-    const double mean = RadianceCache::meanSigmaS(scene_.media, x, r, sigmaS.average(), acc);
+    const double mean = RadianceCache::meanSigmaS(scene_.media, x, r, sigmaS.average(), acc, true);
     if (!(mean > 0)) return 1.0;
     return std::min(sigmaS.average() / mean, 8.0);
 }
@@ -180,9 +184,12 @@ RGB PhotonIntegrator::finalGather(March &m, const Vec3 &x, const PhaseMix &phase
     }
     if (!rc.scattered || beta.isBlack()) return F;
     // At x': the direct light and the photon estimate of the indirect light, both as ∫p·L
-    // towards x (the photon estimate is σ_s·∫p·L: divided by σ_s(x')).
+    // towards x (the photon estimate is σ_s·∫p·L: divided by σ_s(x')). With
+    // final_gather_direct "photons" the map holds the first scatterings too and gives all of it.
     // (One shadow ray: more did not lower the noise of an albedo-1 cube at depth 4, g = 0.9.)
-    RGB Ls = directLight(rc.position, dIn, rc.phase, m.rng, m.ts.acc, environmentByPhotons());
+    RGB Ls(0.0);
+    if (!scene_.settings.finalGatherDirectByPhotons)
+        Ls = directLight(rc.position, dIn, rc.phase, m.rng, m.ts.acc, environmentByPhotons());
     double r = 0;
     MediumPoint at;
     at.sigmaS = rc.sigmaS;

@@ -13,7 +13,8 @@
 // | environment_direct | string | shadow_rays | or "photons": the sky through the photon map |
 // | shadow_rays        | int    | 1       | shadow rays per light at each step               |
 // | radiance_cache     | bool / "auto" | "auto" | photon estimates from a lattice (photons/radiance_cache.h); auto: every volume |g| ≤ 0.5 |
-// | radiance_cache_spacing | double | 0.5  | its spacing, in median gather radii              |
+// | radiance_cache_spacing | double | 0    | its spacing in median gather radii; 0: 2 final gather, 1 plain |
+// | final_gather_direct | string | shadow_rays | or "photons": the far end's light all from the map |
 //
 // Along each camera ray, inside the media bounds and skipping empty majorant cells, a step of
 // length Δ gets its optical depth from two antithetic samples of σ_t (at a + uΔ and a + (1−u)Δ:
@@ -49,9 +50,12 @@
 // since Σw ≤ 1 a ray makes about 100 such evaluations at most however fine the steps (measured
 // on the cloud sample at 0.02: 2.5× faster, relMSE against the path reference 0.00157 → 0.00163).
 // Density-normalised gather (default on): the kernel estimate blurs σ_s·L over the gather ball,
-// which brightens thin smoke next to dense smoke; multiplying by σ_s(x)/σ̄_s (σ̄_s: mean over 9
-// fixed points of the ball) turns it into σ_s(x)·(σ_s-weighted mean of L), exact for uniform L
-// whatever the density gradient. The ratio is capped at 8; with σ̄_s = 0 the estimate is kept. A step is halved recursively where σ_t changes (between its
+// which brightens thin smoke next to dense smoke; multiplying by σ_s(x)/σ̄_s (σ̄_s: mean over 32
+// points spread through the ball) turns it into σ_s(x)·(σ_s-weighted mean of L), exact for uniform L
+// whatever the density gradient. The ratio is capped at 8; with σ̄_s = 0 the estimate is kept.
+// (The earlier 9-point rule — the centre and (±r/2)³ — read 16% low in the one-voxel ramp of a
+// cube's face, white furnace at optical depth 4: 0.84 … 0.91 of the true L within 0.2 voxel of
+// the face; 32 points: 0.99 … 1.06.) A step is halved recursively where σ_t changes (between its
 // two samples, or from the previous step) by more than the threshold in optical depth, or the
 // emission it adds differs from the previous step's by more than that fraction.
 //

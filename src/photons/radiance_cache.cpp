@@ -144,14 +144,31 @@ bool RadianceCache::layOut(double h, uint64_t budget) {
 }
 
 double RadianceCache::meanSigmaS(const Media &media, const Vec3 &x, double r, double sigmaSAtX,
-                                 Media::Accessor &acc) {
-    double sum = sigmaSAtX;
-    const double h = 0.5 * r;
-    for (int i = 0; i < 8; ++i) {
-        const Vec3 q = x + Vec3(i & 1 ? h : -h, i & 2 ? h : -h, i & 4 ? h : -h);
-        sum += media.sample(q, acc, false).sigmaS.average();
+                                 Media::Accessor &acc, bool fine) {
+    if (!fine) {
+        double sum = sigmaSAtX;
+        const double h = 0.5 * r;
+        for (int i = 0; i < 8; ++i) {
+            const Vec3 q = x + Vec3(i & 1 ? h : -h, i & 2 ? h : -h, i & 4 ? h : -h);
+            sum += media.sample(q, acc, false).sigmaS.average();
+        }
+        return sum / 9.0;
     }
-    return sum / 9.0;
+    // The centres of the 4×4×4 cells of the ball's bounding cube that lie inside the ball:
+    // 32 points of equal weight (offsets ±r/4, ±3r/4 with |q| < r). Where the ball straddles
+    // the medium's face their mean follows the fraction of the ball inside it closely (the
+    // 9-point rule jumps in steps of 1/9 as the face moves by r/2).
+    double sum = 0;
+    int n = 0;
+    const double o[4] = {-0.75 * r, -0.25 * r, 0.25 * r, 0.75 * r};
+    for (int i = 0; i < 4; ++i)
+        for (int j = 0; j < 4; ++j)
+            for (int k = 0; k < 4; ++k) {
+                if (o[i] * o[i] + o[j] * o[j] + o[k] * o[k] >= r * r) continue;
+                sum += media.sample(x + Vec3(o[i], o[j], o[k]), acc, false).sigmaS.average();
+                ++n;
+            }
+    return sum / n;
 }
 
 void RadianceCache::fill(const Vec3 &p, float *out, Media::Accessor &acc,
@@ -185,7 +202,7 @@ void RadianceCache::fill(const Vec3 &p, float *out, Media::Accessor &acc,
     for (int c = 0; c < 3; ++c)
         for (int j = 0; j < coeffs_; ++j) out[c * coeffs_ + j] = float(C[c][j] * inv);
     if (params_.densityNormalized)
-        out[3 * coeffs_] = float(meanSigmaS(media_, p, r, media_.sample(p, acc, false).sigmaS.average(), acc));
+        out[3 * coeffs_] = float(meanSigmaS(media_, p, r, 0.0, acc, true));
     out[3 * coeffs_ + 1] = float(r);
 }
 

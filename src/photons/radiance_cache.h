@@ -5,20 +5,20 @@
 // | parameter               | type          | default  | meaning                                  |
 // |-------------------------|---------------|----------|------------------------------------------|
 // | radiance_cache          | bool / "auto" | "auto"   | auto: on where every volume has |g| ≤ 0.5 |
-// | radiance_cache_spacing  | double        | 0.5      | lattice spacing, in median gather radii  |
+// | radiance_cache_spacing  | double        | 0 (auto) | lattice spacing, in median gather radii; auto: 2 final gather, 1 plain |
 //
 // What a lattice point holds. The estimate towards dOut, Σ_i ΔΦ_i p(ω_i → dOut) / V, with the
 // phase function band-limited to Legendre order L (PhaseMix::evalBandLimited) is, by the
 // addition theorem, Σ_l G_l Σ_m Y_lm(dOut) C_lm with C_lm = Σ_i ΔΦ_i Y_lm(ω_i) / V (real
 // spherical harmonics) and G_l = g^l (a mixture: the lobes' weighted g^l). So a point stores the
 // (L+1)² moments C_lm per channel, whatever g, plus the gather radius r and the mean σ_s over
-// the gather ball (the 9 points of the density-normalised gather). A lookup interpolates the
+// the gather ball (the density-normalised gather's 32-point mean). A lookup interpolates the
 // moments and the mean σ_s, evaluates the moments towards dOut with the phase function there and
 // scales by σ_s(x)/σ̄_s (capped at 8), as the direct estimate does: both factors are smooth at
 // the scale r, so interpolating them at spacing r/2 adds little blur, while the sharp σ_s(x)
 // stays exact.
 //
-// Cost: one k-NN query and 9 density lookups per lattice point instead of per gather; a lookup
+// Cost: one k-NN query and 33 density lookups per lattice point instead of per gather; a lookup
 // reads 8 points. Points are filled lazily, each by whichever thread first needs it; a point's
 // value depends only on where it is, so images are the same whatever the thread count or tile.
 // Only bricks of 4³ points that overlap a non-empty majorant cell exist (the rest of the box is
@@ -70,10 +70,12 @@ public:
     bool lookup(const Vec3 &x, const Vec3 &dOut, const PhaseMix &phase, const RGB &sigmaS,
                 Media::Accessor &acc, PhotonMap::Scratch &scratch, RGB &E, double &radius) const;
 
-    /// The mean of σ_s.average() at x and at the 8 points (±r/2, ±r/2, ±r/2) around it: the
-    /// density-normalised gather's σ̄_s.
+    /// The density-normalised gather's σ̄_s, the mean of σ_s.average() over the ball of radius r
+    /// at x: at x and the 8 points (±r/2, ±r/2, ±r/2) around it (9 lookups, the direct
+    /// estimate's), or `fine`, at 32 points spread through the ball (the cache's; `sigmaSAtX`
+    /// unused).
     static double meanSigmaS(const Media &media, const Vec3 &x, double r, double sigmaSAtX,
-                             Media::Accessor &acc);
+                             Media::Accessor &acc, bool fine = false);
 
 private:
     static constexpr int kBrickSide = 4, kBrickPoints = kBrickSide * kBrickSide * kBrickSide;

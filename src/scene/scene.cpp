@@ -78,9 +78,12 @@ std::vector<Photon> Scene::tracePhotons(const RenderSettings &st, PhotonPassStat
                                         SurfacePhotonLists *surfacePhotons) const {
     std::vector<const Light *> lights;
     std::vector<bool> storeFirst;
+    // The final gather's far ends read every light's first scattering from the map.
+    const bool allFirst = st.finalGatherDirectByPhotons &&
+                          st.finalGatherOn(media_.hasEmission(), surfaces_ != nullptr);
     for (const auto &l : lights_) {
         lights.push_back(l.get());
-        storeFirst.push_back(st.environmentByPhotons && l->isEnvironment());
+        storeFirst.push_back(allFirst || (st.environmentByPhotons && l->isEnvironment()));
     }
     PhotonTracer tracer(media_, lights, emitter(), st.maxBounces, storeFirst);
     if (surfaces_) {

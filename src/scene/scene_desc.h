@@ -107,10 +107,20 @@ struct RenderSettings {
     /// Photon integrator: photon estimates one scattering further back. nullopt ("auto"): on,
     /// except in media with emission (photon_integrator.h says why).
     std::optional<bool> finalGather;
+    /// Final gather: the light at the gather ray's far end x' entirely from the photon map (which
+    /// then also holds every light's first scattering) instead of a shadow ray per light plus
+    /// the map's indirect part. render.final_gather_direct: "shadow_rays" (default) or "photons".
+    bool finalGatherDirectByPhotons = false;
+    /// render.final_gather with "auto" resolved: on unless the media emit; never with surfaces.
+    bool finalGatherOn(bool mediaEmit, bool hasSurfaces) const {
+        return !hasSurfaces && finalGather.value_or(!mediaEmit);
+    }
     /// Photon integrator: photon estimates from a lazily filled lattice (photons/radiance_cache.h).
     /// nullopt ("auto"): on when every volume's |g| ≤ 0.5.
     std::optional<bool> radianceCache;
-    double radianceCacheSpacing = 0.5; ///< the cache's lattice spacing, in median gather radii
+    /// The cache's lattice spacing, in median gather radii; 0 ("auto"): 2 with the final gather
+    /// (whose far-end estimates tolerate the blur), 1 with the plain gather.
+    double radianceCacheSpacing = 0;
     int shadowRays = 1;          ///< photon integrator: shadow rays per light at each march step
     int spp = 16;                ///< camera samples per pixel
     uint64_t seed = 0;

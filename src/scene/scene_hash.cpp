@@ -111,6 +111,9 @@ std::string photonSceneHash(const SceneDesc &desc, const std::string &extra) {
     d.key("seed") << (long long)r.seed;
     d.key("max_bounces") << (long long)r.maxBounces;
     d.key("environment_by_photons") << (long long)r.environmentByPhotons;
+    // What decides whether first scatterings are stored ("auto" resolves from the volumes above).
+    d.key("first_scatterings") << (r.finalGather ? (long long)*r.finalGather : -1LL) << ','
+                               << (long long)r.finalGatherDirectByPhotons;
     d.key("extra") << extra;
     return hashed(d.str());
 }
@@ -131,7 +134,7 @@ std::string imageHash(const SceneDesc &desc, const std::string &photonHash, cons
     // "auto" is its own value: what it resolves to depends only on the scene, hashed above.
     const auto tri = [](const std::optional<bool> &b) { return b ? (long long)*b : -1LL; };
     d.key("gather_mode") << tri(r.finalGather) << ',' << tri(r.radianceCache) << ','
-                         << r.radianceCacheSpacing;
+                         << r.radianceCacheSpacing << ',' << (long long)r.finalGatherDirectByPhotons;
     d.key("aovs");
     for (const std::string &a : r.aovs) d << a << ',';
     d.key("extra") << extra;

@@ -426,8 +426,12 @@ RenderSettings parseRender(ParamDict d) {
     r.gatherPhaseOrder = d.getInt("gather_phase_order", r.gatherPhaseOrder, ParamRange::closed(-1, 3));
     r.shadowRays = d.getInt("shadow_rays", r.shadowRays, R::closed(1, 1024));
     r.finalGather = d.getBoolOrAuto("final_gather", r.finalGather);
+    r.finalGatherDirectByPhotons =
+        d.getEnum("final_gather_direct", "shadow_rays", {"shadow_rays", "photons"}) == "photons";
     r.radianceCache = d.getBoolOrAuto("radiance_cache", r.radianceCache);
-    r.radianceCacheSpacing = d.getDouble("radiance_cache_spacing", r.radianceCacheSpacing, R::closed(0.05, 8));
+    r.radianceCacheSpacing = d.getDouble("radiance_cache_spacing", r.radianceCacheSpacing, R::closed(0, 8));
+    if (r.radianceCacheSpacing > 0 && r.radianceCacheSpacing < 0.05)
+        throw d.error("radiance_cache_spacing", "must be 0 (auto) or at least 0.05 gather radii");
     r.spp = d.getInt("spp", r.spp, R::atLeast(1));
     r.seed = uint64_t(d.getInt64("seed", (long long)r.seed, R::atLeast(0)));
     r.step = d.getDouble("step", r.step, R::above(0));

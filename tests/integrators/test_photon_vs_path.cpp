@@ -14,6 +14,7 @@
 //   point + quad lights   relMSE 0.0011, 1.004    0.0012, 1.019
 //   emissive, no lights   relMSE 0.0016, 0.994    0.0016, 1.001
 // (Both sit near the path reference's own noise at 256 spp; test_convergence.cpp shows the gap.)
+#include "integrators/photon_integrator.h"
 #include "support/test_scenes.h"
 
 #include <gtest/gtest.h>
@@ -177,4 +178,27 @@ TEST_F(PhotonVsPath, EmissiveScatteringMediumAgrees) {
     EXPECT_GT(a.meanPath, 0.01);
     EXPECT_LT(a.relMSE, 0.02);
     EXPECT_NEAR(a.meanRatio, 1.0, 0.03);
+}
+
+TEST_F(PhotonVsPath, FinalGatherWithDirectLightFromPhotonsAgrees) {
+    // render.final_gather_direct "photons": the far end of each final-gather ray reads all of its
+    // light, first scatterings included, from the map (through the radiance cache, auto-on at
+    // g = 0.3) instead of a shadow ray per light plus the map's indirect part.
+    SceneDesc d = scene();
+    d.render.finalGatherDirectByPhotons = true;
+    const Agreement a = compare(d, 256, 500000, "final gather, direct from photons");
+    EXPECT_LT(a.relMSE, 0.02);
+    EXPECT_NEAR(a.meanRatio, 1.0, 0.03);
+    // The map holds the first scatterings: more photons stored than with shadow rays there.
+    SceneDesc p = withIntegrator(d, RenderSettings::Integrator::Photon);
+    p.render.photons = 20000;
+    SceneDesc q = p;
+    q.render.finalGatherDirectByPhotons = false;
+    const TestRenderer withFirst(p), without(q);
+    ASSERT_NE(withFirst.photonMap(), nullptr);
+    ASSERT_NE(without.photonMap(), nullptr);
+    EXPECT_GT(withFirst.photonMap()->size(), without.photonMap()->size());
+    const auto *pi = dynamic_cast<const PhotonIntegrator *>(&withFirst.integrator());
+    ASSERT_NE(pi, nullptr);
+    EXPECT_NE(pi->radianceCache(), nullptr);
 }

@@ -58,7 +58,7 @@ RGB directEstimate(const CacheFixture &f, const Vec3 &x, const Vec3 &dOut, const
                    int order, Media::Accessor &acc, PhotonMap::Scratch &scratch, double &r) {
     RGB E = f.map.estimate(x, dOut, phase, 32, 0.0, scratch, &r, order);
     const double s = f.media.sample(x, acc, false).sigmaS.average();
-    const double mean = RadianceCache::meanSigmaS(f.media, x, r, s, acc);
+    const double mean = RadianceCache::meanSigmaS(f.media, x, r, s, acc, true);
     if (r > 0 && mean > 0) E *= std::min(s / mean, 8.0);
     return E;
 }
