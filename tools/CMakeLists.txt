@@ -19,9 +19,12 @@ add_custom_target(samples
 # transmittance, free flight, photon tracing, the FLANN kd-tree, k-NN and the radiance estimate,
 # Li per camera ray); docs/performance.md has a run and how to read it. Google Benchmark comes
 # from Debian's libbenchmark-dev (scripts/install-deps.sh). It reuses the test scenes' helpers.
+# bench_micro.cpp has the media, photon-tracing and Li benchmarks and main();
+# bench_micro_photons.cpp the photon map's (build, memory, k-NN, estimate); bench_micro_scenes.h
+# what they share.
 find_package(benchmark CONFIG QUIET)
 if(benchmark_FOUND)
-  add_executable(vdb_photon_bench_micro bench_micro.cpp
+  add_executable(vdb_photon_bench_micro bench_micro.cpp bench_micro_photons.cpp
                  ${PROJECT_SOURCE_DIR}/tests/support/test_scenes.cpp)
   target_include_directories(vdb_photon_bench_micro PRIVATE ${PROJECT_SOURCE_DIR}/tests)
   target_link_libraries(vdb_photon_bench_micro PRIVATE vdbphoton_core benchmark::benchmark)

@@ -27,26 +27,20 @@
 // the sample's coefficients (σ_a 0.1, σ_s 9, g 0.3) and lights (directional + sky). Point, ray
 // and photon sets are drawn once from fixed seeds; every benchmark cycles through its set. Only
 // PhotonTrace runs on more than one thread (its /threads:N argument limits TBB).
-#include "support/test_scenes.h"
+//
+// The photon-map families (PhotonMapBuild, PhotonMapMemory, FlannKnn*, PhotonEstimate*) are in
+// bench_micro_photons.cpp, linked into the same binary; bench_micro_scenes.h has what the two
+// files share (the scenes and their point and ray sets).
+#include "bench_micro_scenes.h"
 
-#include "integrators/integrator.h"
 #include "media/free_flight.h"
-#include "photons/photon_knn.h"
-#include "photons/photon_map.h"
 #include "photons/photon_tracer.h"
-#include "scene/scene.h"
 #include "scene/scene_loader.h"
 
 #include <benchmark/benchmark.h>
-#include <flann/algorithms/dist.h>
-#include <flann/algorithms/kdtree_single_index.h>
-#include <flann/util/result_set.h>
 #include <tbb/global_control.h>
 
-#include <malloc.h>
-
 #include <cmath>
-#include <fstream>
 #include <map>
 #include <memory>
 #include <string>
@@ -59,15 +53,9 @@
 namespace vdbp::bench {
 namespace {
 
-constexpr size_t kSetSize = 4096;  ///< points / rays per set (cycled through)
-constexpr uint64_t kSetSeed = 0xbe4c'0001ULL;
-constexpr long long kScenePhotons = 200000;  ///< photons of each scene's own map (Li, estimate)
-
 // ---------------------------------------------------------------------------------------------
 // Scenes
 // ---------------------------------------------------------------------------------------------
-
-enum class Which { Procedural, Cloud };
 
 /// The procedural cloud: n³ voxels in a unit cube, a union of soft spheres whose surface is
 /// displaced by a few octaves of sines (a cheap stand-in for noise), densities in (0, 1].
@@ -108,28 +96,6 @@ SceneDesc proceduralDesc(const std::string &file) {
     d.camera = test::camera(Vec3(0.4, 0.35, 2.4), Vec3(0, 0, 0), 40, 320, 240);
     d.render.photons = kScenePhotons;
     return d;
-}
-
-/// A scene loaded and prepared once: media, lights, its own photon map, both integrators, and
-/// the point and ray sets the benchmarks draw from.
-struct BenchScene {
-    std::unique_ptr<test::TempDir> dir;  ///< holds the procedural .vdb while it is read
-    std::unique_ptr<Scene> scene;
-    RenderSettings photonSettings, pathSettings;
-    PhotonMap photons;
-    std::unique_ptr<SceneView> photonView, pathView;
-    std::unique_ptr<Integrator> photonLi, pathLi;
-    std::vector<Vec3> randomPoints;  ///< uniform in the media bounds
-    std::vector<Vec3> densePoints;   ///< density-weighted (where collisions and gathers happen)
-    std::vector<Vec3> rayPoints;     ///< consecutive half-voxel steps along rays (coherent)
-    std::vector<Ray> rays;           ///< from a sphere around the bounds towards points inside
-    std::vector<Ray> cameraRays;     ///< through random image positions
-};
-
-double maxDensity(const GridMedium &g) {
-    float lo = 0, hi = 0;
-    g.densityGrid().evalMinMax(lo, hi);
-    return std::max(1e-6, double(hi));
 }
 
 void drawSets(BenchScene &s) {
@@ -210,6 +176,14 @@ std::unique_ptr<BenchScene> makeScene(Which which) {
     return s;
 }
 
+}  // namespace
+
+double maxDensity(const GridMedium &g) {
+    float lo = 0, hi = 0;
+    g.densityGrid().evalMinMax(lo, hi);
+    return std::max(1e-6, double(hi));
+}
+
 /// Each scene is made on first use, so a filtered run pays only for what it needs.
 const BenchScene &scene(Which which) {
     static std::map<Which, std::unique_ptr<BenchScene>> scenes;
@@ -218,41 +192,7 @@ const BenchScene &scene(Which which) {
     return *s;
 }
 
-/// `n` photons at density-weighted points of the procedural cloud, random directions, equal
-/// power: a map of any size with the spatial spread of a real one, without tracing it.
-const std::vector<Photon> &syntheticPhotons(size_t n) {
-    static std::map<size_t, std::vector<Photon>> sets;
-    std::vector<Photon> &v = sets[n];
-    if (!v.empty()) return v;
-    const Media &media = scene(Which::Procedural).scene->media();
-    const GridMedium &vol = *media.volumes().front();
-    GridMedium::Accessor acc = vol.accessor();
-    const Box3 &b = media.bounds();
-    const double dMax = maxDensity(vol);
-    Rng rng(kSetSeed, 2, n);
-    v.reserve(n);
-    while (v.size() < n) {
-        const Vec3 p(b.lo.x() + rng.uniform() * (b.hi.x() - b.lo.x()),
-                     b.lo.y() + rng.uniform() * (b.hi.y() - b.lo.y()),
-                     b.lo.z() + rng.uniform() * (b.hi.z() - b.lo.z()));
-        if (!(rng.uniform() * dMax < vol.density(p, acc))) continue;
-        const double u = 2 * rng.uniform() - 1, phi = 2 * kPi * rng.uniform();
-        const double sz = std::sqrt(std::max(0.0, 1 - u * u));
-        Photon ph;
-        for (int c = 0; c < 3; ++c) ph.pos[c] = float(p[c]);  // PackedFloat
-        ph.setFlux(RGB(1.0 / double(n)));
-        ph.setDirection(Vec3(sz * std::cos(phi), sz * std::sin(phi), u));
-        v.push_back(ph);
-    }
-    return v;
-}
-
-const PhotonMap &syntheticMap(size_t n) {
-    static std::map<size_t, std::unique_ptr<PhotonMap>> maps;
-    auto &m = maps[n];
-    if (!m) m = std::make_unique<PhotonMap>(syntheticPhotons(n), Vec3(0, 0, 0));
-    return *m;
-}
+namespace {
 
 // ---------------------------------------------------------------------------------------------
 // Media: density lookups, transmittance, free flight
@@ -333,7 +273,7 @@ void BM_FreeFlight(benchmark::State &state, Which which) {
 }
 
 // ---------------------------------------------------------------------------------------------
-// Photons: tracing, kd-tree build, k-NN, the radiance estimate
+// Photons: tracing (kd-tree build, k-NN and the radiance estimate: bench_micro_photons.cpp)
 // ---------------------------------------------------------------------------------------------
 
 /// Photons emitted per iteration: four of the tracer's 4096-photon blocks, so two threads share.
@@ -356,180 +296,6 @@ void BM_PhotonTrace(benchmark::State &state, Which which) {
     }
     state.SetItemsProcessed(int64_t(state.iterations() * kTracePerIteration));
     state.counters["stored/s"] = benchmark::Counter(double(stored), benchmark::Counter::kIsRate);
-}
-
-void BM_PhotonMapBuild(benchmark::State &state) {
-    const std::vector<Photon> &photons = syntheticPhotons(size_t(state.range(0)));
-    for (auto _ : state) {
-        state.PauseTiming();
-        std::vector<Photon> copy = photons;
-        state.ResumeTiming();
-        PhotonMap map(std::move(copy), Vec3(0, 0, 0));
-        benchmark::DoNotOptimize(map.size());
-        state.PauseTiming();
-        { PhotonMap gone(std::move(map)); }  // free outside the timing
-        state.ResumeTiming();
-    }
-    state.SetItemsProcessed(int64_t(state.iterations()) * state.range(0));
-}
-
-/// Heap bytes in use (glibc's arena and mmapped chunks).
-size_t heapInUse() {
-    const struct mallinfo2 m = mallinfo2();
-    return m.uordblks + m.hblkhd;
-}
-
-/// VmHWM (peak resident set) of this process, in bytes; 0 when /proc is not there.
-size_t peakRss() {
-    std::ifstream f("/proc/self/status");
-    std::string key;
-    while (f >> key) {
-        if (key == "VmHWM:") {
-            size_t kb = 0;
-            f >> kb;
-            return kb * 1024;
-        }
-        f.ignore(1 << 16, '\n');
-    }
-    return 0;
-}
-
-/// What a map of range(0) synthetic photons costs, per stored photon: `heap_B` the heap the map
-/// holds (mallinfo2 before the photons are copied and after the map is built: the photons and
-/// everything FLANN allocates), `map_B` PhotonMap::memoryBytes() (its own accounting: photons,
-/// FLANN's row pointers, permutation and node pool), `peak_rss_B` the growth of the peak RSS
-/// over the copy and the build (reset with /proc/self/clear_refs; run this benchmark alone in
-/// its process for a clean figure: memory freed by earlier benchmarks is reused without
-/// growing the RSS). One iteration; the time is the build's.
-void BM_PhotonMapMemory(benchmark::State &state) {
-    const size_t n = size_t(state.range(0));
-    const int leaf = int(state.range(1));
-    const std::vector<Photon> &photons = syntheticPhotons(n);
-    double heap = 0, map = 0, rss = 0;
-    for (auto _ : state) {
-        std::ofstream("/proc/self/clear_refs") << "5";
-        const size_t rss0 = peakRss(), heap0 = heapInUse();
-        PhotonMap m(std::vector<Photon>(photons), Vec3(0, 0, 0), leaf);
-        heap = double(heapInUse() - heap0) / double(n);
-        rss = double(peakRss() - rss0) / double(n);
-        map = double(m.memoryBytes()) / double(n);
-        benchmark::DoNotOptimize(m.size());
-    }
-    state.counters["heap_B"] = heap;
-    state.counters["map_B"] = map;
-    state.counters["peak_rss_B"] = rss;
-}
-
-/// The photons of PhotonMap's own map of n synthetic photons, in its (Morton) order.
-const std::vector<Photon> &sortedPhotons(size_t n) { return syntheticMap(n).photons(); }
-
-/// Bare FLANN k-NN queries on the tree PhotonMap builds (PhotonDistance over the 18-byte
-/// photons in place, Morton order, reorder=false), built once per (n, leaf size).
-const PhotonKdTree &photonTree(size_t n, int leaf) {
-    static std::map<std::pair<size_t, int>, std::unique_ptr<PhotonKdTree>> trees;
-    auto &t = trees[{n, leaf}];
-    if (t) return *t;
-    const std::vector<Photon> &p = sortedPhotons(n);
-    t = std::make_unique<PhotonKdTree>(
-        flann::Matrix<PackedFloat>(const_cast<PackedFloat *>(p.data()->pos), n, 3, sizeof(Photon)),
-        flann::KDTreeSingleIndexParams(leaf, false));
-    t->buildIndex();
-    return *t;
-}
-
-template <class Tree, class Element, class Result>
-void knnLoop(benchmark::State &state, const Tree &tree, Result &result) {
-    const flann::SearchParams params(flann::FLANN_CHECKS_UNLIMITED, 0.0f);
-    const std::vector<Vec3> &queries = scene(Which::Procedural).densePoints;
-    size_t i = 0;
-    for (auto _ : state) {
-        result.clear();
-        const Element q[3] = {float(queries[i].x()), float(queries[i].y()), float(queries[i].z())};
-        tree.findNeighbors(result, q, params);
-        benchmark::DoNotOptimize(result.worstDist());
-        i = (i + 1) % queries.size();
-    }
-    state.SetItemsProcessed(int64_t(state.iterations()));
-}
-
-/// FLANN alone on PhotonMap's tree: k = range(0), photons range(1), leaf size range(2), result
-/// set range(3): 0 FLANN's KNNResultSet (sorted, duplicate check), 1 NearestPhotons (the
-/// bounded heap PhotonMap uses). PhotonEstimate minus this is the estimate's own work.
-void BM_FlannKnn(benchmark::State &state) {
-    const int k = int(state.range(0));
-    const PhotonKdTree &tree = photonTree(size_t(state.range(1)), int(state.range(2)));
-    if (state.range(3) == 0) {
-        flann::KNNResultSet<float> result(k);
-        knnLoop<PhotonKdTree, PackedFloat>(state, tree, result);
-    } else {
-        NearestPhotons result(k);
-        knnLoop<PhotonKdTree, PackedFloat>(state, tree, result);
-    }
-}
-
-/// The previous PhotonMap's query (before the 18-byte photons and the heap): 20-byte records of
-/// floats (the positions at offset 0, Morton order), FLANN's L2_Simple<float>, leaf size 32,
-/// KNNResultSet. k = range(0), photons range(1).
-void BM_FlannKnnPrevious(benchmark::State &state) {
-    using OldTree = flann::KDTreeSingleIndex<flann::L2_Simple<float>>;
-    struct Old {
-        std::vector<float> rows;  // 5 floats (20 bytes) a photon: position + 8 bytes of payload
-        std::unique_ptr<OldTree> tree;
-    };
-    static std::map<size_t, Old> olds;
-    const size_t n = size_t(state.range(1));
-    Old &o = olds[n];
-    if (!o.tree) {
-        const std::vector<Photon> &p = sortedPhotons(n);
-        o.rows.assign(n * 5, 0.0f);
-        for (size_t i = 0; i < n; ++i)
-            for (int c = 0; c < 3; ++c) o.rows[i * 5 + size_t(c)] = p[i].pos[c];
-        o.tree = std::make_unique<OldTree>(flann::Matrix<float>(o.rows.data(), n, 3, 5 * sizeof(float)),
-                                           flann::KDTreeSingleIndexParams(32, false));
-        o.tree->buildIndex();
-    }
-    flann::KNNResultSet<float> result(int(state.range(0)));
-    knnLoop<OldTree, float>(state, *o.tree, result);
-}
-
-void estimateLoop(benchmark::State &state, const PhotonMap &map, const BenchScene &s, int k) {
-    const Media &media = s.scene->media();
-    Media::Accessor acc = media.accessor();
-    std::vector<PhaseMix> phases;
-    for (const Vec3 &p : s.densePoints) phases.push_back(media.sample(p, acc, false).phase);
-    PhotonMap::Scratch scratch(k);
-    Rng rng(kSetSeed, 5);
-    std::vector<Vec3> dirs;
-    for (size_t i = 0; i < s.densePoints.size(); ++i) {
-        const double u = 2 * rng.uniform() - 1, phi = 2 * kPi * rng.uniform();
-        const double sz = std::sqrt(std::max(0.0, 1 - u * u));
-        dirs.emplace_back(sz * std::cos(phi), sz * std::sin(phi), u);
-    }
-    size_t i = 0;
-    double radius = 0, rSum = 0;
-    for (auto _ : state) {
-        benchmark::DoNotOptimize(
-            map.estimate(s.densePoints[i], dirs[i], phases[i], k, 0.0, scratch, &radius));
-        rSum += radius;
-        i = (i + 1) % s.densePoints.size();
-    }
-    state.SetItemsProcessed(int64_t(state.iterations()));
-    state.counters["radius_voxels"] =
-        rSum / media.finestVoxel() / double(std::max<int64_t>(1, int64_t(state.iterations())));
-}
-
-/// PhotonMap::estimate on a synthetic map of range(1) photons, k = range(0).
-void BM_PhotonEstimate(benchmark::State &state) {
-    estimateLoop(state, syntheticMap(size_t(state.range(1))), scene(Which::Procedural),
-                 int(state.range(0)));
-}
-
-
-/// PhotonMap::estimate on a scene's own traced map (kScenePhotons emitted), k = range(0).
-void BM_PhotonEstimateTraced(benchmark::State &state, Which which) {
-    const BenchScene &s = scene(which);
-    state.counters["map_photons"] = double(s.photons.size());
-    estimateLoop(state, s.photons, s, int(state.range(0)));
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -584,30 +350,6 @@ BENCHMARK_CAPTURE(BM_PhotonTrace, cloud, Which::Cloud)
     ->Arg(2)
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();
-BENCHMARK(BM_PhotonMapBuild)
-    ->ArgName("photons")
-    ->Arg(100000)
-    ->Arg(1000000)
-    ->Unit(benchmark::kMillisecond);
-BENCHMARK(BM_PhotonMapMemory)
-    ->ArgNames({"photons", "leaf"})
-    ->ArgsProduct({{100000, 1000000}, {16, 32, 64, 96, 128}})
-    ->Iterations(1)
-    ->Unit(benchmark::kMillisecond);
-BENCHMARK(BM_FlannKnn)
-    ->ArgNames({"k", "photons", "leaf", "heap"})
-    ->Apply([](benchmark::internal::Benchmark *b) {
-        for (int k : {32, 64})
-            for (int n : {100000, 1000000}) {
-                for (int leaf : {16, 32, 64, 96, 128}) b->Args({k, n, leaf, 1});
-                for (int leaf : {32, 96}) b->Args({k, n, leaf, 0});
-            }
-    });
-BENCHMARK(BM_FlannKnnPrevious)->ArgNames({"k", "photons"})->ArgsProduct({{32, 64}, {100000, 1000000}});
-BENCHMARK(BM_PhotonEstimate)
-    ->ArgNames({"k", "photons"})
-    ->ArgsProduct({{32, 64}, {100000, 1000000}});
-BENCHMARK_CAPTURE(BM_PhotonEstimateTraced, cloud, Which::Cloud)->ArgName("k")->Arg(32)->Arg(64);
 BENCHMARK_CAPTURE(BM_Li, procedural_photon, Which::Procedural, I::Photon)
     ->Unit(benchmark::kMicrosecond);
 BENCHMARK_CAPTURE(BM_Li, procedural_path, Which::Procedural, I::Path)
