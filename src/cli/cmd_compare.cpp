@@ -27,7 +27,6 @@
 #include "core/frame_range.h"
 #include "core/log.h"
 #include "core/memory.h"
-#include "core/progress.h"
 #include "io/exr_reader.h"
 #include "io/exr_writer.h"
 #include "io/png_writer.h"
@@ -47,13 +46,9 @@ std::string CompareOptions::validate() const {
     if (spp && (*spp < 1 || *spp > 1000000)) return "compare: --spp must be in 1..1000000";
     if (photons && (*photons < 0 || *photons > 4000000000LL))
         return "compare: --photons must be in 0..4e9";
-    if (threads && *threads < 0) return "compare: --threads must be >= 0 (0 = all)";
-    if (integrator && *integrator != "photon" && *integrator != "path" && *integrator != "single")
-        return "compare: --integrator must be 'photon', 'path' or 'single', not '" + *integrator +
-               "'";
-    if (resolution && (resolution->size() != 2 || (*resolution)[0] < 1 || (*resolution)[1] < 1 ||
-                       (*resolution)[0] > 65536 || (*resolution)[1] > 65536))
-        return "compare: --resolution takes two integers W H in 1..65536";
+    if (std::string err = checkThreads("compare", threads); !err.empty()) return err;
+    if (std::string err = checkIntegrator("compare", integrator); !err.empty()) return err;
+    if (std::string err = checkResolution("compare", resolution, 65536); !err.empty()) return err;
     if (scene.empty() && (spp || photons || seed || integrator || resolution || !sets.empty()))
         return "compare: --spp, --photons, --seed, --integrator, --resolution and --set need "
                "--scene";
@@ -97,11 +92,10 @@ void addCompareOptions(CLI::App &cmd, CompareOptions &o) {
                    "--scene: photon, path or single [scene, else photon]");
     cmd.add_option("--resolution", o.resolution, "--scene: image size W H [scene]")->expected(2);
     cmd.add_option("--set", o.sets, "--scene: override a scene value, key.path=JSON (repeatable)");
-    cmd.add_option("--threads", o.threads, "Worker threads, 0 = all available [0]");
+    addThreadsOption(cmd, o.threads);
     cmd.add_option("--max-memory", o.maxMemory,
                    "Memory budget for the reads and renders, e.g. 8G [the machine's memory]");
-    cmd.add_flag("-v,--verbose", o.verbose, "Say what is read and done");
-    cmd.add_flag("-q,--quiet", o.quiet, "No progress, errors only");
+    addVerbosityFlags(cmd, o.verbose, o.quiet, "No progress, errors only");
 }
 
 namespace {
@@ -350,8 +344,7 @@ ImageMetrics renderPair(const CompareOptions &o, const SceneSetup &s, const Fram
 }  // namespace
 
 int runCompare(const CompareOptions &o) {
-    logLevel() = o.quiet ? LogLevel::Quiet : o.verbose ? LogLevel::Verbose : LogLevel::Normal;
-    progressEnabled() = !o.quiet;
+    applyVerbosity(o.verbose, o.quiet);
     if (const std::string err = o.validate(); !err.empty()) throw Error(kExitUsage, err);
     CompareReport report;
     report.a = o.a, report.b = o.b;
@@ -359,12 +352,7 @@ int runCompare(const CompareOptions &o) {
     installCancelHandlers();
 
     // The memory budget bounds the read sandbox too, as in render.
-    setMemoryLimit(o.maxMemory.empty() ? 0 : parseByteSize(o.maxMemory).value_or(0));
-    if (!o.maxMemory.empty()) {
-        VdbReadPolicy policy = vdbReadPolicy();
-        policy.memoryBytes = parseByteSize(o.maxMemory).value_or(0);
-        setVdbReadPolicy(policy);
-    }
+    applyMaxMemory(o.maxMemory.empty() ? 0 : parseByteSize(o.maxMemory).value_or(0));
 
     // Step 1: the frames, the report folder and the scene, all checked before any long work.
     const FramePlan plan = planFrames(o);

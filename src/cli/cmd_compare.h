@@ -1,13 +1,11 @@
 // vdb_photon compare — the options and entry point of the sub-command (docs/compare.md).
 #pragma once
 
+#include "cli/options.h"  // CLI::App, and the options compare shares with render
+
 #include <optional>
 #include <string>
 #include <vector>
-
-namespace CLI {
-class App;
-}
 
 namespace vdbp {
 

@@ -76,15 +76,14 @@ CLI::App *addPhotonsCommand(CLI::App &app, RenderOptions &o) {
     cmd->add_option("--missing-frames", o.missingFrames, "error or skip a frame whose .vdb is missing")->capture_default_str();
     cmd->add_option("--photons", o.photons, "Photons emitted [scene]");
     cmd->add_option("--seed", o.seed, "Random seed [scene, else 0]");
-    cmd->add_option("--threads", o.threads, "Worker threads, 0 = all available [0]");
+    addThreadsOption(*cmd, o.threads);
     cmd->add_option("--set", o.sets, "Override a scene value: key.path=JSON (repeatable)");
     cmd->add_option("--up", o.up, "Quick look: up axis of the .vdb (y or z)")->capture_default_str();
     cmd->add_option("--max-memory", o.maxMemory, "Memory budget, e.g. 8G [the machine's memory]");
     cmd->add_flag("--levelset-as-fog", o.levelSetAsFog, "Render a level set given as density as a fog volume");
     cmd->add_option("--ocio", o.ocio, "OpenColorIO config [$OCIO, else the bundled config]");
     cmd->add_option("--rendering-space", o.renderingSpace, "Scene-linear colour space of the scene's RGB values");
-    cmd->add_flag("-v,--verbose", o.verbose, "Say what is read and done");
-    cmd->add_flag("-q,--quiet", o.quiet, "No progress or summary, errors only");
+    addVerbosityFlags(*cmd, o.verbose, o.quiet, "No progress or summary, errors only");
     return cmd;
 }
 

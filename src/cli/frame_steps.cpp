@@ -51,9 +51,8 @@ RenderOptions optionsForFrame(const RenderOptions &o, int frame) {
 
 void applyMemoryPolicy(const RenderOptions &o) {
     // The memory budget and the VDB reads it bounds (the sandbox child gets the same limit).
-    setMemoryLimit(o.maxMemoryBytes());
+    applyMaxMemory(o.maxMemoryBytes());
     VdbReadPolicy policy = vdbReadPolicy();
-    if (o.maxMemoryBytes()) policy.memoryBytes = o.maxMemoryBytes();
     policy.levelSetAsFog = o.levelSetAsFog;
     setVdbReadPolicy(policy);
     verbose("memory limit: ", memoryLimitText());

@@ -5,7 +5,6 @@
 #include "core/cancel.h"
 #include "core/error.h"
 #include "core/log.h"
-#include "core/progress.h"
 #include "scene/scene_desc.h"
 
 #include <CLI/CLI.hpp>
@@ -45,7 +44,7 @@ void addRenderOptions(CLI::App &cmd, vdbp::RenderOptions &o) {
     cmd.add_option("--photons", o.photons, "Photons emitted in pass 1 [scene, else " +
                                                std::to_string(defaults.photons) + "]");
     cmd.add_option("--spp", o.spp, "Camera samples per pixel [scene, else " + std::to_string(defaults.spp) + "]");
-    cmd.add_option("--threads", o.threads, "Worker threads, 0 = all available [0]");
+    vdbp::addThreadsOption(cmd, o.threads);
     cmd.add_option("--seed", o.seed, "Random seed [scene, else 0]");
     cmd.add_option("--integrator", o.integrator, "photon (Jensen-Christensen), path (unbiased reference) or single (single scattering only, no photon pass: a quick preview) [photon]");
     cmd.add_option("--max-depth", o.maxDepth,
@@ -68,8 +67,7 @@ void addRenderOptions(CLI::App &cmd, vdbp::RenderOptions &o) {
     cmd.add_option("--view", o.view, "Preview view [the display's default: ACES 1.0 - SDR Video]");
     cmd.add_flag("--half", o.half, "16-bit half channels instead of 32-bit float");
     cmd.add_option("--compression", o.compression, "EXR compression: zip, piz, dwaa, none")->capture_default_str();
-    cmd.add_flag("-v,--verbose", o.verbose, "Say what is read and done");
-    cmd.add_flag("-q,--quiet", o.quiet, "No progress or summary, errors only");
+    vdbp::addVerbosityFlags(cmd, o.verbose, o.quiet, "No progress or summary, errors only");
 }
 
 }  // namespace
@@ -119,17 +117,13 @@ int main(int argc, char **argv) {
     try {
         if (showVersion) { std::cout << vdbp::versionText(); return vdbp::kExitOk; }
         if (*render) {
-            vdbp::logLevel() = renderOpts.quiet ? vdbp::LogLevel::Quiet
-                               : renderOpts.verbose ? vdbp::LogLevel::Verbose : vdbp::LogLevel::Normal;
-            vdbp::progressEnabled() = !renderOpts.quiet;
+            vdbp::applyVerbosity(renderOpts.verbose, renderOpts.quiet);
             return vdbp::runRender(renderOpts);
         }
         if (*info) return vdbp::runInfo(infoFile);
         if (*compare) return vdbp::runCompare(compareOpts);
         if (*photons) {
-            vdbp::logLevel() = photonsOpts.quiet ? vdbp::LogLevel::Quiet
-                               : photonsOpts.verbose ? vdbp::LogLevel::Verbose : vdbp::LogLevel::Normal;
-            vdbp::progressEnabled() = !photonsOpts.quiet;
+            vdbp::applyVerbosity(photonsOpts.verbose, photonsOpts.quiet);
             return vdbp::runPhotons(photonsOpts);
         }
         if (*merge) {

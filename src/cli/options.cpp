@@ -1,6 +1,11 @@
 #include "cli/options.h"
 
+#include "core/log.h"
 #include "core/memory.h"
+#include "core/progress.h"
+#include "io/vdb_reader.h"
+
+#include <CLI/CLI.hpp>
 
 #include <cstdio>
 #include <sstream>
@@ -43,14 +48,11 @@ std::string RenderOptions::validate() const {
     if (photons && *photons > 4000000000LL) return "render: --photons must be <= 4e9";
     if (spp && *spp < 1) return "render: --spp must be >= 1";
     if (spp && *spp > 1000000) return "render: --spp must be <= 1000000";
-    if (threads && *threads < 0) return "render: --threads must be >= 0 (0 = all)";
-    if (integrator && *integrator != "photon" && *integrator != "path" && *integrator != "single")
-        return "render: --integrator must be 'photon', 'path' or 'single', not '" + *integrator + "'";
+    if (std::string err = checkThreads("render", threads); !err.empty()) return err;
+    if (std::string err = checkIntegrator("render", integrator); !err.empty()) return err;
     if (maxDepth && *maxDepth < 0) return "render: --max-depth must be >= 0";
     if (up != "y" && up != "z") return "render: --up must be 'y' or 'z'";
-    if (resolution && (resolution->size() != 2 || (*resolution)[0] < 1 || (*resolution)[1] < 1 ||
-                       (*resolution)[0] > kMaxResolution || (*resolution)[1] > kMaxResolution))
-        return "render: --resolution takes two integers W H in 1.." + std::to_string(kMaxResolution);
+    if (std::string err = checkResolution("render", resolution, kMaxResolution); !err.empty()) return err;
     if (!maxMemory.empty() && !parseByteSize(maxMemory))
         return "render: --max-memory " + maxMemory +
                ": not a size (bytes, or a number with K, M, G or T: 8G, 512M, 1.5G)";
@@ -104,6 +106,51 @@ std::string RenderOptions::commandLine() const {
     if (half) os << " --half";
     if (compression != "zip") os << " --compression " << compression;
     return os.str();
+}
+
+// ---------------------------------------------------------------------------------------------
+// Options several sub-commands share
+// ---------------------------------------------------------------------------------------------
+
+void addThreadsOption(CLI::App &cmd, std::optional<int> &threads) {
+    cmd.add_option("--threads", threads, "Worker threads, 0 = all available [0]");
+}
+
+void addVerbosityFlags(CLI::App &cmd, bool &verbose, bool &quiet, const std::string &quietHelp) {
+    cmd.add_flag("-v,--verbose", verbose, "Say what is read and done");
+    cmd.add_flag("-q,--quiet", quiet, quietHelp);
+}
+
+void applyVerbosity(bool verbose, bool quiet) {
+    logLevel() = quiet ? LogLevel::Quiet : verbose ? LogLevel::Verbose : LogLevel::Normal;
+    progressEnabled() = !quiet;
+}
+
+void applyMaxMemory(uint64_t bytes) {
+    setMemoryLimit(bytes);
+    if (!bytes) return;
+    VdbReadPolicy policy = vdbReadPolicy();
+    policy.memoryBytes = bytes;
+    setVdbReadPolicy(policy);
+}
+
+std::string checkThreads(const std::string &command, const std::optional<int> &threads) {
+    if (threads && *threads < 0) return command + ": --threads must be >= 0 (0 = all)";
+    return "";
+}
+
+std::string checkIntegrator(const std::string &command, const std::optional<std::string> &integrator) {
+    if (integrator && *integrator != "photon" && *integrator != "path" && *integrator != "single")
+        return command + ": --integrator must be 'photon', 'path' or 'single', not '" + *integrator + "'";
+    return "";
+}
+
+std::string checkResolution(const std::string &command, const std::optional<std::vector<int>> &resolution,
+                            int maxSide) {
+    if (resolution && (resolution->size() != 2 || (*resolution)[0] < 1 || (*resolution)[1] < 1 ||
+                       (*resolution)[0] > maxSide || (*resolution)[1] > maxSide))
+        return command + ": --resolution takes two integers W H in 1.." + std::to_string(maxSide);
+    return "";
 }
 
 }  // namespace vdbp

@@ -7,6 +7,10 @@
 #include <string>
 #include <vector>
 
+namespace CLI {
+class App;
+}
+
 namespace vdbp {
 
 struct RenderOptions {
@@ -68,5 +72,24 @@ struct MergeOptions {
     std::string output;              ///< -o OUT.exr
     bool quiet = false;
 };
+
+// Options several sub-commands share (render, photons, compare): one help text, one check and
+// one message each; @p command ("render", "compare") starts the messages.
+
+/// --threads N (0 = all).
+void addThreadsOption(CLI::App &cmd, std::optional<int> &threads);
+/// -v,--verbose and -q,--quiet; @p quietHelp says what -q leaves out.
+void addVerbosityFlags(CLI::App &cmd, bool &verbose, bool &quiet, const std::string &quietHelp);
+/// -v / -q in force: the log level and whether progress lines are printed.
+void applyVerbosity(bool verbose, bool quiet);
+/// --max-memory in force (@p bytes, 0 = the machine's memory): the memory limit, and the VDB
+/// read sandbox's child limit when given.
+void applyMaxMemory(uint64_t bytes);
+
+/// "" when the value is usable, else the usage error.
+std::string checkThreads(const std::string &command, const std::optional<int> &threads);
+std::string checkIntegrator(const std::string &command, const std::optional<std::string> &integrator);
+std::string checkResolution(const std::string &command, const std::optional<std::vector<int>> &resolution,
+                            int maxSide);
 
 }  // namespace vdbp
