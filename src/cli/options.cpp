@@ -131,6 +131,7 @@ void applyMaxMemory(uint64_t bytes) {
     if (!bytes) return;
     VdbReadPolicy policy = vdbReadPolicy();
     policy.memoryBytes = bytes;
+    policy.memoryIsBudget = true;  // a read over it is out of memory (exit 6), not a corrupt file
     setVdbReadPolicy(policy);
 }
 

@@ -83,7 +83,7 @@ void addVerbosityFlags(CLI::App &cmd, bool &verbose, bool &quiet, const std::str
 /// -v / -q in force: the log level and whether progress lines are printed.
 void applyVerbosity(bool verbose, bool quiet);
 /// --max-memory in force (@p bytes, 0 = the machine's memory): the memory limit, and the VDB
-/// read sandbox's child limit when given.
+/// read sandbox's child limit when given, as a budget (a read over it is out of memory, exit 6).
 void applyMaxMemory(uint64_t bytes);
 
 /// "" when the value is usable, else the usage error.

@@ -68,6 +68,42 @@ uint64_t statmBytes(const char *pidText, int index) {
     return uint64_t(fields[index]) * uint64_t(::sysconf(_SC_PAGESIZE));
 }
 
+// Out of memory that shows as a crash. Some libraries do not check malloc's result (Blosc 1.21,
+// which OpenVDB decompresses with, prints "Error allocating memory!" to stdout and decompresses
+// into a null pointer: SIGSEGV), and std::terminate on a std::bad_alloc thrown where no exception
+// may pass aborts. A child that dies on SIGSEGV, SIGBUS or SIGABRT with its address space within
+// a margin of its RLIMIT_AS reports out of memory instead, from the signal handler below.
+struct CrashAtLimit {
+    uint64_t limit = 0;   ///< RLIMIT_AS in bytes; 0 = not set (ASan), no handler
+    uint64_t margin = 0;  ///< "near the limit": within this many bytes of it
+    uint64_t pageSize = 4096;
+    int resultFd = -1;
+};
+CrashAtLimit gCrashAtLimit;  // set in the child before its work; read by the handler only
+
+/// The child's address space in bytes, from /proc/self/statm, with async-signal-safe calls only.
+uint64_t addressSpaceInHandler() {
+    const int fd = ::open("/proc/self/statm", O_RDONLY);
+    if (fd < 0) return 0;
+    char buf[64];
+    const ssize_t n = ::read(fd, buf, sizeof(buf));
+    ::close(fd);
+    uint64_t pages = 0;
+    for (ssize_t i = 0; i < n && buf[i] >= '0' && buf[i] <= '9'; ++i) pages = pages * 10 + uint64_t(buf[i] - '0');
+    return pages * gCrashAtLimit.pageSize;
+}
+
+/// SIGSEGV / SIGBUS / SIGABRT in the child (installed with SA_RESETHAND): at the memory limit,
+/// report out of memory and exit; otherwise return with the default disposition restored, so
+/// that the fault repeats (or abort() raises again) and the child dies of it as before.
+void crashHandler(int) {
+    const CrashAtLimit &c = gCrashAtLimit;
+    if (c.resultFd < 0 || addressSpaceInHandler() + c.margin < c.limit) return;
+    const char header[5] = {kTagNoMemory, 0, 0, 0, 0};
+    if (::write(c.resultFd, header, sizeof(header)) == ssize_t(sizeof(header))) ::_exit(0);
+    ::_exit(1);
+}
+
 /// Child set-up: default signal dispositions (the parent's may be libFuzzer's or our cancel
 /// handler), no core files, the memory limit, stdout to /dev/null, stderr into the parent's pipe
 /// (@p errFd < 0: already there, as in an exec'd child).
@@ -81,7 +117,11 @@ void childSetup(int errFd, uint64_t memoryBytes) {
         const uint64_t base = statmBytes("self", 0);
         struct rlimit as {};
         as.rlim_cur = as.rlim_max = rlim_t(base + memoryBytes);
-        ::setrlimit(RLIMIT_AS, &as);
+        if (::setrlimit(RLIMIT_AS, &as) == 0) {
+            gCrashAtLimit.limit = base + memoryBytes;
+            gCrashAtLimit.margin = std::max(uint64_t(8) << 20, memoryBytes / 16);
+            gCrashAtLimit.pageSize = uint64_t(::sysconf(_SC_PAGESIZE));
+        }
     }
     const int devNull = ::open("/dev/null", O_WRONLY);
     if (devNull >= 0) ::dup2(devNull, STDOUT_FILENO);
@@ -92,6 +132,14 @@ void childSetup(int errFd, uint64_t memoryBytes) {
 /// exist), then the report: tag, code, body; then _exit (no atexit handlers, no static
 /// destructors, no flushing of stdio buffers copied from the parent).
 [[noreturn]] void childRun(int resultFd, const std::function<std::string()> &work) {
+    if (gCrashAtLimit.limit) {
+        gCrashAtLimit.resultFd = resultFd;
+        struct sigaction sa {};
+        sa.sa_handler = crashHandler;
+        sa.sa_flags = SA_RESETHAND;
+        sigemptyset(&sa.sa_mask);
+        for (int sig : {SIGSEGV, SIGBUS, SIGABRT}) ::sigaction(sig, &sa, nullptr);
+    }
     char tag = kTagOk;
     int32_t code = 0;
     std::string body;
@@ -347,8 +395,12 @@ SandboxOutcome runSandboxed(const std::function<std::string()> &work, const Sand
     } else if (tooBig) {
         out.status = S::OutOfMemory;
     } else if (WIFSIGNALED(status)) {
+        // We send SIGKILL only for the reasons above; from anyone else it is most likely the
+        // system's OOM killer. (A crash at the memory limit reports itself: see crashHandler.)
         const int sig = WTERMSIG(status);
-        out.status = sig == SIGINT || sig == SIGTERM ? S::Interrupted : S::Crashed;
+        out.status = sig == SIGINT || sig == SIGTERM ? S::Interrupted
+                     : sig == SIGKILL                ? S::OutOfMemory
+                                                     : S::Crashed;
         out.signal = sig;
     } else if (WIFEXITED(status) && WEXITSTATUS(status) == 0 && result.size() >= 5) {
         int32_t code = 0;

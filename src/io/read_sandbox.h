@@ -26,7 +26,10 @@ struct SandboxOutcome {
     enum class Status {
         Ok,           ///< the work returned; `payload` holds what it returned
         Error,        ///< the work threw; `code` and `message` hold the error
-        OutOfMemory,  ///< std::bad_alloc, or killed for exceeding the memory limit
+        OutOfMemory,  ///< std::bad_alloc; a crash (SIGSEGV/SIGBUS/SIGABRT) at the memory
+                      ///< limit (a library that does not check malloc); killed for exceeding
+                      ///< the limit (ASan); or killed by SIGKILL from outside (`signal`:
+                      ///< most likely the system's OOM killer)
         TimedOut,     ///< killed at the deadline
         Crashed,      ///< died on a signal (`signal`) or exited without a report (`exitStatus`)
         Interrupted,  ///< the user interrupted (SIGINT/SIGTERM); `signal` says which
@@ -35,7 +38,7 @@ struct SandboxOutcome {
     std::string payload;        ///< Ok: the bytes the work returned
     int code = 0;               ///< Error: the vdbp::ExitCode (or kExitBadInput for others)
     std::string message;        ///< Error: the error's text
-    int signal = 0;             ///< Crashed / Interrupted: the signal, else 0
+    int signal = 0;             ///< Crashed / Interrupted / OutOfMemory: the signal, else 0
     int exitStatus = 0;         ///< Crashed without a signal: the exit status
     std::string stderrHead;     ///< the first line of what the child wrote to stderr, one line
 };
@@ -45,7 +48,8 @@ struct SandboxOutcome {
 /// The child runs @p work with TBB limited to one thread, stdout closed, stderr captured (its
 /// first line is kept for crash reports), SIGINT/SIGTERM and crash signals at their defaults and
 /// core dumps off. The memory limit is RLIMIT_AS on top of the address space the process
-/// already has; under AddressSanitizer (which reserves terabytes of address space) the parent
+/// already has (a SIGSEGV, SIGBUS or SIGABRT within a margin of it is reported as OutOfMemory:
+/// Blosc does not check malloc); under AddressSanitizer (which reserves terabytes of address space) the parent
 /// instead kills a child whose resident memory grows by more than it. A SIGINT/SIGTERM seen by the parent
 /// while it waits kills the child and reports Interrupted.
 ///

@@ -389,14 +389,23 @@ VdbReadPolicy &policyStore() {
     return policy;
 }
 
-/// The limits for a child reading a file of @p fileBytes bytes (see VdbReadPolicy).
-SandboxLimits limitsFor(const VdbReadPolicy &policy, uint64_t fileBytes) {
+/// The limits for a child reading a file of @p fileBytes bytes (see VdbReadPolicy). @p budget
+/// says what the memory limit is when running out of it means out of memory (the --max-memory
+/// budget, 3/4 of the machine's memory); it is empty when the limit is the automatic bound on
+/// what a sound file of this size needs (running out of it then means a corrupt file).
+SandboxLimits limitsFor(const VdbReadPolicy &policy, uint64_t fileBytes, std::string &budget) {
     SandboxLimits limits;
     const uint64_t ram = uint64_t(::sysconf(_SC_PHYS_PAGES)) * uint64_t(::sysconf(_SC_PAGESIZE));
-    limits.memoryBytes =
-        policy.memoryBytes
-            ? policy.memoryBytes
-            : std::max(uint64_t(4) << 30, std::min(fileBytes * 32, ram / 4 * 3));
+    const uint64_t machine = ram / 4 * 3;
+    limits.memoryBytes = policy.memoryBytes
+                             ? policy.memoryBytes
+                             : std::max(uint64_t(4) << 30, std::min(fileBytes * 32, machine));
+    budget.clear();
+    if (policy.memoryBytes && policy.memoryIsBudget)
+        budget = "the --max-memory budget; raise --max-memory (or check the file: a corrupt one "
+                 "can ask for any amount)";
+    else if (!policy.memoryBytes && limits.memoryBytes == machine)
+        budget = "3/4 of the machine's memory";
     limits.seconds = policy.seconds > 0 ? policy.seconds : 60.0 + double(fileBytes) / 20e6;
     return limits;
 }
@@ -414,7 +423,8 @@ std::string gibText(uint64_t bytes) {
 std::string readInSandbox(const std::string &file, const std::string &what,
                           const std::vector<std::string> &request) {
     const uint64_t bytes = checkFile(file);  // cheap refusals need no child
-    const SandboxLimits limits = limitsFor(vdbReadPolicy(), bytes);
+    std::string budget;
+    const SandboxLimits limits = limitsFor(vdbReadPolicy(), bytes, budget);
     const SandboxOutcome r = runSandboxed([] { return std::string(); }, limits, request);
     const std::string prefix = what.empty() ? std::string() : what + ": ";
     const std::string corrupt = prefix + "corrupt VDB file (the OpenVDB reader ";
@@ -427,6 +437,15 @@ std::string readInSandbox(const std::string &file, const std::string &what,
                                           ? r.message
                                           : file + ": " + prefix + oneLine(r.message, 200));
     case S::OutOfMemory:
+        // Out of memory (exit 6) when the system killed the child or the limit was a budget;
+        // else the limit was the bound on what a sound file this size needs: a corrupt file.
+        if (r.signal == SIGKILL)
+            throw Error(kExitOutOfMemory,
+                        file + ": " + prefix + "out of memory while reading: the reader process "
+                        "was killed (SIGKILL), most likely by the system's out-of-memory killer");
+        if (!budget.empty())
+            throw Error(kExitOutOfMemory, file + ": " + prefix + "out of memory: reading needs more than " +
+                                              formatBytes(limits.memoryBytes) + ", " + budget);
         throw inputError(file, corrupt + "needed more than " + gibText(limits.memoryBytes) +
                                    " of memory; a sound file this large needs a higher limit, "
                                    "see docs/robustness.md)");

@@ -49,6 +49,12 @@ struct VdbReadPolicy {
     /// The child's memory limit in bytes; 0 = automatic: 32 x the file size, at least 4 GiB and
     /// otherwise at most 3/4 of physical memory. A front end with a memory budget sets it.
     uint64_t memoryBytes = 0;
+    /// memoryBytes is the front end's memory budget (`--max-memory`), not a bound on what a
+    /// sound file can need: a child that runs out of it is out of memory (kExitOutOfMemory),
+    /// not a corrupt file (kExitBadInput). The automatic limit counts as a budget when it is 3/4
+    /// of physical memory; a child killed by SIGKILL (the system's OOM killer) is always out of
+    /// memory.
+    bool memoryIsBudget = false;
     /// The child's time limit in seconds; 0 = automatic: 60 s + 1 s per 20 MB of file.
     double seconds = 0;
     /// Read a level set asked for as a density as a fog volume (openvdb::tools::sdfToFogVolume:

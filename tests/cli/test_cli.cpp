@@ -1,7 +1,8 @@
 // End-to-end tests of the vdb_photon binary (VDBP_BINARY): version, info on a real cache,
 // the documented exit codes for bad input (3) and bad usage (2) with no output left behind,
 // level sets (refused, or rendered with --levelset-as-fog), the quick look of an empty grid,
-// --max-memory parsing, and images that do not depend on the thread count.
+// --max-memory parsing and reads over it (exit 6, a corrupt file still 3), and images that do
+// not depend on the thread count.
 #include "core/memory.h"
 #include "support/run_binary.h"
 #include "support/test_scenes.h"
@@ -231,6 +232,46 @@ TEST(Cli, BadMaxMemoryIsUsageError) {
         EXPECT_EQ(lineCount(r.err), 1) << r.err;
     }
     EXPECT_TRUE(entries(dir).empty());
+}
+
+// The VDB read sandbox under --max-memory: a sound file whose grid needs more than the budget
+// is out of memory (exit 6, one line naming the file and the budget), while a corrupt file read
+// under the same budget stays bad input (exit 3); neither leaves output behind.
+TEST(Cli, ReadOverTheMemoryBudgetIsOutOfMemoryAndACorruptFileBadInput) {
+    TempDir dir;
+    const std::string out = dir.file("out.exr");
+    // 64x32x64 dense leaves (512x256x512 voxels): ~290 MB in memory, a few MB on disk.
+    const std::string big = dir.file("big.vdb");
+    {
+        auto grid = openvdb::FloatGrid::create(0.0f);
+        grid->setName("density");
+        grid->setTransform(openvdb::math::Transform::createLinearTransform(1.0 / 512));
+        for (int i = 0; i < 64; ++i)
+            for (int j = 0; j < 32; ++j)
+                for (int k = 0; k < 64; ++k)
+                    grid->tree().touchLeaf(openvdb::Coord(8 * i, 8 * j, 8 * k))->fill(0.5f, true);
+        writeVdb(big, {grid});
+    }
+    // The cube with its grid type replaced by garbage: OpenVDB throws in the child.
+    const std::string corrupt = dir.file("corrupt.vdb");
+    writeCube(corrupt);
+    std::string bytes = slurp(corrupt);
+    const size_t type = bytes.find("Tree_float_5_4_3");
+    ASSERT_NE(type, std::string::npos);
+    bytes.replace(type, 16, "Tree_gar\x01age_5_4");
+    std::ofstream(corrupt, std::ios::binary) << bytes;
+
+    const std::string budget = " -q --resolution 8 6 --spp 1 --photons 100 --max-memory 128M";
+    RunResult r = run(dir, "render " + quote(big) + " -o " + quote(out) + budget);
+    EXPECT_EQ(r.exitCode, 6) << r.err;
+    EXPECT_EQ(lineCount(r.err), 1) << r.err;
+    EXPECT_CONTAINS(r.err, big + ": ");
+    EXPECT_CONTAINS(r.err, "out of memory: reading needs more than 128.0 MiB, the --max-memory budget");
+    r = run(dir, "render " + quote(corrupt) + " -o " + quote(out) + budget);
+    EXPECT_EQ(r.exitCode, 3) << r.err;
+    EXPECT_EQ(lineCount(r.err), 1) << r.err;
+    EXPECT_CONTAINS(r.err, corrupt + ": ");
+    EXPECT_EQ(entries(dir), (std::vector<std::string>{"big.vdb", "corrupt.vdb"}));
 }
 
 TEST(Cli, ParseByteSize) {

@@ -18,6 +18,7 @@
 #include <cmath>
 #include <csignal>
 #include <cstdlib>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <functional>
@@ -268,6 +269,28 @@ TEST(ReadSandbox, BoundsMemory) {
         limits);
     EXPECT_EQ(r.status, SandboxOutcome::Status::OutOfMemory) << r.payload << r.stderrHead;
     EXPECT_LT(secondsSince(start), 10.0);
+}
+
+// Blosc does not check malloc: at the limit it decompresses into a null pointer. A crash at the
+// memory limit is out of memory; a SIGKILL from outside (the system's OOM killer) too.
+TEST(ReadSandbox, ACrashAtTheMemoryLimitIsOutOfMemory) {
+    SandboxLimits limits;
+    limits.memoryBytes = uint64_t(256) << 20;
+    const SandboxOutcome r = runSandboxed(
+        [] {
+            std::vector<char *> blocks;
+            for (int i = 0; i < 1 << 14; ++i) {  // until malloc fails (up to 16 GiB)
+                char *p = static_cast<char *>(std::malloc(1 << 20));
+                blocks.push_back(p);
+                std::memset(p, 1, 1 << 20);  // a null p crashes here, as Blosc does
+            }
+            return std::string("allocated 16 GiB");
+        },
+        limits);
+    EXPECT_EQ(r.status, SandboxOutcome::Status::OutOfMemory) << r.payload << r.stderrHead;
+    const SandboxOutcome k = runSandboxed([]() -> std::string { ::raise(SIGKILL); return ""; }, {});
+    EXPECT_EQ(k.status, SandboxOutcome::Status::OutOfMemory);
+    EXPECT_EQ(k.signal, SIGKILL);
 }
 
 TEST(ReadSandbox, EnforcesTheDeadline) {
