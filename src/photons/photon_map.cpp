@@ -1,10 +1,8 @@
 #include "photons/photon_map.h"
 
 #include "core/error.h"
+#include "photons/morton_order.h"
 #include "photons/photon_knn.h"
-
-#include <tbb/parallel_for.h>
-#include <tbb/parallel_sort.h>
 
 #include <algorithm>
 #include <string>
@@ -27,64 +25,6 @@ PhotonMap::PhotonMap() = default;
 PhotonMap::~PhotonMap() = default;
 PhotonMap::PhotonMap(PhotonMap &&) noexcept = default;
 PhotonMap &PhotonMap::operator=(PhotonMap &&) noexcept = default;
-
-namespace {
-
-/// Interleaves the low 21 bits of x with two zero bits between each (for a 63-bit Morton code).
-uint64_t spreadBits(uint64_t x) {
-    x &= 0x1fffff;
-    x = (x | x << 32) & 0x1f00000000ffffULL;
-    x = (x | x << 16) & 0x1f0000ff0000ffULL;
-    x = (x | x << 8) & 0x100f00f00f00f00fULL;
-    x = (x | x << 4) & 0x10c30c30c30c30c3ULL;
-    x = (x | x << 2) & 0x1249249249249249ULL;
-    return x;
-}
-
-/// Reorders the photons along a Morton (Z-order) curve of their positions, in place: the
-/// kd-tree's leaves then hold photons that are also neighbours in memory. Deterministic (ties
-/// by the original index). Takes 12 bytes a photon while it runs (codes and a permutation).
-void sortAlongMortonCurve(std::vector<Photon> &photons) {
-    const size_t n = photons.size();
-    if (n < 2) return;
-    float lo[3], hi[3];
-    for (int c = 0; c < 3; ++c) lo[c] = hi[c] = photons[0].pos[c];
-    for (const Photon &p : photons)
-        for (int c = 0; c < 3; ++c) lo[c] = std::min(lo[c], float(p.pos[c])), hi[c] = std::max(hi[c], float(p.pos[c]));
-    std::vector<uint32_t> order(n);
-    {
-        std::vector<uint64_t> code(n);
-        tbb::parallel_for(size_t(0), n, [&](size_t i) {
-            uint64_t m = 0;
-            for (int c = 0; c < 3; ++c) {
-                const double extent = double(hi[c]) - double(lo[c]);
-                const double u = extent > 0 ? (double(photons[i].pos[c]) - lo[c]) / extent : 0.0;
-                m |= spreadBits(uint64_t(std::clamp(u, 0.0, 1.0) * double(0x1fffff))) << c;
-            }
-            code[i] = m;
-            order[i] = uint32_t(i);
-        });
-        tbb::parallel_sort(order.begin(), order.end(), [&](uint32_t a, uint32_t b) {
-            return code[a] != code[b] ? code[a] < code[b] : a < b;
-        });
-    }
-    // photons[j] = old photons[order[j]], cycle by cycle; a visited slot's entry gets the top bit.
-    constexpr uint32_t kDone = 0x80000000u;
-    for (size_t i = 0; i < n; ++i) {
-        if (order[i] & kDone) continue;
-        const Photon first = photons[i];
-        size_t j = i;
-        for (;;) {
-            const size_t k = order[j];
-            order[j] |= kDone;
-            if (k == i) { photons[j] = first; break; }
-            photons[j] = photons[k];
-            j = k;
-        }
-    }
-}
-
-}  // namespace
 
 PhotonMap::PhotonMap(std::vector<Photon> photons, const Vec3 &origin, int leafSize)
     : photons_(std::move(photons)), origin_(origin) {
