@@ -48,6 +48,13 @@ struct PhaseMix {
         else w[kMax - 1] += wi;  // beyond kMax overlapping volumes, fold into the last lobe
     }
     double total() const { double s = 0; for (int i = 0; i < n; ++i) s += w[i]; return s; }
+    /// The mean cosine of the scattering angle (the mixture's g: linear in the lobes).
+    double meanCosine() const {
+        if (n <= 1) return n ? g[0] : 0.0;
+        double s = 0;
+        for (int i = 0; i < n; ++i) s += w[i] * g[i];
+        return s / total();
+    }
     /// p(dIn -> dOut)
     double eval(const Vec3 &dIn, const Vec3 &dOut) const {
         const double cosT = std::clamp(dIn.dot(dOut), -1.0, 1.0);

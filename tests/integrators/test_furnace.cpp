@@ -28,10 +28,28 @@
 // whose effective sample size is ~2% of k for nearly isotropic incident light, and all rays
 // through a gather ball share its error (pixel-to-pixel spread ±7% at 1e6 photons while the
 // noise per camera sample was 0.3%). The final gather samples the direction from p and reads the
-// map one scattering further back, spreading that error over many points. What is left at
-// depth 4, g = 0.9: the final gather's x' lie within about a mean free path (a quarter of the
-// cube), so neighbouring pixels still share photon-map error; 256 spp did not help, more photons
-// would (the error fell with the photon count: ±7% at 1e6, ±4% at 4e6 plain).
+// map one scattering further back, spreading that error over many points.
+// What is left at depth 4, g = 0.9 is noise, not a bias: measured per pixel with the photon seed
+// and the camera seed varied apart (2 × 2 seeds; "map" = the part that changes with the photon
+// seed only, "camera" = with the camera seed only):
+//   1e6 photons,  64 spp: camera 1.9%, map 2.6%;  4e6 photons, 128 spp: camera 1.4%, map 1.0–1.1%
+//   k = 16 / 64 / 256 (1e6, 64 spp): map 2.2 / 2.6 / 2.4%, camera 3.6 / 1.9 / 1.5%
+// so the map part falls as 1/√photons and not with k (a pixel averages its gathers' x' over a
+// region much larger than a gather ball: what counts is the photons in the region, not per
+// ball), and the camera part as 1/√spp. Both are large because at x' the estimate weighs its
+// photons by p(ω_i → d), whose effective sample size k·E[p]²/E[p²] is 2% of k at g = 0.9 (1.3
+// photons of 64): the band-limited gather (gather_phase_order 1) cuts them to map 0.8%, camera
+// 1.1%, but is biased (mean 0.988). The mean of the 4 images is 1.005 (4e6) / 1.006 (1e6).
+// Per-pixel sd 1.75% at the test's settings puts the extremes of 64 pixels at ±4%; 2% with
+// margin needs an sd of ~0.6%, ~8× the photons and the spp. No systematic part is left: the
+// average of the 4 images (1e6) deviates from 1 by 2.06% rms, what its noise alone gives
+// (√(1.9²/4 + 2.6²/2) = 2.08%), with no centre/rim pattern. The other candidates do not matter:
+// the shadow rays at x' (4 instead of 1: per-sample sd 0.148 → 0.145), the 16 shadow rays per step (direct light is 0.014 of the per-sample sd 0.15),
+// photon-path termination (albedo 1: no roulette; max_bounces not reached), the direction
+// encoding (6.8e-4 rad) and densityRatio (uniform cube interior) cannot make a 2% pixel
+// pattern that moves with the photon seed. (photon_integrator.patch on wip-furnace: the gather
+// path continued through vertices while Π|ḡ| > 0.5 removes the map part and 90% of the photon
+// queries, but raises the camera part.)
 #include "io/read_sandbox.h"
 #include "support/furnace.h"
 
@@ -137,6 +155,15 @@ TEST(FurnacePlainGather, IsOneWithinFivePercent) {
 // frozen photon-map noise (the camera-sample noise is ±3.5% at 32 spp); 2% per pixel would take
 // ~300× the photons (~2.4e8 stored, 8 GB). Checked: finite, the mean within 3%, no pixel off by
 // more than half.
+// Measured again with the photon and camera seeds varied apart (32 spp, 4 shadow rays): the
+// per-pixel map part is 14.3% at 20k photons and 6.7% at 80k (1/√N), the same for k = 16, 64,
+// 256 (6.6, 6.7, 6.7%); the camera part 4–5%. The image mean moves with the map by ±2% (6 maps
+// at 80k: 0.979 … 1.040, average 1.011 ± 0.008): each emitted photon stores ~40 photons along one
+// random walk near where it entered, so what sets the error is the number of photon paths that
+// enter through a pixel's patch of the surface (80k × 0.017/6 ≈ 230 → 1/√230 = 6.6%, as
+// measured), not the stored count, k or the gather radius. No truncation is involved: albedo 1
+// (no roulette), max_bounces 100000 is not reached, no radius cap, and the tentative-collision
+// limits are far (a majorant cell is ~25 mean free paths).
 TEST(FurnaceDense, PhotonIntegratorMeanAtDepth100) {
     SceneDesc d = furnaceScene(0.0, 100.0, RenderSettings::Integrator::Photon, 20.0, 8);
     const bool full = !builtWithAddressSanitizer();
