@@ -15,7 +15,8 @@
 //                          (final, 128 spp: 0.971 … 1.025; 256 spp: 0.985 … 1.015)
 //   photon g=-0.9 tau=1    final 128 spp: 0.989 … 1.010   (plain 64 spp: 0.966 … 1.028)
 //   photon g=0.9  tau=1    final 128 spp: 0.988 … 1.015   (plain 64 spp: 0.953 … 1.041)
-//   photon g=0.9  tau=4    final 128 spp: 0.956 … 1.033; 256 spp: 0.966 … 1.032
+//   photon g=0.9  tau=4    final 128 spp: 0.955 … 1.042 (main 5534764; 0.956 … 1.033 before);
+//                          256 spp: 0.966 … 1.032
 //                          (plain 64 spp: 0.923 … 1.107)
 // What made g = 0 fit (it was 0.965 … 1.068 at depth 4 with 1e6 photons): per camera sample the
 // noise was mostly (1) the camera transmittance behind the cube's one-voxel density ramp, from a
