@@ -15,6 +15,19 @@ namespace {
 constexpr double kRouletteWeight = 0.01;
 /// A gather stratum spans at most this optical depth (at the step where it starts).
 constexpr double kStratumTau = 0.1;
+/// Final gather in strongly anisotropic media. The photon estimate weighs its k photons by
+/// p(ω_i → d), and at |g| = 0.9 only ~2% of them count (effective sample size k·E[p]²/E[p²]):
+/// neighbouring pixels then share the map's error, which falls only with the photon count
+/// (not with k or spp). So, like Jensen's rule of tracing glossy surfaces on and reading the
+/// map at diffuse ones, the gather path goes on from x' (direct light at each vertex) while its
+/// directional memory Π|ḡ| (the mean cosines of its vertices, x included) exceeds this, at
+/// most kMaxGlossyBounces vertices more. |g| = 0.9: 5 more vertices (0.9⁷ < 0.5); |g| ≤ 0.7:
+/// none (the default g 0.3 media are unchanged). Albedo-1 cube at depth 4, g = 0.9, 1e6
+/// photons, 64 spp: the map's share of the per-pixel error 2.6% → 0 (under 0.2%), the image
+/// mean 1.006 → 1.002, 13× fewer photon queries and ~4× less time; the per-sample noise rises
+/// (per-pixel 1.9% → 2.8%, path noise from the extra vertices).
+constexpr double kGlossyMemory = 0.5;
+constexpr int kMaxGlossyBounces = 8;
 
 double roulette(const RGB &T, const RGB &sigmaT, double len) {
     double w = 0;
@@ -165,39 +178,57 @@ RGB PhotonIntegrator::finalGather(March &m, const Vec3 &x, const PhaseMix &phase
     const Vec3 dOut = -m.ray.dir;
     const double u1 = m.rng.uniform(), u2 = m.rng.uniform();
     const Vec3 dIn = phase.sample(dOut, u1, u2);
-    const Ray back{x, -dIn};
     // Spectral tracking back along the ray to where that light last scattered, x', collecting
-    // the emission on the way (light emitted towards x).
+    // the emission on the way (light emitted towards x). In strongly anisotropic media the path
+    // goes on from x' (see kGlossyMemory): `d` is the direction the light travels into the
+    // vertex the path has reached, `back` the ray to the next one.
     RGB beta(1.0), F(0.0);
-    const RealCollision rc = trackToCollision(
-        media, m.ts.acc, back, kInfinity, m.rng, media.hasEmission(), beta,
-        [&](double, const MediumPoint &q, double maj) {
-            if (!q.emission.isBlack()) F += beta * q.emission / maj;
-        });
-    if (rc.escaped) {
-        // Light straight from the environment is direct light, which the shadow rays at x take
-        // unless the environment is left to the photons.
-        if (environmentByPhotons())
-            for (const auto &light : scene_.lights)
-                if (light->isEnvironment()) F += beta * light->escapedRadiance(back.dir);
-        return F;
+    Vec3 d = dIn;
+    Ray back{x, -dIn};
+    double memory = std::abs(phase.meanCosine());  // Π |ḡ| over the path's vertices so far
+    for (int bounce = 0;; ++bounce) {
+        const RealCollision rc = trackToCollision(
+            media, m.ts.acc, back, kInfinity, m.rng, media.hasEmission(), beta,
+            [&](double, const MediumPoint &q, double maj) {
+                if (!q.emission.isBlack()) F += beta * q.emission / maj;
+            });
+        if (rc.escaped) {
+            // Light straight from the environment is direct light, which the shadow rays at the
+            // vertex the ray left take unless the environment is left to the photons.
+            if (environmentByPhotons())
+                for (const auto &light : scene_.lights)
+                    if (light->isEnvironment()) F += beta * light->escapedRadiance(back.dir);
+            return F;
+        }
+        if (!rc.scattered || beta.isBlack()) return F;
+        memory *= std::abs(rc.phase.meanCosine());
+        if (memory > kGlossyMemory && bounce < kMaxGlossyBounces) {
+            // A vertex of a path that still remembers its direction: its direct light (one
+            // shadow ray), then one more phase-sampled flight instead of the photon estimate.
+            F += beta * directLight(rc.position, d, rc.phase, m.rng, m.ts.acc, environmentByPhotons());
+            const double v1 = m.rng.uniform(), v2 = m.rng.uniform();
+            const Vec3 dNext = rc.phase.sample(d, v1, v2);
+            back = {rc.position, -dNext};
+            d = dNext;
+            continue;
+        }
+        // At the last vertex x': the direct light and the photon estimate of the indirect
+        // light, both as ∫p·L towards the previous vertex (the photon estimate is σ_s·∫p·L:
+        // divided by σ_s(x')). With final_gather_direct "photons" the map holds the first
+        // scatterings too and gives all of it. (One shadow ray: more did not lower the noise of
+        // an albedo-1 cube at depth 4, g = 0.9.)
+        RGB Ls(0.0);
+        if (!scene_.settings.finalGatherDirectByPhotons)
+            Ls = directLight(rc.position, d, rc.phase, m.rng, m.ts.acc, environmentByPhotons());
+        double r = 0;
+        MediumPoint at;
+        at.sigmaS = rc.sigmaS;
+        at.phase = rc.phase;
+        const RGB E = photonEstimate(rc.position, d, at, m.ts, r);
+        if (r > 0) m.lastRadius = r;
+        for (int c = 0; c < 3; ++c) Ls[c] += rc.sigmaS[c] > 0 ? E[c] / rc.sigmaS[c] : 0.0;
+        return F + beta * Ls;
     }
-    if (!rc.scattered || beta.isBlack()) return F;
-    // At x': the direct light and the photon estimate of the indirect light, both as ∫p·L
-    // towards x (the photon estimate is σ_s·∫p·L: divided by σ_s(x')). With
-    // final_gather_direct "photons" the map holds the first scatterings too and gives all of it.
-    // (One shadow ray: more did not lower the noise of an albedo-1 cube at depth 4, g = 0.9.)
-    RGB Ls(0.0);
-    if (!scene_.settings.finalGatherDirectByPhotons)
-        Ls = directLight(rc.position, dIn, rc.phase, m.rng, m.ts.acc, environmentByPhotons());
-    double r = 0;
-    MediumPoint at;
-    at.sigmaS = rc.sigmaS;
-    at.phase = rc.phase;
-    const RGB E = photonEstimate(rc.position, dIn, at, m.ts, r);
-    if (r > 0) m.lastRadius = r;
-    for (int c = 0; c < 3; ++c) Ls[c] += rc.sigmaS[c] > 0 ? E[c] / rc.sigmaS[c] : 0.0;
-    return F + beta * Ls;
 }
 
 void PhotonIntegrator::gatherInStep(March &m, double a, double len, const RGB &tStart,

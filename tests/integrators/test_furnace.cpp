@@ -5,7 +5,7 @@
 //
 // Tolerances: path tracer, image mean within 1% (the bound; tests/integrators/
 // test_path_furnace.cpp sweeps g and optical depths 1e-3 … 1e3). Photon integrator, every pixel
-// within the case's bound: 2% (the issue's) except g = 0.9 at depth 4 (5%, see below). Each case
+// within the case's bound: 2% (the issue's) except g = 0.9 at depth 4 (4%, see below). Each case
 // names its gather: final gather (the default, photon_integrator.h) or the plain estimate.
 //
 // Measured (Release, seed 0, 8×8 photon image, 4e6 photons, k = 64, 16 shadow rays per step):
@@ -17,6 +17,11 @@
 //   photon g=0.9  tau=1    final 128 spp: 0.988 … 1.015   (plain 64 spp: 0.953 … 1.041)
 //   photon g=0.9  tau=4    final 128 spp: 0.955 … 1.042 (main 5534764; 0.956 … 1.033 before);
 //                          256 spp: 0.966 … 1.032
+// With the final gather continued through vertices while Π|ḡ| > 0.5 (kGlossyMemory), the
+// g = ±0.9 cases at 1e6 photons and 512 spp (about the time the 4e6 / 128 spp runs took):
+//   photon g=-0.9 tau=1    0.990 … 1.007;  g=0.9 tau=1: 0.991 … 1.009 (per-pixel sd 0.4%)
+//   photon g=0.9  tau=4    0.982 … 1.019 (another camera seed 0.972 … 1.018; sd 0.92%, no
+//                          photon-map part left): held to 4%
 //                          (plain 64 spp: 0.923 … 1.107)
 // What made g = 0 fit (it was 0.965 … 1.068 at depth 4 with 1e6 photons): per camera sample the
 // noise was mostly (1) the camera transmittance behind the cube's one-voxel density ramp, from a
@@ -71,6 +76,7 @@ struct FurnaceCase {
     bool finalGather = true;  ///< the photon integrator's gather (the path tracer ignores it)
     int spp = 128;            ///< photon integrator
     double perPixel = 0.02;   ///< photon integrator: every pixel within 1 ± this
+    long long photons = 4000000;  ///< photon integrator
 };
 void PrintTo(const FurnaceCase &c, std::ostream *os) { *os << "g=" << c.g << " tau=" << c.tau; }
 
@@ -108,7 +114,7 @@ TEST_P(Furnace, PhotonIntegratorEveryPixelIsOne) {
     const bool full = !builtWithAddressSanitizer();
     d.render.spp = full ? c.spp : 8;
     d.render.finalGather = c.finalGather;
-    d.render.photons = full ? 4000000 : 200000;
+    d.render.photons = full ? c.photons : 200000;
     d.render.gatherK = 64;
     d.render.shadowRays = 16;
     TestRenderer r(d);
@@ -186,6 +192,8 @@ TEST(FurnaceDense, PhotonIntegratorMeanAtDepth100) {
 
 INSTANTIATE_TEST_SUITE_P(AlbedoOne, Furnace,
                          testing::Values(FurnaceCase{0.0, 0.01, true, 64}, FurnaceCase{0.0, 1.0},
-                                         FurnaceCase{0.0, 4.0, false}, FurnaceCase{-0.9, 1.0},
-                                         FurnaceCase{0.9, 1.0}, FurnaceCase{0.9, 4.0, true, 128, 0.05}),
+                                         FurnaceCase{0.0, 4.0, false},
+                                         FurnaceCase{-0.9, 1.0, true, 512, 0.02, 1000000},
+                                         FurnaceCase{0.9, 1.0, true, 512, 0.02, 1000000},
+                                         FurnaceCase{0.9, 4.0, true, 512, 0.04, 1000000}),
                          caseName);
