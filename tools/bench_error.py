@@ -122,6 +122,9 @@ def photon_sweep(config):
     runs.append(dict(PHOTON_BASE, photons=50000, spp=4))
     for extra in ({}, {"photons": 1000000}, {"spp": 8}, {"photons": 1000000, "spp": 4}):
         runs.append(dict(PHOTON_BASE, final_gather=False, **extra))
+    # The final gather's far ends lit by the photon map alone (render.final_gather_direct).
+    for extra in ({}, {"spp": 4}, {"spp": 8}, {"photons": 500000, "spp": 4}):
+        runs.append(dict(PHOTON_BASE, direct_by_photons=True, **extra))
     return runs
 
 
@@ -276,6 +279,9 @@ def measure_ours(tools, work, name, scene, res, ref, method, params, repeat=1):
         if not params.get("final_gather", True):
             cmd += ["--set", "render.final_gather=false"]
             label += " plain"
+        if params.get("direct_by_photons"):
+            cmd += ["--set", 'render.final_gather_direct="photons"']
+            label += " fg-direct=photons"
     else:
         cmd = ours_cmd(tools, scene, res, exr, "path", params["spp"])
         label = "spp=%d" % params["spp"]

@@ -84,7 +84,7 @@ RadianceCache::RadianceCache(const PhotonMap &map, const Media &media, const Par
     }
     if (radii.empty()) return;
     std::nth_element(radii.begin(), radii.begin() + radii.size() / 2, radii.end());
-    double h = std::max(params.spacingRadii * radii[radii.size() / 2], 0.25 * media.finestVoxel());
+    double h = std::max(params.spacingRadii * radii[radii.size() / 2], 0.5 * media.finestVoxel());
     for (int tries = 0; tries < 12 && !usable_; ++tries, h *= 2) usable_ = layOut(h, params.memoryBudget);
 }
 
