@@ -4,7 +4,7 @@
 A quick companion of bench_error.py (whose error measures and EXR reader it uses) for comparing
 a few settings, or two builds, in one run on a shared machine: every configuration runs
 --repeat times, round by round, each as one process; it prints the minimum and median CPU time
-(user + system, os.wait4), relMSE, relMSE x CPU time (lower is better: for an unbiased
+(user + system, os.wait4) and peak RSS, relMSE, relMSE x CPU time (lower is better: for an unbiased
 estimator it is constant along a method's curve) and the mean over the medium relative to the
 reference's.
 
@@ -56,6 +56,7 @@ def main():
             binary, _, args = args[4:].partition(" ")
         specs.append((label, binary, args.split()))
     cpu = {label: [] for label, _, _ in specs}
+    rss = {label: 0 for label, _, _ in specs}
     err = {}
     for _ in range(max(1, a.repeat)):
         for label, binary, args in specs:
@@ -67,6 +68,7 @@ def main():
             if status != 0:
                 sys.exit("bench_ab: %s failed (status %d): %s" % (label, status, " ".join(cmd)))
             cpu[label].append(ru.ru_utime + ru.ru_stime)
+            rss[label] = max(rss[label], ru.ru_maxrss / 1024.0)
             if label not in err:  # the same seed renders the same image every round
                 img, _ = be.read_exr(tools, exr, os.path.join(tmp, "run.pfm"))
                 if img.shape != ref.shape:
@@ -76,8 +78,9 @@ def main():
     print("load average %.2f" % os.getloadavg()[0])
     for label, _, _ in specs:
         c, e = cpu[label], err[label]
-        print("%-32s cpu min %7.2f med %7.2f  relMSE %.3e  relMSE*cpu %.2e  mean %.4f"
-              % (label, min(c), statistics.median(c), e["relmse"], e["relmse"] * min(c), e["mean_ratio"]))
+        print("%-32s cpu min %7.2f med %7.2f  relMSE %.3e  relMSE*cpu %.2e  mean %.4f  peak %5.0f MiB"
+              % (label, min(c), statistics.median(c), e["relmse"], e["relmse"] * min(c), e["mean_ratio"],
+                 rss[label]))
 
 
 if __name__ == "__main__":
