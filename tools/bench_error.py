@@ -613,6 +613,11 @@ def main():
     ap.add_argument("--build", default=os.path.join(ROOT, "build"),
                     help="the CMake build folder with vdb_photon and tools/")
     ap.add_argument("--scenes", default="", help="comma-separated subset of the scene names")
+    ap.add_argument("--resolution", nargs=2, type=int, metavar=("W", "H"),
+                    help="render every scene at W x H instead of its benchmark size (96x72): the "
+                         "photon pass costs the same at any size, so larger images favour it")
+    ap.add_argument("--ref-spp", type=int, default=0,
+                    help="the path references' spp instead of each scene's (4096, fireball 16384)")
     ap.add_argument("--peers", default="auto", help="auto | none | cycles,mitsuba")
     ap.add_argument("--methods", default="photon,path", help="which of ours to sweep")
     ap.add_argument("--from-csv", default="",
@@ -642,6 +647,13 @@ def main():
     _TMP["dir"] = work
     scenes = scene_list(args.config, out)
     scenes = select_scenes(scenes, args.scenes)
+    if args.resolution or args.ref_spp:
+        if args.resolution and min(args.resolution) < 1:
+            fail(2, "--resolution %d %d: both must be at least 1" % tuple(args.resolution))
+        if args.ref_spp < 0:
+            fail(2, "--ref-spp %d: must be at least 1" % args.ref_spp)
+        scenes = [(n, p, tuple(args.resolution) if args.resolution else res, args.ref_spp or spp, ok, note)
+                  for n, p, res, spp, ok, note in scenes]
     peers = [] if args.config == "ci" or args.peers == "none" else \
         bench_peers.available(args.peers, out)
     methods = [m for m in args.methods.split(",") if m]
