@@ -117,7 +117,7 @@ double PhotonIntegrator::gatherSpacing(const March &m, const RGB &sigmaT) const 
 
 double PhotonIntegrator::densityRatio(const Vec3 &x, double r, const RGB &sigmaS,
                                       Media::Accessor &acc) const {
-    // σ_s averaged over the gather ball at 8 fixed points (±r/2 on each axis) and the centre.
+    // σ_s averaged over the gather ball at 32 points spread through it (RadianceCache::meanSigmaS).
     const double mean = RadianceCache::meanSigmaS(scene_.media, x, r, sigmaS.average(), acc, true);
     if (!(mean > 0)) return 1.0;
     return std::min(sigmaS.average() / mean, 8.0);
