@@ -123,16 +123,16 @@ double PhotonIntegrator::densityRatio(const Vec3 &x, double r, const RGB &sigmaS
     return std::min(sigmaS.average() / mean, 8.0);
 }
 
-RGB PhotonIntegrator::photonEstimate(const Vec3 &x, const Vec3 &dOut, const MediumPoint &mp,
-                                     ThreadState &ts, double &r) const {
+RGB PhotonIntegrator::photonEstimate(const Vec3 &x, const Vec3 &dOut, const PhaseMix &phase,
+                                     const RGB &sigmaS, ThreadState &ts, double &r) const {
     r = 0;
     RGB E;
-    if (cache_ && cache_->lookup(x, dOut, mp.phase, mp.sigmaS, ts.acc, ts.scratch, E, r)) return E;
+    if (cache_ && cache_->lookup(x, dOut, phase, sigmaS, ts.acc, ts.scratch, E, r)) return E;
     const RenderSettings &st = scene_.settings;
     ++ts.acc.counts.photonQueries;
-    E = scene_.photons->estimate(x, dOut, mp.phase, st.gatherK, st.maxGatherRadius, ts.scratch, &r,
+    E = scene_.photons->estimate(x, dOut, phase, st.gatherK, st.maxGatherRadius, ts.scratch, &r,
                                  st.gatherPhaseOrder);
-    if (r > 0 && st.densityNormalizedGather) E *= densityRatio(x, r, mp.sigmaS, ts.acc);
+    if (r > 0 && st.densityNormalizedGather) E *= densityRatio(x, r, sigmaS, ts.acc);
     return E;
 }
 
@@ -162,7 +162,7 @@ RGB PhotonIntegrator::gatherAt(March &m, double a, double h, double weight) cons
         return albedo * F / p;
     }
     double r = 0;
-    const RGB E = photonEstimate(x, -m.ray.dir, mp, m.ts, r);
+    const RGB E = photonEstimate(x, -m.ray.dir, mp.phase, mp.sigmaS, m.ts, r);
     if (r > 0) m.lastRadius = r;
     if (!st.densityNormalizedGather) return E / p;  // per unit length, σ_s·L blurred over the ball
     // E estimates σ_s(x)·L_in; per unit of extinction that is ω(x)·L_in.
@@ -221,10 +221,7 @@ RGB PhotonIntegrator::finalGather(March &m, const Vec3 &x, const PhaseMix &phase
         if (!scene_.settings.finalGatherDirectByPhotons)
             Ls = directLight(rc.position, d, rc.phase, m.rng, m.ts.acc, environmentByPhotons());
         double r = 0;
-        MediumPoint at;
-        at.sigmaS = rc.sigmaS;
-        at.phase = rc.phase;
-        const RGB E = photonEstimate(rc.position, d, at, m.ts, r);
+        const RGB E = photonEstimate(rc.position, d, rc.phase, rc.sigmaS, m.ts, r);
         if (r > 0) m.lastRadius = r;
         for (int c = 0; c < 3; ++c) Ls[c] += rc.sigmaS[c] > 0 ? E[c] / rc.sigmaS[c] : 0.0;
         return F + beta * Ls;

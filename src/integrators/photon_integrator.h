@@ -118,8 +118,8 @@ private:
     /// The photon estimate at x towards dOut (σ_s·∫p·L_in; × the density ratio when
     /// density-normalised): from the radiance cache where it covers x, else the k-NN estimate.
     /// Writes the gather radius to r (0: no estimate).
-    RGB photonEstimate(const Vec3 &x, const Vec3 &dOut, const MediumPoint &mp, ThreadState &ts,
-                       double &r) const;
+    RGB photonEstimate(const Vec3 &x, const Vec3 &dOut, const PhaseMix &phase, const RGB &sigmaS,
+                       ThreadState &ts, double &r) const;
 
     std::unique_ptr<RadianceCache> cache_;
 };

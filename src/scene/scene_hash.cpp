@@ -101,6 +101,12 @@ std::string fileContentHash(const std::string &path) {
     return cache[path] = out;
 }
 
+namespace {
+/// A bool-or-"auto" setting for a hash: 0, 1, or −1 for "auto" (its own value: what it resolves
+/// to depends only on the scene, which is hashed as well).
+long long autoBool(const std::optional<bool> &b) { return b ? (long long)*b : -1LL; }
+}  // namespace
+
 std::string photonSceneHash(const SceneDesc &desc, const std::string &extra) {
     Dump d;
     d.key("photon_scene") << std::string("1");
@@ -112,7 +118,7 @@ std::string photonSceneHash(const SceneDesc &desc, const std::string &extra) {
     d.key("max_bounces") << (long long)r.maxBounces;
     d.key("environment_by_photons") << (long long)r.environmentByPhotons;
     // What decides whether first scatterings are stored ("auto" resolves from the volumes above).
-    d.key("first_scatterings") << (r.finalGather ? (long long)*r.finalGather : -1LL) << ','
+    d.key("first_scatterings") << autoBool(r.finalGather) << ','
                                << (long long)r.finalGatherDirectByPhotons;
     d.key("extra") << extra;
     return hashed(d.str());
@@ -131,9 +137,7 @@ std::string imageHash(const SceneDesc &desc, const std::string &photonHash, cons
                       << (long long)r.shadowRays << ',' << (long long)r.spp << ',' << r.step << ','
                       << r.adaptiveThreshold << ',' << (long long)r.maxSubdivisions << ','
                       << r.minTransmittance;
-    // "auto" is its own value: what it resolves to depends only on the scene, hashed above.
-    const auto tri = [](const std::optional<bool> &b) { return b ? (long long)*b : -1LL; };
-    d.key("gather_mode") << tri(r.finalGather) << ',' << tri(r.radianceCache) << ','
+    d.key("gather_mode") << autoBool(r.finalGather) << ',' << autoBool(r.radianceCache) << ','
                          << r.radianceCacheSpacing << ',' << (long long)r.finalGatherDirectByPhotons;
     d.key("aovs");
     for (const std::string &a : r.aovs) d << a << ',';
