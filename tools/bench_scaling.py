@@ -37,6 +37,7 @@ previous run (a 1-minute average), which is why the /proc/stat figure is the per
     tools/bench_scaling.py                     # everything, ~3-4 min on 2 idle cores (~10 at load 8)
     tools/bench_scaling.py --wait-quiet 600    # first wait (up to 10 min) for load <= 0.5
     tools/bench_scaling.py --parts threads --scenes cloud --repeat 5
+    tools/bench_scaling.py --config frame --parts threads   # thread runs at 320x240 (~5 min)
     tools/bench_scaling.py --config ci         # the tiny one CTest runs (a few seconds)
     tools/bench_scaling.py --from-csv out/bench_scaling/scaling.csv   # summary and plot again
 
@@ -85,15 +86,24 @@ def fail(code, msg):
 # ---------------------------------------------------------------------------------------------
 
 CONFIGS = {
-    # resolution and samples of the thread runs, per integrator (each 1-thread render 2-5 CPU s,
-    # so that the fixed ~0.2 s of process start-up and VDB load, which do not scale, stay near
-    # 5-10%); pixel sizes; photon counts
+    # resolution and samples of the thread runs, per integrator (each 1-thread render 0.7-3.5 s
+    # on an idle machine, so the fixed ~0.15 s of process start-up, VDB load, kd-tree build and
+    # EXR write, which do not scale, weigh 5-15%); pixel sizes; photon counts
     "full": {"thread_res": (160, 120), "thread_spp": {"photon": 2, "path": 64, "single": 8},
              "thread_photons": 200000, "repeat": 3,
              "pixel_sizes": [(80, 60), (160, 120), (320, 240), (640, 480)],
              "pixel_spp": {"photon": 1, "path": 4}, "pixel_photons": 200000,
              "photon_counts": [100000, 200000, 500000, 1000000, 2000000],
              "photon_res": (80, 60), "photon_spp": 1},
+    # "frame": the thread runs at 320x240 (4x the pixels: 1-thread renders of 3-13 s, nearer a
+    # production frame, where the fixed start-up, VDB load, kd-tree build and EXR write weigh
+    # 2-4% rather than 10-15%); the pixel and photon parts as in "full"
+    "frame": {"thread_res": (320, 240), "thread_spp": {"photon": 2, "path": 64, "single": 8},
+              "thread_photons": 500000, "repeat": 2,
+              "pixel_sizes": [(80, 60), (160, 120), (320, 240), (640, 480)],
+              "pixel_spp": {"photon": 1, "path": 4}, "pixel_photons": 200000,
+              "photon_counts": [100000, 200000, 500000, 1000000, 2000000],
+              "photon_res": (80, 60), "photon_spp": 1},
     "ci": {"thread_res": (32, 24), "thread_spp": {"photon": 1, "path": 2, "single": 1},
            "thread_photons": 10000, "repeat": 1,
            "pixel_sizes": [(16, 12), (32, 24)], "pixel_spp": {"photon": 1},
@@ -675,7 +685,8 @@ def wait_quiet(max_load, seconds):
 def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--config", choices=sorted(CONFIGS), default="full",
-                    help="full: ~3-4 min on 2 idle cores; ci: the tiny one CTest runs")
+                    help="full: ~2-4 min on 2 idle cores; frame: the thread runs at 320x240 "
+                         "(~5 min); ci: the tiny one CTest runs")
     ap.add_argument("--out", default=os.path.join(ROOT, "out", "bench_scaling"))
     ap.add_argument("--build", default=os.path.join(ROOT, "build"),
                     help="the CMake build folder with vdb_photon and tools/")
