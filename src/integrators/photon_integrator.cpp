@@ -49,6 +49,8 @@ struct PhotonIntegrator::March {
     // gathered at a uniformly chosen point of it (where the medium scatters).
     bool indStarted = false;
     double indA = 0, indH = 0;
+    double indPlanned = 0, indP = 1;  ///< the stratum's share w as planned, its roulette probability
+    double indTaken = 0;        ///< its share ∫T·σ_t (max channel) over the steps it has covered
     RGB indE{0.0};              ///< ω·L_in; σ_s·L_in without density normalisation
     double lastRadius = 0;      ///< gather radius of the last estimate
     double depth = kInfinity;
@@ -232,33 +234,53 @@ void PhotonIntegrator::gatherInStep(March &m, double a, double len, const RGB &t
                                     const RGB &sigmaT) const {
     const double b = a + len;
     double t = a;
+    const bool perLength = !scene_.settings.densityNormalizedGather;
+    // The weight of the stratum's ω·L_in over [t, t1) of this step: the exact ∫T·σ_t, the light
+    // the step scatters there, consistent with what its transmittance takes away. (Without
+    // density normalisation the estimate is per unit length: weight ∫T.)
+    auto overlap = [&](double t1, RGB &w, double &share) {
+        share = 0;
+        for (int c = 0; c < 3; ++c) {
+            const double e0 = std::exp(-sigmaT[c] * (t - a)), e1 = std::exp(-sigmaT[c] * (t1 - a));
+            share = std::max(share, tStart[c] * (e0 - e1));
+            w[c] = tStart[c] * (!perLength              ? e0 - e1
+                                : sigmaT[c] > 1e-12 ? (e0 - e1) / sigmaT[c]
+                                                    : (t1 - t) * e0);
+        }
+    };
     while (t < b) {
-        if (!m.indStarted || m.indA + m.indH <= t) {
+        RGB w;
+        double share = 0;
+        bool fresh = !m.indStarted || m.indA + m.indH <= t;
+        if (!fresh) {
+            overlap(std::min(b, m.indA + m.indH), w, share);
+            // The stratum's length and roulette probability were planned from the σ_t of the
+            // step it began in. Where the medium grows denser inside it (a thin step before a
+            // density edge) its rest carries far more light than planned, and a rouletted
+            // gather would come back weighted ≫ 1 (fireflies: the Blender smoke at its source,
+            // a pixel at 13× the reference from one sample of 2). So a rouletted stratum ends
+            // where it would take more than twice its planned share; one that was not
+            // rouletted (p = 1) has no such weight and goes on. (The decision follows the
+            // medium only, not the gather's outcome: no bias.)
+            if (m.indP < 1.0 && m.indTaken + share > 2.0 * m.indPlanned) fresh = true;
+        }
+        if (fresh) {
             // A new stratum from t: gather once at a uniform point of it. Strata restart where
             // an empty stretch (skipped cells) interrupted them.
             m.indStarted = true;
             m.indA = t;
             m.indH = gatherSpacing(m, sigmaT);
-            double w = 0;  // share of the ray's radiance the stratum can add (for the roulette)
-            for (int c = 0; c < 3; ++c) w = std::max(w, tStart[c] * -std::expm1(-sigmaT[c] * m.indH));
-            m.indE = gatherAt(m, m.indA, m.indH, w);
+            double planned = 0;  // share of the ray's radiance the stratum can add (for the roulette)
+            for (int c = 0; c < 3; ++c) planned = std::max(planned, tStart[c] * -std::expm1(-sigmaT[c] * m.indH));
+            m.indPlanned = planned;
+            m.indP = std::min(1.0, planned / kRouletteWeight);
+            m.indTaken = 0;
+            m.indE = gatherAt(m, m.indA, m.indH, planned);
+            overlap(std::min(b, m.indA + m.indH), w, share);
         }
-        // Weight the stratum's ω·L_in by the exact ∫T·σ_t over its overlap with this step: the
-        // light the step scatters there, consistent with what its transmittance takes away.
-        // (Without density normalisation the estimate is per unit length: weight ∫T.)
-        const double t1 = std::min(b, m.indA + m.indH);
-        if (!m.indE.isBlack()) {
-            const bool perLength = !scene_.settings.densityNormalizedGather;
-            RGB w;
-            for (int c = 0; c < 3; ++c) {
-                const double e0 = std::exp(-sigmaT[c] * (t - a)), e1 = std::exp(-sigmaT[c] * (t1 - a));
-                w[c] = tStart[c] * (!perLength              ? e0 - e1
-                                    : sigmaT[c] > 1e-12 ? (e0 - e1) / sigmaT[c]
-                                                        : (t1 - t) * e0);
-            }
-            m.indirect += w * m.indE;
-        }
-        t = t1;
+        m.indTaken += share;
+        if (!m.indE.isBlack()) m.indirect += w * m.indE;
+        t = std::min(b, m.indA + m.indH);
     }
 }
 
