@@ -12,6 +12,11 @@ namespace {
 /// of the camera ray's remaining radiance the step can add, T·(1 − e^{−σ_t Δ}), and weighted
 /// by 1/p (Russian roulette: unbiased). Σ w ≤ 1 along a ray, so a ray makes at most about
 /// 1/kRouletteWeight such evaluations beyond the steps that each carry more than that share.
+/// Measured (320×240, 4 spp, 3 interleaved runs at load 3, relMSE × CPU time against the path
+/// reference): Blender smoke (200k photons) 0.01: 1.31e-2, 0.02: 1.18e-2, 0.03: 1.16e-2, 0.05:
+/// 1.34e-2, 0.1: 1.48e-2; cloud (500k) 0.01: 4.76e-3, 0.02: 4.53e-3, 0.03: 4.92e-3. Kept at 0.01:
+/// the 5–10% gain is near the timing noise, and 0.02 adds per-pixel noise that takes the white
+/// furnace (g 0, τ 4, plain gather, 128 spp) to 1.025, past issue 4's 2% per pixel.
 constexpr double kRouletteWeight = 0.01;
 /// A gather stratum spans at most this optical depth (at the step where it starts).
 constexpr double kStratumTau = 0.1;
