@@ -115,6 +115,10 @@ def photon_sweep(config):
     for spp in (1, 4, 8):
         runs.append(dict(PHOTON_BASE, spp=spp))
     runs.append(dict(PHOTON_BASE, photons=1000000, spp=4))
+    # The low-error end: on the dense smoke the frozen map noise dominates from ~4 spp on at
+    # 200k photons (docs/performance.md, session 6), so the front there needs more photons.
+    for n, spp in ((2000000, 4), (1000000, 8), (2000000, 8)):
+        runs.append(dict(PHOTON_BASE, photons=n, spp=spp))
     runs.append(dict(PHOTON_BASE, photons=50000, gather_k=16, step=2.0, spp=1))
     # The final gather (the default) reads the map one scattering back, so fewer photons may do;
     # and the plain gather (Jensen & Christensen's estimate at the gather point) for comparison.
