@@ -2,6 +2,7 @@
 
 #include "color/blackbody.h"
 #include "core/error.h"
+#include "core/memory.h"
 
 #include <openvdb/tools/Interpolation.h>
 
@@ -66,6 +67,24 @@ GridMedium::GridMedium(const VolumeDesc &desc, openvdb::FloatGrid::ConstPtr dens
         const openvdb::CoordBBox mb = mask_->evalActiveVoxelBoundingBox();
         if (!mb.empty()) bounds_.extend(worldBoxOfIndexBox(maskWorldToIndex_.inverse(), mb, 1.0));
     }
+
+    // Dense copies for the lookups of grids small enough (dense_copy.h): at most 1/16 of the
+    // memory limit for all of them together.
+    const uint64_t limit = memoryLimitBytes();
+    uint64_t budget = limit == UINT64_MAX ? DenseCopy::kMaxBytes : limit / 16;
+    for (auto [grid, copy] : {std::pair{&density_, &denseDensity_}, std::pair{&emission_, &denseEmission_},
+                              std::pair{&mask_, &denseMask_}}) {
+        if (!*grid) continue;
+        *copy = DenseCopy::build(**grid, budget);
+        if (*copy) budget -= (*copy)->bytes();
+    }
+}
+
+uint64_t GridMedium::denseCopyBytes() const {
+    uint64_t n = 0;
+    for (const auto *c : {&denseDensity_, &denseEmission_, &denseMask_})
+        if (*c) n += (*c)->bytes();
+    return n;
 }
 
 Box3 GridMedium::worldBoxOfIndexBox(const Affine &indexToWorld, const openvdb::CoordBBox &b,
@@ -114,7 +133,9 @@ GridMedium::Accessor GridMedium::accessor() const {
 
 double GridMedium::density(const Vec3 &pWorld, Accessor &acc) const {
     const Vec3 idx = worldToIndex_.apply(pWorld);
-    return double(sampleTrilinear(acc.density, idx)) * densityScale_;
+    float v;
+    if (!denseDensity_ || !denseDensity_->sample(idx, v)) v = sampleTrilinear(acc.density, idx);
+    return double(v) * densityScale_;
 }
 
 double GridMedium::minDensityIn(const Box3 &world, Accessor &acc, long maxVoxels) const {
@@ -151,7 +172,9 @@ double GridMedium::minDensityIn(const Box3 &world, Accessor &acc, long maxVoxels
 RGB GridMedium::emittedRadiance(const Vec3 &pWorld, Accessor &acc) const {
     if (!emission_) return RGB(0.0);
     const Vec3 idx = emissionWorldToIndex_.apply(pWorld);
-    const double v = double(sampleTrilinear(*acc.emission, idx));
+    float e;
+    if (!denseEmission_ || !denseEmission_->sample(idx, e)) e = sampleTrilinear(*acc.emission, idx);
+    const double v = double(e);
     if (!(v > 0)) return RGB(0.0);
     if (emissionDesc_.mode == EmissionDesc::Mode::Color)
         return emissionDesc_.color * (emissionDesc_.scale * v);
@@ -164,7 +187,9 @@ RGB GridMedium::emissionSource(const Vec3 &pWorld, double density, Accessor &acc
     double d = density;
     if (mask_) {
         const Vec3 idx = maskWorldToIndex_.apply(pWorld);
-        d = double(sampleTrilinear(*acc.mask, idx)) * densityScale_;
+        float mv;
+        if (!denseMask_ || !denseMask_->sample(idx, mv)) mv = sampleTrilinear(*acc.mask, idx);
+        d = double(mv) * densityScale_;
     }
     if (!(d > 0)) return RGB(0.0);
     return sigmaA_ * d * emittedRadiance(pWorld, acc);

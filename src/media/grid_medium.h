@@ -18,6 +18,7 @@
 
 #include "color/blackbody.h"
 #include "media/affine.h"
+#include "media/dense_copy.h"
 #include "scene/scene_desc.h"
 
 #include <openvdb/openvdb.h>
@@ -59,6 +60,9 @@ public:
     const std::string &name() const { return name_; }
     const openvdb::FloatGrid &densityGrid() const { return *density_; }
     const Affine &indexToWorld() const { return indexToWorld_; }
+    /// Bytes of the dense copies its lookups read (media/dense_copy.h), 0 when every grid is
+    /// read through its tree.
+    uint64_t denseCopyBytes() const;
 
     /// Calls f(world box, max density in it) for every leaf and active tile of the density
     /// tree, the box grown by one voxel so trilinear lookups are covered.
@@ -86,6 +90,7 @@ private:
 
     std::string name_;
     openvdb::FloatGrid::ConstPtr density_, emission_, mask_;
+    std::unique_ptr<DenseCopy> denseDensity_, denseEmission_, denseMask_;  ///< null: the tree
     Affine indexToWorld_, worldToIndex_, emissionWorldToIndex_, emissionIndexToWorld_,
         maskWorldToIndex_;
     RGB sigmaA_, sigmaS_;

@@ -1,6 +1,7 @@
 #include "scene/scene.h"
 
 #include "core/log.h"
+#include "core/memory.h"
 #include "io/vdb_reader.h"
 
 namespace vdbp {
@@ -45,6 +46,10 @@ std::unique_ptr<Scene> Scene::load(const SceneDesc &desc, const Mat3 &xyzToRende
             table = std::make_shared<const BlackbodyTable>(bo);
         }
         volumes.push_back(std::make_unique<GridMedium>(v, density.grid, emission, mask, table));
+        if (const uint64_t dense = volumes.back()->denseCopyBytes())
+            verbose(v.file, ": lookups read a dense copy of its grids (", formatBytes(dense), ")");
+        else
+            verbose(v.file, ": lookups read the VDB trees (too large for a dense copy)");
     }
     scene->media_ = Media(std::move(volumes));
 

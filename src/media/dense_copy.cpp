@@ -1,0 +1,57 @@
+#include "media/dense_copy.h"
+
+#include <openvdb/tools/Interpolation.h>
+
+#include <cmath>
+#include <limits>
+
+namespace vdbp {
+
+std::unique_ptr<DenseCopy> DenseCopy::build(const openvdb::FloatGrid &grid, uint64_t budgetBytes) {
+    openvdb::CoordBBox box;
+    if (!grid.tree().evalLeafBoundingBox(box) || box.empty()) return nullptr;
+    constexpr int kEdge = std::numeric_limits<int>::max() - 2;
+    for (int a = 0; a < 3; ++a)
+        if (box.min()[a] < -kEdge || box.max()[a] > kEdge) return nullptr;  // no room to grow
+    box.expand(1);  // stencils at the edge read the background just outside
+    // The size in double from the corners: a box across the index range overflows the int32
+    // of CoordBBox::dim() and the 64 bits of volume().
+    double bytes = sizeof(float);
+    for (int a = 0; a < 3; ++a) bytes *= double(box.max()[a]) - double(box.min()[a]) + 1.0;
+    if (!(bytes <= double(kMaxBytes)) || !(bytes <= double(budgetBytes))) return nullptr;
+    std::unique_ptr<DenseCopy> d(new DenseCopy(box));
+    d->dense_.fill(grid.background());
+    openvdb::tools::copyToDense(grid, d->dense_);
+    for (int a = 0; a < 3; ++a) {
+        d->lo_[a] = double(box.min()[a]);
+        d->hi_[a] = double(box.max()[a]) - 1.0;  // floor(idx) + 1 must be inside too
+    }
+    return d;
+}
+
+bool DenseCopy::sample(const Vec3 &idx, float &out) const {
+    // The same floor, fractions, eight values and interpolation as BoxSampler::sample on the
+    // tree (grid_medium.cpp sampleTrilinear), so the result is bit for bit the tree's.
+    // Range first (also rules out NaN and values an int64 cannot hold), then std::floor's exact
+    // value by truncation (std::floor itself is a library call without SSE4.1).
+    if (!(idx[0] >= lo_[0] && idx[0] < hi_[0] + 1.0 && idx[1] >= lo_[1] && idx[1] < hi_[1] + 1.0 &&
+          idx[2] >= lo_[2] && idx[2] < hi_[2] + 1.0))
+        return false;
+    auto floorOf = [](double x) {
+        const double t = double(int64_t(x));
+        return t > x ? t - 1.0 : t;
+    };
+    const double fx = floorOf(idx[0]), fy = floorOf(idx[1]), fz = floorOf(idx[2]);
+    const openvdb::Coord &m = dense_.bbox().min();
+    const size_t xs = dense_.xStride(), ys = dense_.yStride();
+    const size_t o = size_t(int64_t(fx) - m.x()) * xs + size_t(int64_t(fy) - m.y()) * ys +
+                     size_t(int64_t(fz) - m.z());
+    const float *v = dense_.data() + o;
+    float data[2][2][2] = {{{v[0], v[1]}, {v[ys], v[ys + 1]}},
+                           {{v[xs], v[xs + 1]}, {v[xs + ys], v[xs + ys + 1]}}};
+    const openvdb::Vec3R uvw = idx - openvdb::Vec3R(fx, fy, fz);
+    out = openvdb::tools::BoxSampler::trilinearInterpolation(data, uvw);
+    return true;
+}
+
+}  // namespace vdbp
