@@ -42,7 +42,7 @@ struct ThreadState {
 
 class Integrator {
 public:
-    explicit Integrator(const SceneView &scene) : scene_(scene) {}
+    explicit Integrator(const SceneView &scene);
     virtual ~Integrator() = default;
     virtual RadianceSample Li(const Ray &ray, Rng &rng, ThreadState &ts) const = 0;
     /// What the integrator built for itself and how it was used, for `-v` ("" when nothing).
@@ -61,6 +61,10 @@ protected:
     RGB directLight(const Vec3 &p, const Vec3 &dOut, const PhaseMix &phase, Rng &rng,
                     Media::Accessor &acc, bool skipEnvironment = false,
                     double phaseSampledWeight = 1.0) const;
+    /// directLight from one light chosen at random (by power, every light at least 20%/n of
+    /// the time), divided by its probability: one shadow ray instead of one per light.
+    RGB directLightOne(const Vec3 &p, const Vec3 &dOut, const PhaseMix &phase, Rng &rng,
+                       Media::Accessor &acc, bool skipEnvironment = false) const;
     /// Where a camera ray ends: the nearest visible light surface before tMax (its radiance in
     /// L, its distance returned), or kInfinity with L = environment radiance. `afterSpecular`:
     /// the ray left a mirror or glass, and sees every light (Light::intersectSpecular).
@@ -79,6 +83,7 @@ protected:
     }
 
     SceneView scene_;  ///< by value: it only holds references, and callers may pass a temporary
+    std::vector<double> lightPick_;  ///< directLightOne's probability of each light
 };
 
 std::unique_ptr<Integrator> createIntegrator(const SceneView &scene);

@@ -212,7 +212,7 @@ RGB PhotonIntegrator::finalGather(March &m, const Vec3 &x, const PhaseMix &phase
         if (memory > kGlossyMemory && bounce < kMaxGlossyBounces) {
             // A vertex of a path that still remembers its direction: its direct light (one
             // shadow ray), then one more phase-sampled flight instead of the photon estimate.
-            F += beta * directLight(rc.position, d, rc.phase, m.rng, m.ts.acc, environmentByPhotons());
+            F += beta * directLightOne(rc.position, d, rc.phase, m.rng, m.ts.acc, environmentByPhotons());
             const double v1 = m.rng.uniform(), v2 = m.rng.uniform();
             const Vec3 dNext = rc.phase.sample(d, v1, v2);
             back = {rc.position, -dNext};
@@ -223,10 +223,12 @@ RGB PhotonIntegrator::finalGather(March &m, const Vec3 &x, const PhaseMix &phase
         // light, both as ∫p·L towards the previous vertex (the photon estimate is σ_s·∫p·L:
         // divided by σ_s(x')). With final_gather_direct "photons" the map holds the first
         // scatterings too and gives all of it. (One shadow ray: more did not lower the noise of
-        // an albedo-1 cube at depth 4, g = 0.9.)
+        // an albedo-1 cube at depth 4, g = 0.9. And to one light, picked by power: sun + sky,
+        // 320×240, 4 spp, relMSE × CPU time 9.88e-3 → 9.04e-3 on the Blender smoke at 1M
+        // photons, 4.91e-3 → 4.48e-3 on the cloud at 500k, against a shadow ray to each.)
         RGB Ls(0.0);
         if (!scene_.settings.finalGatherDirectByPhotons)
-            Ls = directLight(rc.position, d, rc.phase, m.rng, m.ts.acc, environmentByPhotons());
+            Ls = directLightOne(rc.position, d, rc.phase, m.rng, m.ts.acc, environmentByPhotons());
         double r = 0;
         const RGB E = photonEstimate(rc.position, d, rc.phase, rc.sigmaS, m.ts, r);
         if (r > 0) m.lastRadius = r;
