@@ -5,29 +5,39 @@
 #include "media/free_flight.h"
 
 #include <algorithm>
+#include <cmath>
 
 namespace vdbp {
 
 Integrator::Integrator(const SceneView &scene) : scene_(scene) {
+    // A light's power, 0 unless finite and positive (then a light is picked uniformly).
+    auto power = [](const Light &l) {
+        const double p = l.power().average();
+        return std::isfinite(p) && p > 0 ? p : 0.0;
+    };
     double total = 0;
-    for (const auto &l : scene_.lights) total += std::max(0.0, l->power().average());
+    for (const auto &l : scene_.lights) total += power(*l);
     const double n = double(scene_.lights.size());
     for (const auto &l : scene_.lights)
-        lightPick_.push_back(total > 0 ? 0.8 * std::max(0.0, l->power().average()) / total + 0.2 / n : 1.0 / n);
+        lightPick_.push_back(std::isfinite(total) && total > 0 ? 0.8 * power(*l) / total + 0.2 / n : 1.0 / n);
 }
 
 RGB Integrator::directLightOne(const Vec3 &p, const Vec3 &dOut, const PhaseMix &phase, Rng &rng,
                                Media::Accessor &acc, bool skipEnvironment) const {
     // The probabilities of the lights that take part, renormalised.
     double total = 0;
+    size_t last = 0;  // the last light that takes part: rounding may leave u past the others
     for (size_t i = 0; i < scene_.lights.size(); ++i)
-        if (!(skipEnvironment && scene_.lights[i]->isEnvironment())) total += lightPick_[i];
+        if (!(skipEnvironment && scene_.lights[i]->isEnvironment())) {
+            total += lightPick_[i];
+            last = i;
+        }
     if (!(total > 0)) return RGB(0.0);
     double u = rng.uniform() * total;
     for (size_t i = 0; i < scene_.lights.size(); ++i) {
         const Light &light = *scene_.lights[i];
         if (skipEnvironment && light.isEnvironment()) continue;
-        if (u >= lightPick_[i] && i + 1 < scene_.lights.size()) {
+        if (u >= lightPick_[i] && i != last) {
             u -= lightPick_[i];
             continue;
         }

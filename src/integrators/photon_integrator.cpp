@@ -268,7 +268,9 @@ void PhotonIntegrator::gatherInStep(March &m, double a, double len, const RGB &t
             // a pixel at 13× the reference from one sample of 2). So a rouletted stratum ends
             // where it would take more than twice its planned share; one that was not
             // rouletted (p = 1) has no such weight and goes on. (The decision follows the
-            // medium only, not the gather's outcome: no bias.)
+            // medium only, not the gather's outcome: no bias. The gather point was drawn over
+            // the whole planned stratum, so it may lie past the end: the stratum's usual
+            // smoothing, at the scale of half a gather radius.)
             if (m.indP < 1.0 && m.indTaken + share > 2.0 * m.indPlanned) fresh = true;
         }
         if (fresh) {
@@ -287,7 +289,9 @@ void PhotonIntegrator::gatherInStep(March &m, double a, double len, const RGB &t
         }
         m.indTaken += share;
         if (!m.indE.isBlack()) m.indirect += w * m.indE;
-        t = std::min(b, m.indA + m.indH);
+        const double next = std::min(b, m.indA + m.indH);
+        if (!(next > t)) break;  // a stratum below the precision of t (a tiny step far out)
+        t = next;
     }
 }
 

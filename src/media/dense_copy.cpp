@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <limits>
+#include <new>
 
 namespace vdbp {
 
@@ -19,8 +20,14 @@ std::unique_ptr<DenseCopy> DenseCopy::build(const openvdb::FloatGrid &grid, uint
     double bytes = sizeof(float);
     for (int a = 0; a < 3; ++a) bytes *= double(box.max()[a]) - double(box.min()[a]) + 1.0;
     if (!(bytes <= double(kMaxBytes)) || !(bytes <= double(budgetBytes))) return nullptr;
-    std::unique_ptr<DenseCopy> d(new DenseCopy(box));
-    d->dense_.fill(grid.background());
+    std::unique_ptr<DenseCopy> d;
+    try {
+        d.reset(new DenseCopy(box));
+    } catch (const std::bad_alloc &) {
+        return nullptr;  // the tree will do
+    }
+    // Every voxel of the box: leaves copy their buffers, nodes and the root their tiles and the
+    // background where they have no child.
     openvdb::tools::copyToDense(grid, d->dense_);
     for (int a = 0; a < 3; ++a) {
         d->lo_[a] = double(box.min()[a]);

@@ -3,7 +3,8 @@
 // | parameter        | value                 | meaning                                           |
 // |------------------|-----------------------|---------------------------------------------------|
 // | kMaxBytes        | 128 MiB               | no copy of a grid whose leaf bounding box is more |
-// | memory budget    | 1/16 of --max-memory  | ... or more than this (core/memory.h)             |
+// | memory budget    | 1/16 of --max-memory  | ... or more than this for one volume's grids      |
+// |                  | (128 MiB without one) | together (core/memory.h)                          |
 //
 // A render spends a third to a half of its time in density lookups (docs/performance.md,
 // "Profile"): OpenVDB's accessor finds the leaf that holds a trilinear stencil, and a stencil

@@ -63,6 +63,7 @@ public:
     /// Bytes of the dense copies its lookups read (media/dense_copy.h), 0 when every grid is
     /// read through its tree.
     uint64_t denseCopyBytes() const;
+    int denseCopyCount() const { return bool(denseDensity_) + bool(denseEmission_) + bool(denseMask_); }
 
     /// Calls f(world box, max density in it) for every leaf and active tile of the density
     /// tree, the box grown by one voxel so trilinear lookups are covered.

@@ -47,9 +47,10 @@ std::unique_ptr<Scene> Scene::load(const SceneDesc &desc, const Mat3 &xyzToRende
         }
         volumes.push_back(std::make_unique<GridMedium>(v, density.grid, emission, mask, table));
         if (const uint64_t dense = volumes.back()->denseCopyBytes())
-            verbose(v.file, ": lookups read a dense copy of its grids (", formatBytes(dense), ")");
+            verbose(v.file, ": lookups read dense copies of ", volumes.back()->denseCopyCount(), " of its ",
+                    1 + (emission ? 1 : 0) + (mask ? 1 : 0), " grids (", formatBytes(dense), ")");
         else
-            verbose(v.file, ": lookups read the VDB trees (too large for a dense copy)");
+            verbose(v.file, ": lookups read the VDB trees (over the dense copies' size or memory budget)");
     }
     scene->media_ = Media(std::move(volumes));
 
