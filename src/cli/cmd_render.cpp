@@ -265,9 +265,14 @@ bool renderFrame(const RenderOptions &o) {
     if (photonPass && !o.photonMap.empty())
         sum << "  pass 1      read " << pstats.stored << " photons from " << o.photonMap << " in " << pstats.seconds
             << " s; kd-tree " << indexSeconds << " s\n";
-    else if (photonPass)
+    else if (photonPass) {
         sum << "  pass 1      " << pstats.seconds << " s: " << pstats.emitted << " photons emitted, "
-            << pstats.stored << " stored; kd-tree " << indexSeconds << " s\n";
+            << pstats.stored << " stored";
+        if (pstats.storeProbability < 1 || !pstats.storeProbabilityAuto)
+            sum << " (store probability " << pstats.storeProbability
+                << (pstats.storeProbabilityAuto ? ", auto" : "") << ")";
+        sum << "; kd-tree " << indexSeconds << " s\n";
+    }
     sum << "  pass 2      " << rstats.seconds << " s: " << rstats.cameraSamples << " camera samples\n";
     const WorkCounts &w = rstats.work;
     verbose("pass 2 work: ", w.marchSteps, " march steps, ", w.densityLookups, " density lookups, ",

@@ -43,6 +43,11 @@ namespace {
 uint64_t ditherKey(uint64_t photon, int bounce, int map) {
     return photon * 0x9e3779b97f4a7c15ULL + uint64_t(bounce) * 4 + uint64_t(map);
 }
+/// The thinning coin of a volume store, uniform in [0, 1): a hash of (seed, photon, bounce),
+/// independent of the power's dither (mix64 of the bare key) and of the photon's stream.
+double storeCoin(uint64_t seed, uint64_t key) {
+    return double(mix64(mix64(key ^ 0x5707'e0c0'1d5ULL) + seed * 0xbf58476d1ce4e5b9ULL) >> 11) * 0x1p-53;
+}
 }  // namespace
 
 Photon PhotonTracer::makePhoton(const Vec3 &pos, const Vec3 &dir, const RGB &power, uint64_t key) const {
@@ -55,7 +60,8 @@ Photon PhotonTracer::makePhoton(const Vec3 &pos, const Vec3 &dir, const RGB &pow
 }
 
 void PhotonTracer::traceOne(uint64_t index, uint64_t count, uint64_t seed, Media::Accessor &acc,
-                            std::vector<Photon> &out, SurfacePhotonLists &surface) const {
+                            std::vector<Photon> *out, SurfacePhotonLists &surface, double storeQ,
+                            uint64_t *countOnly) const {
     Rng rng(seed, 0x9407'0000'0000ULL + index);
     // Choose a source in proportion to its power.
     const double x = rng.uniform() * totalWeight_;
@@ -92,7 +98,13 @@ void PhotonTracer::traceOne(uint64_t index, uint64_t count, uint64_t seed, Media
         if (!beta.isFinite() || beta.isBlack()) return;
         if (rc.scattered) {
             // Store all but the first scattering of a light's photon (pass 2 does direct light).
-            if (!direct || storeFirst) out.push_back(makePhoton(rc.position, ray.dir, beta, ditherKey(index, bounce, 0)));
+            if (!direct || storeFirst) {
+                const uint64_t key = ditherKey(index, bounce, 0);
+                if (!out) ++*countOnly;
+                else if (storeQ >= 1) out->push_back(makePhoton(rc.position, ray.dir, beta, key));
+                else if (storeCoin(seed, key) < storeQ)
+                    out->push_back(makePhoton(rc.position, ray.dir, beta / storeQ, key));
+            }
             direct = specularOnly = false;
             const double u1 = rng.uniform(), u2 = rng.uniform();
             ray = {rc.position, rc.phase.sample(ray.dir, u1, u2)};
@@ -106,7 +118,9 @@ void PhotonTracer::traceOne(uint64_t index, uint64_t count, uint64_t seed, Media
         const double u1 = rng.uniform(), u2 = rng.uniform();
         if (mat.kind() == Material::Kind::Occluder) return;
         if (mat.kind() == Material::Kind::Diffuse) {
-            if (specularOnly) surface.caustic.push_back(makePhoton(hit.p, ray.dir, beta, ditherKey(index, bounce, 1)));
+            if (!out) {
+                // the pilot counts volume stores only
+            } else if (specularOnly) surface.caustic.push_back(makePhoton(hit.p, ray.dir, beta, ditherKey(index, bounce, 1)));
             else if (!direct || storeFirst) surface.global.push_back(makePhoton(hit.p, ray.dir, beta, ditherKey(index, bounce, 2)));
             const double q = std::min(1.0, mat.albedo().maxComponent());
             if (!(q > 0) || rng.uniform() >= q) return;
@@ -133,6 +147,13 @@ std::vector<Photon> PhotonTracer::trace(uint64_t count, uint64_t seed, PhotonPas
     if (count == 0 || sourceCdf_.empty() || !(totalWeight_ > 0) || (media_.empty() && !surfaces_))
         return all;
 
+    // Thinning of the volume map's stores: q given, or "auto" from a pilot.
+    const double storeQ = storeProbability_ > 0 ? std::min(1.0, storeProbability_)
+                                                : autoStoreProbability(count, seed);
+    stats.storeProbability = storeQ;
+    stats.storeProbabilityAuto = !(storeProbability_ > 0);
+    if (cancelled()) return all;
+
     // Step 1: per-block buffers, no locks.
     constexpr uint64_t kBlock = 4096;
     const uint64_t blocks = (count + kBlock - 1) / kBlock;
@@ -152,7 +173,7 @@ std::vector<Photon> PhotonTracer::trace(uint64_t count, uint64_t seed, PhotonPas
             for (uint64_t i = i0; i < i1; ++i) {
                 if (cancelled() || overBudget.load(std::memory_order_relaxed)) return;
                 const size_t before = out.size() + sout.caustic.size() + sout.global.size();
-                traceOne(i, count, seed, acc, out, sout);
+                traceOne(i, count, seed, acc, &out, sout, storeQ);
                 traced.fetch_add(1, std::memory_order_relaxed);
                 const size_t added = out.size() + sout.caustic.size() + sout.global.size() - before;
                 if (stored.fetch_add(added) + added > maxStored) overBudget.store(true);
@@ -186,6 +207,26 @@ std::vector<Photon> PhotonTracer::trace(uint64_t count, uint64_t seed, PhotonPas
     stats.stored = all.size() + (surface ? surface->caustic.size() + surface->global.size() : 0);
     stats.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     return all;
+}
+
+double PhotonTracer::autoStoreProbability(uint64_t count, uint64_t seed) const {
+    // The first photons of the pass itself (the same streams), traced without storing; the sum
+    // of integer counts does not depend on how the threads split them.
+    const uint64_t pilot = pilotPhotons(count);
+    if (pilot == 0) return 1.0;
+    std::atomic<uint64_t> events{0};
+    tbb::parallel_for(tbb::blocked_range<uint64_t>(0, pilot, 256), [&](const tbb::blocked_range<uint64_t> &r) {
+        Media::Accessor acc = media_.accessor();
+        SurfacePhotonLists scratch;
+        uint64_t n = 0;
+        for (uint64_t i = r.begin(); i != r.end(); ++i) {
+            if (cancelled()) break;
+            traceOne(i, count, seed, acc, nullptr, scratch, 1.0, &n);
+        }
+        events.fetch_add(n, std::memory_order_relaxed);
+    });
+    const double perPhoton = double(events.load()) / double(pilot);
+    return perPhoton > kAutoStoresPerPhoton ? kAutoStoresPerPhoton / perPhoton : 1.0;
 }
 
 std::string PhotonTracer::outOfMemoryMessage(uint64_t stored, uint64_t traced, uint64_t count,

@@ -5,6 +5,7 @@
 // | photons     | int64 | 500000  | photons emitted, shared among lights by their power    |
 // | max_bounces | int   | 100000  | scattering events per photon at most                   |
 // | seed        | int   | 0       | photon i uses the random stream (seed, i)              |
+// | photon_store_probability | number or "auto" | auto | (0, 1]: each volume photon is stored with this probability, its power divided by it |
 //
 // Lights (and emissive volumes) emit in proportion to their power. Free flight is spectral
 // tracking on the shared majorant walk; at every real collision the photon is absorbed or
@@ -26,6 +27,19 @@
 // rays cannot see light through glass, so these photons are the caustic, and the volume
 // map's k-nearest estimate shrinks its radius where they crowd (the focus stays sharp).
 //
+// Thinning (render.photon_store_probability): in a dense, barely absorbing medium a photon
+// scatters hundreds of times, one mean free path apart, and storing every collision fills the
+// map with strongly correlated photons (τ 100: ~40 per emitted photon; τ 1000: hundreds), which
+// cost memory and kd-tree time but add little information: a pixel's noise is set by the number
+// of independent photon paths near it (docs/accuracy.md). Each volume-map store is kept with
+// probability q and its power divided by q, so the map stays unbiased; the coin is a hash of
+// (seed, photon, bounce), not a draw from the photon's stream, so the paths themselves — and,
+// with q = 1, the map — are the same whatever q. "auto" traces a pilot of the first photons
+// (pilotPhotons(): 1/16 of them, 256 … 4096) without storing, counts their volume stores per photon m, and takes
+// q = min(1, kAutoStoresPerPhoton / m): ordinary scenes (m ~ 1–2) keep q = 1 and are
+// unchanged; the pilot depends only on the seed and the scene, so q (and the map) does not
+// depend on the thread count. Surface photons are never thinned.
+//
 // Bounded work (docs/robustness.md): a photon whose power has fallen below a tenth of what it
 // left with (chromatic media under spectral tracking) plays Russian roulette, which keeps the
 // map unbiased and its photons of similar power; a walk ends after max_bounces scatterings or
@@ -41,6 +55,8 @@
 #include "photons/photon.h"
 #include "photons/volume_emitter.h"
 
+#include <algorithm>
+#include <cstdint>
 #include <functional>
 #include <string>
 #include <vector>
@@ -59,6 +75,8 @@ struct PhotonPassStats {
     uint64_t emitted = 0;
     uint64_t stored = 0;
     double seconds = 0;
+    double storeProbability = 1;  ///< q of the volume map's stores (resolved when "auto")
+    bool storeProbabilityAuto = false;
 };
 
 class PhotonTracer {
@@ -88,6 +106,15 @@ public:
         pullBack_ = pullBack;
     }
 
+    /// Volume photons kept per emitted photon that "auto" aims at (see the file comment).
+    static constexpr double kAutoStoresPerPhoton = 8;
+    /// Photons in the "auto" pilot: a sixteenth of the pass, at least 256 (or all), at most 4096.
+    static uint64_t pilotPhotons(uint64_t count) {
+        return std::min(std::max(count / 16, std::min<uint64_t>(count, 256)), uint64_t(4096));
+    }
+    /// Volume photons stored with probability `q` in (0, 1], or, for q <= 0, "auto".
+    void setStoreProbability(double q) { storeProbability_ = q; }
+
     /// Total power of all sources (what the photons carry between them).
     RGB totalPower() const;
     /// Traces `count` photons; `progress(done, total)` is called from worker threads. Returns
@@ -100,8 +127,12 @@ public:
                               SurfacePhotonLists *surface = nullptr) const;
 
 private:
+    /// One photon's walk. `out` null: count its volume stores in `countOnly` instead (the pilot).
     void traceOne(uint64_t index, uint64_t count, uint64_t seed, Media::Accessor &acc,
-                  std::vector<Photon> &out, SurfacePhotonLists &surface) const;
+                  std::vector<Photon> *out, SurfacePhotonLists &surface, double storeQ,
+                  uint64_t *countOnly = nullptr) const;
+    /// "auto": q from a pilot of the first photons (see the file comment).
+    double autoStoreProbability(uint64_t count, uint64_t seed) const;
     /// A stored photon; `key` seeds the rounding dither of its power (photon.h).
     Photon makePhoton(const Vec3 &pos, const Vec3 &dir, const RGB &power, uint64_t key) const;
     /// The one-line error for a pass stopped by the memory budget.
@@ -118,6 +149,7 @@ private:
     Vec3 origin_;  ///< stored positions are relative to it (photonOrigin())
     std::vector<double> sourceCdf_;  ///< lights first, then the emitter
     double totalWeight_ = 0;
+    double storeProbability_ = 1;  ///< <= 0: "auto"
 };
 
 }  // namespace vdbp

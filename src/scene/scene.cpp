@@ -86,6 +86,7 @@ std::vector<Photon> Scene::tracePhotons(const RenderSettings &st, PhotonPassStat
         storeFirst.push_back(allFirst || (st.environmentByPhotons && l->isEnvironment()));
     }
     PhotonTracer tracer(media_, lights, emitter(), st.maxBounces, storeFirst);
+    tracer.setStoreProbability(st.photonStoreProbability.value_or(0.0));  // 0: "auto"
     if (surfaces_) {
         // Distant lights' photons start outside every bounded surface (the lights were
         // prepared with the lit bounds only, which leave the occluders out).

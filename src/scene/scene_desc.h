@@ -129,6 +129,10 @@ struct RenderSettings {
     int maxSubdivisions = 3;     ///< halvings per step at most
     double minTransmittance = 1e-4; ///< stop marching below this
     int maxBounces = 100000;     ///< path/photon scattering events at most (RR ends paths first)
+    /// Pass 1: each volume photon stored with this probability in (0, 1], its power divided by
+    /// it (thinning in dense media, photons/photon_tracer.h); nullopt ("auto"): 1 unless a pilot
+    /// of the first photons stores more than 8 a photon. render.photon_store_probability.
+    std::optional<double> photonStoreProbability;
     int threads = 0;             ///< 0 = all the process may use
     std::vector<std::string> aovs;
 };

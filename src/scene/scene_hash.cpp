@@ -120,6 +120,8 @@ std::string photonSceneHash(const SceneDesc &desc, const std::string &extra) {
     // What decides whether first scatterings are stored ("auto" resolves from the volumes above).
     d.key("first_scatterings") << autoBool(r.finalGather) << ','
                                << (long long)r.finalGatherDirectByPhotons;
+    // Thinning: −1 for "auto" (resolved from the scene and the photon settings above).
+    d.key("store_probability") << r.photonStoreProbability.value_or(-1.0);
     d.key("extra") << extra;
     return hashed(d.str());
 }

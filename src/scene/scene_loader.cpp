@@ -27,6 +27,7 @@
 //            max_gather_radius 0 (>= 0)  density_normalized_gather true  spp 16 (>= 1)  seed 0 (>= 0)  step 1.0 (> 0, voxels)
 //            adaptive_threshold 0.05 (>= 0)  max_subdivisions 3 [0,16]
 //            min_transmittance 1e-4 [0,1)  max_bounces 100000 (>= 0)  threads 0 (>= 0)  aovs []
+//            photon_store_probability "auto" | (0,1]
 #include "scene/scene_loader.h"
 
 #include "core/error.h"
@@ -410,6 +411,21 @@ SurfaceDesc parseSurface(ParamDict d, const std::string &sceneDir) {
     return s;
 }
 
+/// A number in (0, 1] or the string "auto" (nullopt).
+std::optional<double> getProbabilityOrAuto(const ParamDict &d, const std::string &key,
+                                           std::optional<double> def) {
+    if (!d.has(key)) return def;
+    const ParamRange range = ParamRange::openClosed(0, 1);
+    std::string s;
+    try {
+        s = d.getString(key, "");
+    } catch (const Error &) {
+        return d.getDouble(key, 1.0, range);  // not a string: a number, or getDouble's type error
+    }
+    if (s != "auto") throw d.error(key, "must be a number in (0, 1] or \"auto\", got \"" + s + "\"");
+    return std::nullopt;
+}
+
 RenderSettings parseRender(ParamDict d) {
     using R = ParamRange;
     d.describeAs("the render settings");
@@ -439,6 +455,7 @@ RenderSettings parseRender(ParamDict d) {
     r.maxSubdivisions = d.getInt("max_subdivisions", r.maxSubdivisions, R::closed(0, 16));
     r.minTransmittance = d.getDouble("min_transmittance", r.minTransmittance, R::closedOpen(0, 1));
     r.maxBounces = d.getInt("max_bounces", r.maxBounces, R::atLeast(0));
+    r.photonStoreProbability = getProbabilityOrAuto(d, "photon_store_probability", r.photonStoreProbability);
     r.threads = d.getInt("threads", r.threads, R::atLeast(0));
     r.aovs = d.getStrings("aovs", r.aovs);
     for (size_t i = 0; i < r.aovs.size(); ++i) {
