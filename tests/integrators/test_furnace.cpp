@@ -17,6 +17,13 @@
 //   photon g=0.9  tau=1    final 128 spp: 0.988 … 1.015   (plain 64 spp: 0.953 … 1.041)
 //   photon g=0.9  tau=4    final 128 spp: 0.955 … 1.042 (main 5534764; 0.956 … 1.033 before);
 //                          256 spp: 0.966 … 1.032
+// Since session 7 every case renders its 8 × 8 image as 32 × 32 at spp / 16, binned 4 × 4
+// (binPixels: the same samples per pixel, jittered per sub-pixel, and 4 render tiles instead of
+// one, so pass 2 runs on 2 threads), and g = 0.9 at depth 4 takes 4 shadow rays a step instead of
+// 16 (pass 2 6.6 → 4.7 CPU s; 16 rays: 0.987 … 1.024, 4 rays: 0.982 … 1.021, 1 ray: 0.980 …
+// 1.019 — the direct light is a small part of its noise). Binned (main 82a26bf, seed 0):
+//   g=0 tau=0.01 0.998 … 1.003; g=0 tau=1 0.989 … 1.010; g=0 tau=4 plain 0.985 … 1.013;
+//   g=-0.9 tau=1 0.988 … 1.006; g=0.9 tau=1 0.985 … 1.012; g=0.9 tau=4 (4 rays) 0.982 … 1.021
 // With the final gather continued through vertices while Π|ḡ| > 0.5 (kGlossyMemory), the
 // g = ±0.9 cases at 1e6 photons and 512 spp (about the time the 4e6 / 128 spp runs took):
 //   photon g=-0.9 tau=1    0.990 … 1.007;  g=0.9 tau=1: 0.991 … 1.009 (per-pixel sd 0.4%)
@@ -77,6 +84,7 @@ struct FurnaceCase {
     int spp = 128;            ///< photon integrator
     double perPixel = 0.02;   ///< photon integrator: every pixel within 1 ± this
     long long photons = 4000000;  ///< photon integrator
+    int shadowRays = 16;          ///< photon integrator, per light and march step
 };
 void PrintTo(const FurnaceCase &c, std::ostream *os) { *os << "g=" << c.g << " tau=" << c.tau; }
 
@@ -109,20 +117,23 @@ TEST_P(Furnace, PathTracerImageMeanIsOne) {
 
 TEST_P(Furnace, PhotonIntegratorEveryPixelIsOne) {
     const FurnaceCase c = GetParam();
-    SceneDesc d = furnaceScene(c.g, c.tau, RenderSettings::Integrator::Photon, 20.0, 8);
+    // An 8 × 8 image at c.spp, rendered as 32 × 32 at c.spp / 16 and binned 4 × 4 (binPixels:
+    // the same per-pixel statistics, in 4 tiles the render loop runs in parallel, not one).
+    constexpr int kBin = 4;
+    SceneDesc d = furnaceScene(c.g, c.tau, RenderSettings::Integrator::Photon, 20.0, 8 * kBin);
     // Under AddressSanitizer (several times slower) a smaller run, checked for its mean only.
     const bool full = !builtWithAddressSanitizer();
-    d.render.spp = full ? c.spp : 8;
+    d.render.spp = full ? c.spp / (kBin * kBin) : 1;
     d.render.finalGather = c.finalGather;
     d.render.photons = full ? c.photons : 200000;
     d.render.gatherK = 64;
-    d.render.shadowRays = 16;
+    d.render.shadowRays = c.shadowRays;
     TestRenderer r(d);
     if (c.tau >= 1) {
         ASSERT_NE(r.photonMap(), nullptr);
         EXPECT_GT(r.photonMap()->size(), size_t(d.render.photons / 20));
     }
-    const Image img = r.render();
+    const Image img = binPixels(r.render(), kBin);
     const ImageStats s = imageStats(img);
     report(c.finalGather ? "photon (final gather)" : "photon (plain gather)", c, s);
     EXPECT_NEAR(s.mean, 1.0, full ? 0.015 : 0.05);
@@ -154,40 +165,79 @@ TEST(FurnacePlainGather, IsOneWithinFivePercent) {
     EXPECT_LT(s.max, 1.05);
 }
 
-// Optical depth 100 (the issue sweeps densities to 1e3): photons random-walk ~100 scatterings
-// each in an albedo-1 cube, so 20k emitted photons already store ~0.8M, and the camera sees only
-// the first mean free path (1/6 voxel) below the surface, where each gather ball holds photons of
-// a few paths. Measured (Release, 20k photons, k = 64, 32 spp): mean 0.978 (0.984 with one shadow
-// ray per step; a low bias of ~2% from gather balls that reach past the faces), pixels 0.66 … 1.42 —
-// frozen photon-map noise (the camera-sample noise is ±3.5% at 32 spp); 2% per pixel would take
-// ~300× the photons (~2.4e8 stored, 8 GB). Checked: finite, the mean within 3%, no pixel off by
-// more than half.
-// Measured again with the photon and camera seeds varied apart (32 spp, 4 shadow rays): the
-// per-pixel map part is 14.3% at 20k photons and 6.7% at 80k (1/√N), the same for k = 16, 64,
-// 256 (6.6, 6.7, 6.7%); the camera part 4–5%. The image mean moves with the map by ±2% (6 maps
-// at 80k: 0.979 … 1.040, average 1.011 ± 0.008): each emitted photon stores ~40 photons along one
-// random walk near where it entered, so what sets the error is the number of photon paths that
-// enter through a pixel's patch of the surface (80k × 0.017/6 ≈ 230 → 1/√230 = 6.6%, as
-// measured), not the stored count, k or the gather radius. No truncation is involved: albedo 1
-// (no roulette), max_bounces 100000 is not reached, no radius cap, and the tentative-collision
-// limits are far (a majorant cell is ~25 mean free paths).
-TEST(FurnaceDense, PhotonIntegratorMeanAtDepth100) {
+// Optical depths 100 and 1000 (the issue sweeps densities to 1e3): photons random-walk in an
+// albedo-1 cube, ~37 (τ 100) and ~330 (τ 1000) collisions each, one mean free path apart, and the
+// camera sees only the first mean free path (1/6 and 1/60 voxel) below the surface. Every
+// collision stored, 20k photons at τ 100 made 0.74M stored photons, and the pixels strayed by
+// ±40% (frozen photon-map noise: 14.3% per pixel at 20k, 6.7% at 80k, whatever k, set by the
+// photon paths entering through a pixel's patch of the surface, docs/accuracy.md). Both cases now
+// run with render.photon_store_probability "auto" (photon_tracer.h): the pilot finds ~37 / ~330
+// stores a photon and keeps ~8 (q ≈ 0.22 / 0.025), which makes the emitted counts below
+// affordable in memory and kd-tree time (τ 100, 320k photons: 2.6–2.9M stored instead of 12M,
+// pass 1 + kd-tree 4–5 CPU s instead of 7.5, the same spread: 0.89 … 1.18 against 0.89 … 1.15).
+// Thinning does not remove the frozen noise, which falls only with the emitted photons, and the
+// image mean reads high: the kNN ball blurs the multiply-scattered photons' density, which rises
+// over the first mean free paths below the surface (the first scatterings are not in the map),
+// the more so the larger the ball (thinned maps: larger balls).
+// Measured (Release, auto, k = 64, 4 shadow rays; seeds 0–3 with the photon and camera seeds
+// together; the test runs seed 0):
+//   τ 100,  20k photons, 32 spp, every collision stored: mean 0.986 / 1.079 / 1.039 / 1.037,
+//           pixels 0.66 … 1.72 (the old test's bounds held for seed 0 only by luck)
+//   τ 100, 240k photons, 32 spp: mean 1.042 … 1.057, pixels 0.884 … 1.263; 128 spp (the test):
+//           mean 1.036 … 1.055, pixels 0.930 … 1.224; pass 1 + kd-tree 3.1–3.8 CPU s
+//   τ 100, 2.56M photons, 128 spp (one-off, seed 0): mean 1.021, pixels 0.931 … 1.123, rms 4.1%
+//           (20.3M stored, 34 CPU s)
+//   τ 100, 320k photons, 64 spp: mean 1.023 … 1.047, pixels 0.894 … 1.180 (every collision
+//           stored: 1.026 … 1.036, 0.891 … 1.148)
+//   τ 1000, 40k photons, 32 spp (the test): mean 1.090 … 1.145, pixels 0.545 … 2.054, 8.3–13.6
+//           kept a photon (q 0.003 fixed, ~1 kept a photon: mean 1.067 … 1.135, pixels
+//           0.591 … 2.618); pass 1 3.2–4.1 CPU s (~80 µs a photon), where every collision
+//           stored would keep ~13M photons
+// Checked: finite, the mean and every pixel within bounds that hold for all four seeds with a
+// margin. The 2% of the issue is not met at these depths (docs/accuracy.md, "What is not met").
+TEST(FurnaceDense, PhotonIntegratorAtDepth100) {
     SceneDesc d = furnaceScene(0.0, 100.0, RenderSettings::Integrator::Photon, 20.0, 8);
     const bool full = !builtWithAddressSanitizer();
-    d.render.spp = full ? 32 : 4;
-    d.render.photons = full ? 20000 : 5000;
+    d.render.spp = full ? 128 : 8;
+    d.render.photons = full ? 240000 : 20000;
     d.render.gatherK = 64;
     d.render.shadowRays = 4;
     TestRenderer r(d);
+    ASSERT_NE(r.photonMap(), nullptr);
+    // Thinned to ~8 stored photons a photon (the pilot's estimate varies by ~±20%).
+    EXPECT_LT(r.photonMap()->size(), size_t(12 * d.render.photons));
+    EXPECT_GT(r.photonMap()->size(), size_t(5 * d.render.photons));
     const Image img = r.render();
     const ImageStats s = imageStats(img);
     std::cout << "[ furnace  ] photon g=0 tau=100: mean " << s.mean << " min " << s.min << " max " << s.max
-              << std::endl;
+              << " (" << r.photonMap()->size() << " stored of " << d.render.photons << ")" << std::endl;
     for (float v : img.rgba) ASSERT_TRUE(std::isfinite(v));
-    EXPECT_NEAR(s.mean, 1.0, full ? 0.03 : 0.15);
+    EXPECT_NEAR(s.mean, 1.0, full ? 0.08 : 0.15);
     if (!full) return;
-    EXPECT_GT(s.min, 0.5);
-    EXPECT_LT(s.max, 1.5);
+    EXPECT_GT(s.min, 0.85);
+    EXPECT_LT(s.max, 1.3);
+}
+
+TEST(FurnaceDense, PhotonIntegratorAtDepth1000) {
+    SceneDesc d = furnaceScene(0.0, 1000.0, RenderSettings::Integrator::Photon, 20.0, 8);
+    const bool full = !builtWithAddressSanitizer();
+    d.render.spp = full ? 32 : 4;
+    d.render.photons = full ? 40000 : 4000;
+    d.render.gatherK = 64;
+    d.render.shadowRays = 4;
+    TestRenderer r(d);
+    ASSERT_NE(r.photonMap(), nullptr);
+    EXPECT_LT(r.photonMap()->size(), size_t(16 * d.render.photons));
+    const Image img = r.render();
+    const ImageStats s = imageStats(img);
+    std::cout << "[ furnace  ] photon g=0 tau=1000: mean " << s.mean << " min " << s.min << " max " << s.max
+              << " (" << r.photonMap()->size() << " stored of " << d.render.photons << ")" << std::endl;
+    for (float v : img.rgba) ASSERT_TRUE(std::isfinite(v));
+    if (!full) return;
+    EXPECT_GT(s.mean, 0.95);
+    EXPECT_LT(s.mean, 1.3);
+    EXPECT_GT(s.min, 0.4);
+    EXPECT_LT(s.max, 3.0);
 }
 
 INSTANTIATE_TEST_SUITE_P(AlbedoOne, Furnace,
@@ -195,5 +245,5 @@ INSTANTIATE_TEST_SUITE_P(AlbedoOne, Furnace,
                                          FurnaceCase{0.0, 4.0, false},
                                          FurnaceCase{-0.9, 1.0, true, 512, 0.02, 1000000},
                                          FurnaceCase{0.9, 1.0, true, 512, 0.02, 1000000},
-                                         FurnaceCase{0.9, 4.0, true, 512, 0.04, 1000000}),
+                                         FurnaceCase{0.9, 4.0, true, 512, 0.04, 1000000, 4}),
                          caseName);

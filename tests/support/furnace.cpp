@@ -26,6 +26,19 @@ SceneDesc furnaceScene(double g, double tau, RenderSettings::Integrator integrat
     return d;
 }
 
+Image binPixels(const Image &img, int f) {
+    Image out(img.width / f, img.height / f);
+    for (int y = 0; y < out.height; ++y)
+        for (int x = 0; x < out.width; ++x) {
+            double sum[4] = {0, 0, 0, 0};
+            for (int j = 0; j < f; ++j)
+                for (int i = 0; i < f; ++i)
+                    for (int c = 0; c < 4; ++c) sum[c] += img.pixel(x * f + i, y * f + j)[c];
+            for (int c = 0; c < 4; ++c) out.pixel(x, y)[c] = float(sum[c] / (f * f));
+        }
+    return out;
+}
+
 std::string furnaceCaseName(double g, double tau) {
     auto fmt = [](double x) {
         std::ostringstream os;

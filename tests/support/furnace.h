@@ -22,6 +22,12 @@ const std::string &furnaceCubeVdb();
 SceneDesc furnaceScene(double g, double tau, RenderSettings::Integrator integrator, double fovDeg,
                        int res);
 
+/// The image averaged over f × f blocks of pixels (RGBA only): a res·f image at spp / f² binned
+/// by f has the per-pixel statistics of a res image at spp (the renderer's box filter; jittered
+/// within each sub-pixel, so stratified) but f² × the tiles of 16 × 16 pixels the render loop
+/// runs in parallel (an 8 × 8 image is one tile: one thread).
+Image binPixels(const Image &img, int f);
+
 /// A gtest name part for (g, tau): 0.9 → "g0p9", −0.9 → "gm0p9", 1e-3 → "tau0p001".
 std::string furnaceCaseName(double g, double tau);
 
