@@ -35,7 +35,7 @@
 // probability q and its power divided by q, so the map stays unbiased; the coin is a hash of
 // (seed, photon, bounce), not a draw from the photon's stream, so the paths themselves — and,
 // with q = 1, the map — are the same whatever q. "auto" traces a pilot of the first photons
-// (pilotPhotons(): 1/16 of them, 256 … 4096) without storing, counts their volume stores per photon m, and takes
+// (pilotPhotons(): 1/8 of them, 1024 … 4096) without storing, counts their volume stores per photon m, and takes
 // q = min(1, kAutoStoresPerPhoton / m): ordinary scenes (m ~ 1–2) keep q = 1 and are
 // unchanged; the pilot depends only on the seed and the scene, so q (and the map) does not
 // depend on the thread count. Surface photons are never thinned.
@@ -108,9 +108,11 @@ public:
 
     /// Volume photons kept per emitted photon that "auto" aims at (see the file comment).
     static constexpr double kAutoStoresPerPhoton = 8;
-    /// Photons in the "auto" pilot: a sixteenth of the pass, at least 256 (or all), at most 4096.
+    /// Photons in the "auto" pilot: an eighth of the pass, at least 1024 (or all), at most 4096.
+    /// (Collisions a photon are heavy-tailed in a dense medium: at τ 1000 a pilot of 256 photons
+    /// put the kept photons a photon anywhere in 4 … 43.)
     static uint64_t pilotPhotons(uint64_t count) {
-        return std::min(std::max(count / 16, std::min<uint64_t>(count, 256)), uint64_t(4096));
+        return std::min(std::max(count / 8, std::min<uint64_t>(count, 1024)), uint64_t(4096));
     }
     /// Volume photons stored with probability `q` in (0, 1], or, for q <= 0, "auto".
     void setStoreProbability(double q) { storeProbability_ = q; }

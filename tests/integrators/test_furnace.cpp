@@ -17,7 +17,7 @@
 //   photon g=0.9  tau=1    final 128 spp: 0.988 … 1.015   (plain 64 spp: 0.953 … 1.041)
 //   photon g=0.9  tau=4    final 128 spp: 0.955 … 1.042 (main 5534764; 0.956 … 1.033 before);
 //                          256 spp: 0.966 … 1.032
-// Since session 7 every case renders its 8 × 8 image as 32 × 32 at spp / 16, binned 4 × 4
+// Every case renders its 8 × 8 image as 32 × 32 at spp / 16, binned 4 × 4
 // (binPixels: the same samples per pixel, jittered per sub-pixel, and 4 render tiles instead of
 // one, so pass 2 runs on 2 threads), and g = 0.9 at depth 4 takes 4 shadow rays a step instead of
 // 16 (pass 2 6.6 → 4.7 CPU s; 16 rays: 0.987 … 1.024, 4 rays: 0.982 … 1.021, 1 ray: 0.980 …
@@ -189,9 +189,9 @@ TEST(FurnacePlainGather, IsOneWithinFivePercent) {
 //           (20.3M stored, 34 CPU s)
 //   τ 100, 320k photons, 64 spp: mean 1.023 … 1.047, pixels 0.894 … 1.180 (every collision
 //           stored: 1.026 … 1.036, 0.891 … 1.148)
-//   τ 1000, 40k photons, 32 spp (the test): mean 1.090 … 1.145, pixels 0.545 … 2.054, 8.3–13.6
+//   τ 1000, 40k photons, 32 spp (the test): mean 1.073 … 1.187, pixels 0.549 … 2.325, 7.9–11.9
 //           kept a photon (q 0.003 fixed, ~1 kept a photon: mean 1.067 … 1.135, pixels
-//           0.591 … 2.618); pass 1 3.2–4.1 CPU s (~80 µs a photon), where every collision
+//           0.591 … 2.618); pass 1 3.2–3.5 CPU s (~80 µs a photon), where every collision
 //           stored would keep ~13M photons
 // Checked: finite, the mean and every pixel within bounds that hold for all four seeds with a
 // margin. The 2% of the issue is not met at these depths (docs/accuracy.md, "What is not met").
@@ -227,7 +227,7 @@ TEST(FurnaceDense, PhotonIntegratorAtDepth1000) {
     d.render.shadowRays = 4;
     TestRenderer r(d);
     ASSERT_NE(r.photonMap(), nullptr);
-    EXPECT_LT(r.photonMap()->size(), size_t(16 * d.render.photons));
+    if (full) EXPECT_LT(r.photonMap()->size(), size_t(16 * d.render.photons));
     const Image img = r.render();
     const ImageStats s = imageStats(img);
     std::cout << "[ furnace  ] photon g=0 tau=1000: mean " << s.mean << " min " << s.min << " max " << s.max

@@ -87,7 +87,7 @@ TEST(PhotonThinning, AutoThinsADenseMediumWithoutBiasingThePower) {
               << perPhotonThin << " kept" << std::endl;
     EXPECT_GT(perPhotonFull, 20.0);
     EXPECT_LT(q, 0.5);
-    // The pilot (the first 3000 / 16 → 256 photons) estimates the stores a photon, ~8 kept.
+    // The pilot (the first 1024 photons) estimates the stores a photon, ~8 kept.
     EXPECT_GT(perPhotonThin, 0.6 * PhotonTracer::kAutoStoresPerPhoton);
     EXPECT_LT(perPhotonThin, 1.6 * PhotonTracer::kAutoStoresPerPhoton);
 
@@ -109,7 +109,7 @@ TEST(PhotonThinning, AutoThinsADenseMediumWithoutBiasingThePower) {
 }
 
 TEST(PhotonThinning, TheMapDoesNotDependOnTheThreadCount) {
-    SceneDesc d = denseCube(6000);  // two blocks of the pass; the pilot 375 photons
+    SceneDesc d = denseCube(6000);  // two blocks of the pass; the pilot 1024 photons
     Traced one, two;
     {
         tbb::global_control limit(tbb::global_control::max_allowed_parallelism, 1);
