@@ -69,7 +69,9 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
+#include <cstdlib>
 #include <iostream>
 #include <sstream>
 
@@ -227,7 +229,9 @@ TEST(FurnaceDense, PhotonIntegratorAtDepth1000) {
     d.render.shadowRays = 4;
     TestRenderer r(d);
     ASSERT_NE(r.photonMap(), nullptr);
-    if (full) EXPECT_LT(r.photonMap()->size(), size_t(16 * d.render.photons));
+    if (full) {
+        EXPECT_LT(r.photonMap()->size(), size_t(16 * d.render.photons));
+    }
     const Image img = r.render();
     const ImageStats s = imageStats(img);
     std::cout << "[ furnace  ] photon g=0 tau=1000: mean " << s.mean << " min " << s.min << " max " << s.max
@@ -238,6 +242,49 @@ TEST(FurnaceDense, PhotonIntegratorAtDepth1000) {
     EXPECT_LT(s.mean, 1.3);
     EXPECT_GT(s.min, 0.4);
     EXPECT_LT(s.max, 3.0);
+}
+
+// The one-off measurements above and in docs/accuracy.md (not run by CI): the dense furnace with
+// its settings from the environment, e.g.
+//   VDBP_FURNACE_PHOTONS=2560000 VDBP_FURNACE_SPP=128 build/tests/vdb_photon_tests
+//       --gtest_also_run_disabled_tests --gtest_filter=FurnaceDense.DISABLED_Measure
+// VDBP_FURNACE_{TAU 100, G 0, PHOTONS 20000, Q auto (a number in (0, 1] fixes it), SEED 0,
+// SPP 32, RES 8, BIN 1 (render RES·BIN at SPP and bin), K 64, SHADOW_RAYS 4}.
+TEST(FurnaceDense, DISABLED_Measure) {
+    auto env = [](const char *name, double def) {
+        const char *v = std::getenv((std::string("VDBP_FURNACE_") + name).c_str());
+        return v ? std::atof(v) : def;
+    };
+    const int bin = std::max(1, int(env("BIN", 1)));
+    SceneDesc d = furnaceScene(env("G", 0), env("TAU", 100), RenderSettings::Integrator::Photon, 20.0,
+                               int(env("RES", 8)) * bin);
+    d.render.photons = (long long)env("PHOTONS", 20000);
+    d.render.spp = int(env("SPP", 32));
+    d.render.seed = uint64_t(env("SEED", 0));
+    d.render.gatherK = int(env("K", 64));
+    d.render.shadowRays = int(env("SHADOW_RAYS", 4));
+    if (env("Q", 0) > 0) d.render.photonStoreProbability = env("Q", 0);
+    const auto t0 = std::chrono::steady_clock::now();
+    TestRenderer r(d);
+    const auto t1 = std::chrono::steady_clock::now();
+    const Image img = binPixels(r.render(), bin);
+    const auto t2 = std::chrono::steady_clock::now();
+    const ImageStats s = imageStats(img);
+    double sq = 0;
+    bool finite = true;
+    for (int y = 0; y < img.height; ++y)
+        for (int x = 0; x < img.width; ++x) {
+            const double v = pixelValue(img, x, y);
+            sq += (v - 1) * (v - 1);
+            finite = finite && std::isfinite(v);
+        }
+    std::cout << "[ furnace  ] tau " << env("TAU", 100) << " g " << env("G", 0) << " photons " << d.render.photons
+              << " stored " << (r.photonMap() ? r.photonMap()->size() : 0) << " spp " << d.render.spp
+              << ": mean " << s.mean << " min " << s.min << " max " << s.max << " rms(pixel - 1) "
+              << std::sqrt(sq / (img.width * img.height)) << (finite ? "" : " NOT FINITE") << "; pass 1 + kd-tree "
+              << std::chrono::duration<double>(t1 - t0).count() << " s, pass 2 "
+              << std::chrono::duration<double>(t2 - t1).count() << " s (wall)" << std::endl;
+    EXPECT_TRUE(finite);
 }
 
 INSTANTIATE_TEST_SUITE_P(AlbedoOne, Furnace,
