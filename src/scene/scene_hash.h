@@ -3,8 +3,9 @@
 // photonSceneHash() covers everything that changes pass 1's photons: the volumes (each .vdb's
 // bytes, grids, coefficients, emission, transforms), the lights, the photon settings (photons,
 // seed, max_bounces, environment_direct, photon_store_probability) and what the caller adds
-// (the rendering space that converts blackbody emission, --levelset-as-fog). Not the camera, the resolution or pass 2's
-// settings: one photon map serves every tile, crop and camera (docs/farm.md).
+// (the rendering space that converts blackbody emission, --levelset-as-fog). Not the camera,
+// the resolution or pass 2's settings: one photon map serves every tile, crop and camera
+// (docs/farm.md).
 // imageHash() adds those, so that tiles of one render can be told from tiles of another.
 #pragma once
 
