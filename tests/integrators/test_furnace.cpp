@@ -197,51 +197,59 @@ TEST(FurnacePlainGather, IsOneWithinFivePercent) {
 //           stored would keep ~13M photons
 // Checked: finite, the mean and every pixel within bounds that hold for all four seeds with a
 // margin. The 2% of the issue is not met at these depths (docs/accuracy.md, "What is not met").
-TEST(FurnaceDense, PhotonIntegratorAtDepth100) {
-    SceneDesc d = furnaceScene(0.0, 100.0, RenderSettings::Integrator::Photon, 20.0, 8);
-    const bool full = !builtWithAddressSanitizer();
-    d.render.spp = full ? 128 : 8;
-    d.render.photons = full ? 240000 : 20000;
+namespace {
+
+/// The dense furnace (g 0, k 64, 4 shadow rays, thinning "auto"), rendered and reported.
+struct DenseRun {
+    ImageStats stats;
+    size_t stored = 0;
+    bool finite = true;
+};
+DenseRun renderDense(double tau, long long photons, int spp) {
+    SceneDesc d = furnaceScene(0.0, tau, RenderSettings::Integrator::Photon, 20.0, 8);
+    d.render.spp = spp;
+    d.render.photons = photons;
     d.render.gatherK = 64;
     d.render.shadowRays = 4;
     TestRenderer r(d);
-    ASSERT_NE(r.photonMap(), nullptr);
-    // Thinned to ~8 stored photons a photon (the pilot's estimate varies by ~±20%).
-    EXPECT_LT(r.photonMap()->size(), size_t(12 * d.render.photons));
-    EXPECT_GT(r.photonMap()->size(), size_t(5 * d.render.photons));
+    DenseRun run;
+    run.stored = r.photonMap() ? r.photonMap()->size() : 0;
     const Image img = r.render();
-    const ImageStats s = imageStats(img);
-    std::cout << "[ furnace  ] photon g=0 tau=100: mean " << s.mean << " min " << s.min << " max " << s.max
-              << " (" << r.photonMap()->size() << " stored of " << d.render.photons << ")" << std::endl;
-    for (float v : img.rgba) ASSERT_TRUE(std::isfinite(v));
-    EXPECT_NEAR(s.mean, 1.0, full ? 0.08 : 0.15);
+    run.stats = imageStats(img);
+    for (float v : img.rgba) run.finite = run.finite && std::isfinite(v);
+    std::cout << "[ furnace  ] photon g=0 tau=" << tau << ": mean " << run.stats.mean << " min " << run.stats.min
+              << " max " << run.stats.max << " (" << run.stored << " stored of " << photons << ")" << std::endl;
+    return run;
+}
+
+}  // namespace
+
+TEST(FurnaceDense, PhotonIntegratorAtDepth100) {
+    const bool full = !builtWithAddressSanitizer();
+    const long long photons = full ? 240000 : 20000;
+    const DenseRun run = renderDense(100.0, photons, full ? 128 : 8);
+    // Thinned to ~8 stored photons a photon (the pilot's estimate varies by ~±20%).
+    EXPECT_LT(run.stored, size_t(12 * photons));
+    EXPECT_GT(run.stored, size_t(5 * photons));
+    EXPECT_TRUE(run.finite);
+    EXPECT_NEAR(run.stats.mean, 1.0, full ? 0.08 : 0.15);
     if (!full) return;
-    EXPECT_GT(s.min, 0.85);
-    EXPECT_LT(s.max, 1.3);
+    EXPECT_GT(run.stats.min, 0.85);
+    EXPECT_LT(run.stats.max, 1.3);
 }
 
 TEST(FurnaceDense, PhotonIntegratorAtDepth1000) {
-    SceneDesc d = furnaceScene(0.0, 1000.0, RenderSettings::Integrator::Photon, 20.0, 8);
     const bool full = !builtWithAddressSanitizer();
-    d.render.spp = full ? 32 : 4;
-    d.render.photons = full ? 40000 : 4000;
-    d.render.gatherK = 64;
-    d.render.shadowRays = 4;
-    TestRenderer r(d);
-    ASSERT_NE(r.photonMap(), nullptr);
-    if (full) {
-        EXPECT_LT(r.photonMap()->size(), size_t(16 * d.render.photons));
-    }
-    const Image img = r.render();
-    const ImageStats s = imageStats(img);
-    std::cout << "[ furnace  ] photon g=0 tau=1000: mean " << s.mean << " min " << s.min << " max " << s.max
-              << " (" << r.photonMap()->size() << " stored of " << d.render.photons << ")" << std::endl;
-    for (float v : img.rgba) ASSERT_TRUE(std::isfinite(v));
+    const long long photons = full ? 40000 : 4000;
+    const DenseRun run = renderDense(1000.0, photons, full ? 32 : 4);
+    EXPECT_GT(run.stored, size_t(photons));
+    EXPECT_TRUE(run.finite);
     if (!full) return;
-    EXPECT_GT(s.mean, 0.95);
-    EXPECT_LT(s.mean, 1.3);
-    EXPECT_GT(s.min, 0.4);
-    EXPECT_LT(s.max, 3.0);
+    EXPECT_LT(run.stored, size_t(16 * photons));
+    EXPECT_GT(run.stats.mean, 0.95);
+    EXPECT_LT(run.stats.mean, 1.3);
+    EXPECT_GT(run.stats.min, 0.4);
+    EXPECT_LT(run.stats.max, 3.0);
 }
 
 // The one-off measurements above and in docs/accuracy.md (not run by CI): the dense furnace with
