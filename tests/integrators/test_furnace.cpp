@@ -188,7 +188,8 @@ TEST(FurnacePlainGather, IsOneWithinFivePercent) {
 //   τ 100, 240k photons, 32 spp: mean 1.042 … 1.057, pixels 0.884 … 1.263; 128 spp (the test):
 //           mean 1.036 … 1.055, pixels 0.930 … 1.224; pass 1 + kd-tree 3.1–3.8 CPU s
 //   τ 100, 2.56M photons, 128 spp (one-off, seed 0): mean 1.021, pixels 0.931 … 1.123, rms 4.1%
-//           (20.3M stored, 34 CPU s)
+//           (20.3M stored, 34 CPU s; every collision stored: 94.7M, mean 1.025, pixels
+//           0.945 … 1.151, rms 4.7%, pass 1 + kd-tree 145 s wall against 35)
 //   τ 100, 320k photons, 64 spp: mean 1.023 … 1.047, pixels 0.894 … 1.180 (every collision
 //           stored: 1.026 … 1.036, 0.891 … 1.148)
 //   τ 1000, 40k photons, 32 spp (the test): mean 1.073 … 1.187, pixels 0.549 … 2.325, 7.9–11.9
