@@ -267,11 +267,12 @@ bool renderFrame(const RenderOptions &o) {
             << " s; kd-tree " << indexSeconds << " s\n";
     else if (photonPass) {
         sum << "  pass 1      " << pstats.seconds << " s: " << pstats.emitted << " photons emitted, "
-            << pstats.stored << " stored";
+            << pstats.stored << " stored; kd-tree " << indexSeconds << " s";
+        // After the kd-tree time (tools/bench_scaling.py parses the line up to it).
         if (pstats.storeProbability < 1 || !pstats.storeProbabilityAuto)
-            sum << " (store probability " << pstats.storeProbability
-                << (pstats.storeProbabilityAuto ? ", auto" : "") << ")";
-        sum << "; kd-tree " << indexSeconds << " s\n";
+            sum << "; store probability " << pstats.storeProbability
+                << (pstats.storeProbabilityAuto ? " (auto)" : "");
+        sum << "\n";
     }
     sum << "  pass 2      " << rstats.seconds << " s: " << rstats.cameraSamples << " camera samples\n";
     const WorkCounts &w = rstats.work;
