@@ -212,20 +212,28 @@ std::vector<Photon> PhotonTracer::trace(uint64_t count, uint64_t seed, PhotonPas
 double PhotonTracer::autoStoreProbability(uint64_t count, uint64_t seed) const {
     // The first photons of the pass itself (the same streams), traced without storing; the sum
     // of integer counts does not depend on how the threads split them.
+    // In chunks of 64 photons, stopping after the chunk that reaches kPilotCollisions (walks of
+    // max_bounces in a very dense medium): the same chunks whatever the threads.
     const uint64_t pilot = pilotPhotons(count);
     if (pilot == 0) return 1.0;
+    constexpr uint64_t kChunk = 64;
     std::atomic<uint64_t> events{0};
-    tbb::parallel_for(tbb::blocked_range<uint64_t>(0, pilot, 256), [&](const tbb::blocked_range<uint64_t> &r) {
-        Media::Accessor acc = media_.accessor();
-        SurfacePhotonLists scratch;
-        uint64_t n = 0;
-        for (uint64_t i = r.begin(); i != r.end(); ++i) {
-            if (cancelled()) break;
-            traceOne(i, count, seed, acc, nullptr, scratch, 1.0, &n);
-        }
-        events.fetch_add(n, std::memory_order_relaxed);
-    });
-    const double perPhoton = double(events.load()) / double(pilot);
+    uint64_t traced = 0;
+    while (traced < pilot && events.load() < kPilotCollisions && !cancelled()) {
+        const uint64_t end = std::min(pilot, traced + kChunk);
+        tbb::parallel_for(tbb::blocked_range<uint64_t>(traced, end, 8), [&](const tbb::blocked_range<uint64_t> &r) {
+            Media::Accessor acc = media_.accessor();
+            SurfacePhotonLists scratch;
+            uint64_t n = 0;
+            for (uint64_t i = r.begin(); i != r.end(); ++i) {
+                if (cancelled()) break;
+                traceOne(i, count, seed, acc, nullptr, scratch, 1.0, &n);
+            }
+            events.fetch_add(n, std::memory_order_relaxed);
+        });
+        traced = end;
+    }
+    const double perPhoton = double(events.load()) / double(traced);
     return perPhoton > kAutoStoresPerPhoton ? kAutoStoresPerPhoton / perPhoton : 1.0;
 }
 

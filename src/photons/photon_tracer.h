@@ -35,10 +35,11 @@
 // probability q and its power divided by q, so the map stays unbiased; the coin is a hash of
 // (seed, photon, bounce), not a draw from the photon's stream, so the paths themselves — and,
 // with q = 1, the map — are the same whatever q. "auto" traces a pilot of the first photons
-// (pilotPhotons(): 1/8 of them, 1024 … 4096) without storing, counts their volume stores per photon m, and takes
-// q = min(1, kAutoStoresPerPhoton / m): ordinary scenes (m ~ 1–2) keep q = 1 and are
-// unchanged; the pilot depends only on the seed and the scene, so q (and the map) does not
-// depend on the thread count. Surface photons are never thinned.
+// (pilotPhotons(): 1/8 of them, 1024 … 4096, fewer once it has counted 4M stores) without
+// storing, counts their volume stores per photon m, and takes
+// q = min(1, kAutoStoresPerPhoton / m): ordinary scenes (m ~ 1–2) keep q = 1 and are unchanged;
+// the pilot depends only on the seed and the scene, so q (and the map) does not depend on the
+// thread count. Surface photons are never thinned.
 //
 // Bounded work (docs/robustness.md): a photon whose power has fallen below a tenth of what it
 // left with (chromatic media under spectral tracking) plays Russian roulette, which keeps the
@@ -114,6 +115,10 @@ public:
     static uint64_t pilotPhotons(uint64_t count) {
         return std::min(std::max(count / 8, std::min<uint64_t>(count, 1024)), uint64_t(4096));
     }
+    /// The pilot stops (after a chunk of 64 photons) once it has counted this many volume stores:
+    /// ~1–2 CPU s of free flights, so that walks of max_bounces collisions in a very dense medium
+    /// do not make the pilot a pass of its own.
+    static constexpr uint64_t kPilotCollisions = uint64_t(1) << 22;
     /// Volume photons stored with probability `q` in (0, 1], or, for q <= 0, "auto".
     void setStoreProbability(double q) { storeProbability_ = q; }
 

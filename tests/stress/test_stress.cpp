@@ -353,6 +353,7 @@ TEST(Stress, PhotonMapOutgrowingTheBudgetIsRefused) {
     TempDir dir;
     SceneDesc d = denseWhiteScene(dir);
     d.render.photons = 2000;
+    d.render.photonStoreProbability = 1.0;  // every collision stored ("auto" would keep ~8 a photon)
     const MemoryLimitScope limit(residentMemoryBytes() + (uint64_t(32) << 20));
     try {
         const TestRenderer r(d);
@@ -383,6 +384,7 @@ TEST(Stress, PhotonMapMemoryMatchesTheEstimate) {
     SceneDesc d = denseWhiteScene(dir);
     d.render.photons = 5000;
     d.render.maxBounces = 200;
+    d.render.photonStoreProbability = 1.0;  // every collision stored ("auto" would keep ~8 a photon)
     std::unique_ptr<Scene> scene = Scene::load(d);
     const uint64_t before = residentMemoryBytes();
     std::ofstream("/proc/self/clear_refs") << "5";
