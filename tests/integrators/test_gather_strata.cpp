@@ -12,7 +12,8 @@
 // sd / mean, stays below the path tracer's own, and the mean agrees with the path tracer's
 // loosely (one ray: the map's frozen noise). Measured (Release): before the change sd / mean was
 // 8.2 (final gather) and 18.6 (plain gather), means 1.24 and 1.58 of the path tracer's; after it
-// 0.27 and 0.12 (0.24 before the final gather took one light), means 0.996 and 0.921; the path tracer's sd / mean is 1.04.
+// 0.27 and 0.12 (0.24 before the final gather took one light), means 0.996 and 0.921; the
+// path tracer's sd / mean is 1.04.
 #include "support/test_scenes.h"
 
 #include <gtest/gtest.h>
