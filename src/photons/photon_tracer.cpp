@@ -118,10 +118,10 @@ void PhotonTracer::traceOne(uint64_t index, uint64_t count, uint64_t seed, Media
         const double u1 = rng.uniform(), u2 = rng.uniform();
         if (mat.kind() == Material::Kind::Occluder) return;
         if (mat.kind() == Material::Kind::Diffuse) {
-            if (!out) {
-                // the pilot counts volume stores only
-            } else if (specularOnly) surface.caustic.push_back(makePhoton(hit.p, ray.dir, beta, ditherKey(index, bounce, 1)));
-            else if (!direct || storeFirst) surface.global.push_back(makePhoton(hit.p, ray.dir, beta, ditherKey(index, bounce, 2)));
+            if (out) {  // (the pilot counts volume stores only)
+                if (specularOnly) surface.caustic.push_back(makePhoton(hit.p, ray.dir, beta, ditherKey(index, bounce, 1)));
+                else if (!direct || storeFirst) surface.global.push_back(makePhoton(hit.p, ray.dir, beta, ditherKey(index, bounce, 2)));
+            }
             const double q = std::min(1.0, mat.albedo().maxComponent());
             if (!(q > 0) || rng.uniform() >= q) return;
             if (!mat.sample(ray.dir, hit.n, u1, u2, s)) return;

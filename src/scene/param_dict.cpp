@@ -309,6 +309,15 @@ std::optional<bool> ParamDict::getBoolOrAuto(const std::string &key, std::option
     throw typeError(key, "true, false or \"auto\"", *v);
 }
 
+std::optional<double> ParamDict::getDoubleOrAuto(const std::string &key, std::optional<double> def,
+                                                 const ParamRange &r) const {
+    const json *v = lookup(key, false);
+    if (!v) return def;
+    if (!v->is_string()) return toDouble(*v, key, r);
+    if (v->get<std::string>() == "auto") return std::nullopt;
+    throw error(key, "must be a number " + r.describe() + " or \"auto\", got " + v->dump());
+}
+
 std::string ParamDict::getString(const std::string &key, const std::string &def) const {
     const json *v = lookup(key, false);
     if (!v) return def;

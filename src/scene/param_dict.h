@@ -82,6 +82,9 @@ public:
     bool getBool(const std::string &key, bool def) const;
     /// true, false or the string "auto" (nullopt).
     std::optional<bool> getBoolOrAuto(const std::string &key, std::optional<bool> def) const;
+    /// A number in `r`, or the string "auto" (nullopt).
+    std::optional<double> getDoubleOrAuto(const std::string &key, std::optional<double> def,
+                                          const ParamRange &r) const;
     std::string getString(const std::string &key, const std::string &def) const;
     std::string requireString(const std::string &key) const;
     /// A string that must be one of `allowed`; the error lists them.

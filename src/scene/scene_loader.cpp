@@ -411,21 +411,6 @@ SurfaceDesc parseSurface(ParamDict d, const std::string &sceneDir) {
     return s;
 }
 
-/// A number in (0, 1] or the string "auto" (nullopt).
-std::optional<double> getProbabilityOrAuto(const ParamDict &d, const std::string &key,
-                                           std::optional<double> def) {
-    if (!d.has(key)) return def;
-    const ParamRange range = ParamRange::openClosed(0, 1);
-    std::string s;
-    try {
-        s = d.getString(key, "");
-    } catch (const Error &) {
-        return d.getDouble(key, 1.0, range);  // not a string: a number, or getDouble's type error
-    }
-    if (s != "auto") throw d.error(key, "must be a number in (0, 1] or \"auto\", got \"" + s + "\"");
-    return std::nullopt;
-}
-
 RenderSettings parseRender(ParamDict d) {
     using R = ParamRange;
     d.describeAs("the render settings");
@@ -455,7 +440,8 @@ RenderSettings parseRender(ParamDict d) {
     r.maxSubdivisions = d.getInt("max_subdivisions", r.maxSubdivisions, R::closed(0, 16));
     r.minTransmittance = d.getDouble("min_transmittance", r.minTransmittance, R::closedOpen(0, 1));
     r.maxBounces = d.getInt("max_bounces", r.maxBounces, R::atLeast(0));
-    r.photonStoreProbability = getProbabilityOrAuto(d, "photon_store_probability", r.photonStoreProbability);
+    r.photonStoreProbability =
+        d.getDoubleOrAuto("photon_store_probability", r.photonStoreProbability, R::openClosed(0, 1));
     r.threads = d.getInt("threads", r.threads, R::atLeast(0));
     r.aovs = d.getStrings("aovs", r.aovs);
     for (size_t i = 0; i < r.aovs.size(); ++i) {
