@@ -50,11 +50,19 @@ target_include_directories(vdbphoton_core SYSTEM PUBLIC ${FLANN_INCLUDE_DIR})
 target_link_libraries(vdbphoton_core PUBLIC
   OpenVDB::openvdb embree assimp::assimp OpenEXR::OpenEXR TBB::tbb nlohmann_json::nlohmann_json
   PkgConfig::OCIO PNG::PNG ZLIB::ZLIB ${LZ4_LIBRARY})
+# OpenVDB's Grid and Tree classes are instantiated once (src/io/vdb_templates_*.cpp); this
+# header's `extern template` declarations, precompiled once and included first in the files that
+# use OpenVDB (cmake/VdbpOpenVdbPch.cmake: vdbp_openvdb_pch), keep each file from compiling them
+# again. CMAKE_DISABLE_PRECOMPILE_HEADERS=ON builds the same program, slower.
+include(cmake/VdbpOpenVdbPch.cmake)
+target_precompile_headers(vdbphoton_core PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src/io/vdb_templates.h)
+vdbp_pch_only_where_openvdb(vdbphoton_core)
 configure_file(src/core/version.h.in ${CMAKE_CURRENT_BINARY_DIR}/generated/core/version_config.h @ONLY)
 
 file(GLOB VDB_PHOTON_CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/cli/*.cpp)
 add_executable(vdb_photon ${VDB_PHOTON_CLI_SOURCES})
 target_link_libraries(vdb_photon PRIVATE vdbphoton_core)
+vdbp_openvdb_pch(vdb_photon)
 if(TARGET CLI11::CLI11)
   target_link_libraries(vdb_photon PRIVATE CLI11::CLI11)
 endif()

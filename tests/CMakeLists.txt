@@ -12,6 +12,8 @@ file(GLOB_RECURSE VDB_PHOTON_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOUR
 add_executable(vdb_photon_tests ${VDB_PHOTON_TEST_SOURCES})
 target_link_libraries(vdb_photon_tests PRIVATE vdbphoton_core GTest::gtest_main)
 target_include_directories(vdb_photon_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+# The core's precompiled header (OpenVDB's grid classes compiled once, see ../CMakeLists.txt).
+vdbp_openvdb_pch(vdb_photon_tests)
 target_compile_definitions(vdb_photon_tests PRIVATE
   VDBP_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   VDBP_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared"

@@ -7,7 +7,9 @@
 
 # The generator needs OpenVDB only, so it builds even when the renderer's library does not.
 add_executable(vdb_photon_make_samples make_samples.cpp)
-target_link_libraries(vdb_photon_make_samples PRIVATE OpenVDB::openvdb TBB::tbb)
+# vdbphoton_core for OpenVDB's grid classes compiled once (src/io/vdb_templates.h)
+target_link_libraries(vdb_photon_make_samples PRIVATE vdbphoton_core OpenVDB::openvdb TBB::tbb)
+vdbp_openvdb_pch(vdb_photon_make_samples)
 
 add_custom_target(samples
   COMMAND vdb_photon_make_samples ${PROJECT_SOURCE_DIR}/vdb_samples
@@ -29,6 +31,7 @@ if(benchmark_FOUND)
   target_include_directories(vdb_photon_bench_micro PRIVATE ${PROJECT_SOURCE_DIR}/tests)
   target_link_libraries(vdb_photon_bench_micro PRIVATE vdbphoton_core benchmark::benchmark)
   target_compile_definitions(vdb_photon_bench_micro PRIVATE VDBP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  vdbp_openvdb_pch(vdb_photon_bench_micro)
 
   # CTest runs every benchmark once, briefly, on the small sizes, so the binary cannot rot. It
   # checks that they run, never how fast. (This directory is added before the top level calls
@@ -53,7 +56,9 @@ target_link_libraries(vdb_photon_exr_to_pfm PRIVATE OpenEXR::OpenEXR Imath::Imat
 
 # vdb_photon_vdb_to_vol: one float grid as a dense Mitsuba 3 .vol (the benchmark's Mitsuba peer).
 add_executable(vdb_photon_vdb_to_vol vdb_to_vol.cpp)
-target_link_libraries(vdb_photon_vdb_to_vol PRIVATE OpenVDB::openvdb TBB::tbb)
+# vdbphoton_core for OpenVDB's grid classes compiled once (src/io/vdb_templates.h)
+target_link_libraries(vdb_photon_vdb_to_vol PRIVATE vdbphoton_core OpenVDB::openvdb TBB::tbb)
+vdbp_openvdb_pch(vdb_photon_vdb_to_vol)
 
 # The time-against-error benchmark in its small configuration (tools/bench_error.py --config ci:
 # the cloud sample at 32x24, our two integrators, no peers; ~5 s), so that it cannot rot. It

@@ -15,11 +15,14 @@ endif()
 add_executable(fuzz_scene fuzz_scene.cc)
 target_link_libraries(fuzz_scene PRIVATE vdbphoton_core)
 target_link_options(fuzz_scene PRIVATE -fsanitize=fuzzer)
+vdbp_openvdb_pch(fuzz_scene)
 
 add_executable(fuzz_vdb fuzz_vdb.cc ${PROJECT_SOURCE_DIR}/tests/support/test_scenes.cpp)
 target_include_directories(fuzz_vdb PRIVATE ${PROJECT_SOURCE_DIR}/tests)
 target_link_libraries(fuzz_vdb PRIVATE vdbphoton_core)
 target_link_options(fuzz_vdb PRIVATE -fsanitize=fuzzer)
+vdbp_openvdb_pch(fuzz_vdb)
 
 add_executable(make_fuzz_seeds make_seeds.cc)
-target_link_libraries(make_fuzz_seeds PRIVATE OpenVDB::openvdb)
+target_link_libraries(make_fuzz_seeds PRIVATE vdbphoton_core OpenVDB::openvdb)  # vdb_templates.h
+vdbp_openvdb_pch(make_fuzz_seeds)
