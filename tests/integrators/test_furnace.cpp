@@ -258,7 +258,8 @@ TEST(FurnaceDense, PhotonIntegratorAtDepth1000) {
 //   VDBP_FURNACE_PHOTONS=2560000 VDBP_FURNACE_SPP=128 build/tests/vdb_photon_tests
 //       --gtest_also_run_disabled_tests --gtest_filter=FurnaceDense.DISABLED_Measure
 // VDBP_FURNACE_{TAU 100, G 0, PHOTONS 20000, Q auto (a number in (0, 1] fixes it), SEED 0,
-// SPP 32, RES 8, BIN 1 (render RES·BIN at SPP and bin), K 64, SHADOW_RAYS 4}.
+// SPP 32, RES 8, BIN 1 (render RES·BIN at SPP and bin), K 64, SHADOW_RAYS 4, CACHE (0 or 1:
+// radiance_cache; unset: "auto"), SPACING (radiance_cache_spacing; unset: auto)}.
 TEST(FurnaceDense, DISABLED_Measure) {
     auto env = [](const char *name, double def) {
         const char *v = std::getenv((std::string("VDBP_FURNACE_") + name).c_str());
@@ -273,6 +274,8 @@ TEST(FurnaceDense, DISABLED_Measure) {
     d.render.gatherK = int(env("K", 64));
     d.render.shadowRays = int(env("SHADOW_RAYS", 4));
     if (env("Q", 0) > 0) d.render.photonStoreProbability = env("Q", 0);
+    if (env("CACHE", -1) >= 0) d.render.radianceCache = env("CACHE", -1) > 0;
+    if (env("SPACING", 0) > 0) d.render.radianceCacheSpacing = env("SPACING", 0);
     const auto t0 = std::chrono::steady_clock::now();
     TestRenderer r(d);
     const auto t1 = std::chrono::steady_clock::now();
