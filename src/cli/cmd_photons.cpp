@@ -41,17 +41,21 @@ bool photonsForFrame(const RenderOptions &o) {
     const int threads = workerThreads(st);
     tbb::global_control threadLimit(tbb::global_control::max_allowed_parallelism, size_t(threads));
 
+    setMemoryStage("loading the scene");
     std::unique_ptr<Scene> scene = Scene::load(desc, output.color.xyzD65To(output.renderingSpace));
     throwIfCancelled();
     PhotonMapFile map;
     map.sceneHash = photonSceneHash(desc, photonExtra(o, output));
     map.origin = scene->photonOrigin();
     PhotonPassStats stats;
-    if (scene->runsPhotonPass(st))
+    if (scene->runsPhotonPass(st)) {
+        setMemoryStage("the photon pass");
         map.photons = tracePhotonPass(o, *scene, st, stats);
-    else
+    } else {
         warn(o.input, ": no photons to trace (", scene->needsPhotons() ? "--photons 0" : "nothing scatters light",
              "); the map is empty");
+    }
+    setMemoryStage("writing the photon map");
     map.emitted = stats.emitted;
     map.seconds = stats.seconds;
     writePhotonMapFile(o.output, map);

@@ -166,6 +166,7 @@ bool renderFrame(const RenderOptions &o) {
     // Load.
     const auto tLoad = std::chrono::steady_clock::now();
     const double cpuStart = processCpuSeconds(), cpuLoad0 = cpuStart;
+    setMemoryStage("loading the scene");
     std::unique_ptr<Scene> scene = Scene::load(desc, output.color.xyzD65To(output.renderingSpace));
     const double loadSeconds = secondsSince(tLoad);
     const double cpuLoad = processCpuSeconds() - cpuLoad0;
@@ -186,6 +187,7 @@ bool renderFrame(const RenderOptions &o) {
         // file holds the volume map.
         SurfacePhotonLists surfacePhotons;
         const double cpu0 = processCpuSeconds();
+        setMemoryStage(o.photonMap.empty() ? "the photon pass" : "reading the photon map");
         std::vector<Photon> photons =
             o.photonMap.empty()
                 ? tracePhotonPass(o, *scene, st, pstats, scene->surfaces() ? &surfacePhotons : nullptr)
@@ -193,6 +195,7 @@ bool renderFrame(const RenderOptions &o) {
         const auto tIndex = std::chrono::steady_clock::now();
         const double cpu1 = processCpuSeconds();
         cpuPass1 = cpu1 - cpu0;
+        setMemoryStage("building the photon map's kd-tree");
         photonMap = PhotonMap(std::move(photons), scene->photonOrigin());
         if (scene->surfaces()) {
             verbose("surface photons: ", surfacePhotons.caustic.size(), " caustic, ",
@@ -210,6 +213,7 @@ bool renderFrame(const RenderOptions &o) {
     // Pass 2: camera rays.
     const SceneView view{scene->media(),   scene->lights(), photonPass ? &photonMap : nullptr, st,
                          scene->surfaces(), &causticMap,     &globalMap};
+    setMemoryStage("rendering (pass 2)");
     std::unique_ptr<Integrator> integrator = createIntegrator(view);
     RenderLoopStats rstats;
     Image img;
@@ -253,7 +257,9 @@ bool renderFrame(const RenderOptions &o) {
         if (!o.tile.empty()) rec.extra["vdbp/tile"] = o.tile;
     }
     if (!o.photonMap.empty()) rec.extra["vdbp/photon_map"] = o.photonMap;
+    setMemoryStage("writing the outputs");
     writeOutputs(o, desc, output, img, rec);
+    setMemoryStage("");
 
     // Summary.
     std::ostringstream sum;

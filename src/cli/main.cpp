@@ -5,6 +5,7 @@
 #include "core/cancel.h"
 #include "core/error.h"
 #include "core/log.h"
+#include "core/memory.h"
 #include "scene/scene_desc.h"
 
 #include <CLI/CLI.hpp>
@@ -141,7 +142,7 @@ int main(int argc, char **argv) {
         std::cerr << "vdb_photon: error: " << e.what() << "\n";
         return e.code();
     } catch (const std::bad_alloc &) {
-        std::cerr << "vdb_photon: error: out of memory\n";
+        std::cerr << vdbp::outOfMemoryMessage() << "\n";
         return vdbp::kExitOutOfMemory;
     } catch (const std::exception &e) {
         std::cerr << "vdb_photon: error: " << e.what() << "\n";

@@ -129,4 +129,25 @@ uint64_t availableMemoryBytes() {
     return limit > used ? limit - used : 0;
 }
 
+namespace {
+std::atomic<const char *> gStage{""};
+}  // namespace
+
+void setMemoryStage(const char *stage) { gStage.store(stage ? stage : "", std::memory_order_relaxed); }
+
+std::string outOfMemoryMessage() noexcept {
+    try {
+        const std::string stage = gStage.load(std::memory_order_relaxed);
+        std::string msg = "vdb_photon: error: out of memory";
+        if (!stage.empty()) msg += " during " + stage;
+        // The budget checks passed, so the machine (or an address-space ulimit) ran out first.
+        msg += ": the system refused an allocation (resident " + formatBytes(residentMemoryBytes()) +
+               ", peak " + formatBytes(peakMemoryBytes()) + ", budget " + memoryLimitText() +
+               "); lower --photons or the resolution, or free memory on the machine";
+        return msg;
+    } catch (...) {
+        return "vdb_photon: error: out of memory";
+    }
+}
+
 }  // namespace vdbp

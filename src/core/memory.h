@@ -44,4 +44,15 @@ uint64_t reservedMemoryBytes();
 /// What is left for a stage that is about to allocate: limit − resident − reserved (0 if none).
 uint64_t availableMemoryBytes();
 
+/// What the program is doing, for the message of an allocation failure caught at the top
+/// (main's std::bad_alloc): "reading frame 3's grids", "the photon pass", ... Set by the front
+/// end between its steps, from one thread; "" = unknown.
+void setMemoryStage(const char *stage);
+/// "vdb_photon: error: out of memory during the photon pass: the system refused an allocation
+/// (resident 51.9 MiB, peak 236.0 MiB, budget the machine's memory (23.54 GiB)); lower --photons
+/// or the resolution, or free memory on the machine", for a std::bad_alloc nothing below caught
+/// (the budget checks passed: the machine or a ulimit ran out first). Falls back to
+/// "vdb_photon: error: out of memory" when building the message fails.
+std::string outOfMemoryMessage() noexcept;
+
 }  // namespace vdbp

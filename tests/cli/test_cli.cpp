@@ -4,6 +4,7 @@
 // --max-memory parsing and reads over it (exit 6, a corrupt file still 3), and images that do
 // not depend on the thread count.
 #include "core/memory.h"
+#include "io/read_sandbox.h"
 #include "support/run_binary.h"
 #include "support/test_scenes.h"
 
@@ -272,6 +273,28 @@ TEST(Cli, ReadOverTheMemoryBudgetIsOutOfMemoryAndACorruptFileBadInput) {
     EXPECT_EQ(lineCount(r.err), 1) << r.err;
     EXPECT_CONTAINS(r.err, corrupt + ": ");
     EXPECT_EQ(entries(dir), (std::vector<std::string>{"big.vdb", "corrupt.vdb"}));
+}
+
+// An allocation the system refuses although the budget checks passed (here an address-space
+// ulimit of 400 MB, far below the machine's memory that the budget defaults to; the photon pass of
+// 300M photons outgrows it after a few seconds): exit 6 and one line that says which step ran,
+// not a bare "out of memory"; no output. Not under ASan, whose shadow memory needs terabytes of
+// address space.
+TEST(Cli, AllocationRefusedBySystemIsOutOfMemoryNamingTheStep) {
+    if (builtWithAddressSanitizer()) GTEST_SKIP() << "ASan reserves terabytes of address space";
+    TempDir dir;
+    const std::string out = dir.file("out.exr"), err = dir.file("err.txt");
+    const std::string cmd = "ulimit -v 400000 && exec " + quote(VDBP_BINARY) + " render " +
+                            quote(std::string(VDBP_SOURCE_DIR) + "/vdb_samples/cloud.json") + " -o " +
+                            quote(out) + " --photons 300000000 --resolution 16 12 --threads 2 -q 2>" + quote(err);
+    const int status = std::system(("sh -c " + quote(cmd)).c_str());
+    ASSERT_TRUE(WIFEXITED(status));
+    const std::string text = slurp(err);
+    EXPECT_EQ(WEXITSTATUS(status), 6) << text;
+    EXPECT_EQ(lineCount(text), 1) << text;
+    EXPECT_CONTAINS(text, "vdb_photon: error: out of memory during ");
+    EXPECT_CONTAINS(text, ": the system refused an allocation (resident ");
+    EXPECT_EQ(entries(dir), std::vector<std::string>{"err.txt"});
 }
 
 TEST(Cli, ParseByteSize) {
