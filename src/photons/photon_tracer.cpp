@@ -12,6 +12,7 @@
 #include <algorithm>
 #include <atomic>
 #include <chrono>
+#include <cstdio>
 
 namespace vdbp {
 
@@ -148,11 +149,17 @@ std::vector<Photon> PhotonTracer::trace(uint64_t count, uint64_t seed, PhotonPas
         return all;
 
     // Thinning of the volume map's stores: q given, or "auto" from a pilot.
+    double pilotPerPhoton = 0;
     const double storeQ = storeProbability_ > 0 ? std::min(1.0, storeProbability_)
-                                                : autoStoreProbability(count, seed);
+                                                : autoStoreProbability(count, seed, pilotPerPhoton);
     stats.storeProbability = storeQ;
     stats.storeProbabilityAuto = !(storeProbability_ > 0);
     if (cancelled()) return all;
+    const uint64_t available = availableMemoryBytes();
+    const uint64_t maxStored = available / kBytesPerStoredPhoton;
+    if (double(count) * pilotPerPhoton * storeQ > kPilotRefusalFactor * double(maxStored))
+        throw Error(kExitOutOfMemory,
+                    pilotOutOfMemoryMessage(pilotPerPhoton, storeQ, count, available));
 
     // Step 1: per-block buffers, no locks.
     constexpr uint64_t kBlock = 4096;
@@ -161,8 +168,6 @@ std::vector<Photon> PhotonTracer::trace(uint64_t count, uint64_t seed, PhotonPas
     std::vector<SurfacePhotonLists> perBlockSurface(surfaces_ ? blocks : 0);
     std::atomic<uint64_t> done{0}, stored{0}, traced{0};
     std::atomic<bool> overBudget{false};
-    const uint64_t available = availableMemoryBytes();
-    const uint64_t maxStored = available / kBytesPerStoredPhoton;
     tbb::parallel_for(tbb::blocked_range<uint64_t>(0, blocks, 1), [&](const tbb::blocked_range<uint64_t> &r) {
         Media::Accessor acc = media_.accessor();
         for (uint64_t b = r.begin(); b != r.end(); ++b) {
@@ -209,7 +214,8 @@ std::vector<Photon> PhotonTracer::trace(uint64_t count, uint64_t seed, PhotonPas
     return all;
 }
 
-double PhotonTracer::autoStoreProbability(uint64_t count, uint64_t seed) const {
+double PhotonTracer::autoStoreProbability(uint64_t count, uint64_t seed, double &perPhotonOut) const {
+    perPhotonOut = 0;
     // The first photons of the pass itself (the same streams), traced without storing; the sum
     // of integer counts does not depend on how the threads split them.
     // In chunks of 64 photons, stopping after the chunk that reaches kPilotCollisions (walks of
@@ -233,8 +239,23 @@ double PhotonTracer::autoStoreProbability(uint64_t count, uint64_t seed) const {
         });
         traced = end;
     }
+    if (traced == 0) return 1.0;  // cancelled before the first chunk
     const double perPhoton = double(events.load()) / double(traced);
+    perPhotonOut = perPhoton;
     return perPhoton > kAutoStoresPerPhoton ? kAutoStoresPerPhoton / perPhoton : 1.0;
+}
+
+std::string PhotonTracer::pilotOutOfMemoryMessage(double perPhoton, double q, uint64_t count,
+                                                  uint64_t available) {
+    char buf[160];
+    std::snprintf(buf, sizeof buf, "%.1f volume photons stored per photon (%.1f collisions, kept with "
+                  "probability %.3g)", perPhoton * q, perPhoton, q);
+    const uint64_t expected = uint64_t(double(count) * perPhoton * q);
+    return std::string("photon pass: the pilot photons found ") + buf + ", so " +
+           std::to_string(count) + " photons would store about " + std::to_string(expected) + " and need " +
+           formatBytes(memoryForPhotons(expected)) + ", more than the " + formatBytes(available) +
+           " left within " + memoryLimitText() + "; lower --photons, set render.photon_store_probability "
+           "lower, or raise --max-memory";
 }
 
 std::string PhotonTracer::outOfMemoryMessage(uint64_t stored, uint64_t traced, uint64_t count,

@@ -47,7 +47,8 @@
 // when a free flight gives up (media/free_flight.h). In a dense, barely absorbing medium a photon
 // still scatters ~τ² times (up to max_bounces), storing a photon each time: the stored photons
 // are counted as they are made, and the pass stops with vdbp::Error(kExitOutOfMemory) once they
-// would outgrow the memory left in the budget (core/memory.h). A SIGINT/SIGTERM stops it at the
+// would outgrow the memory left in the budget (core/memory.h); with "auto", a pass the pilot
+// shows would need well over the budget (kPilotRefusalFactor) is refused before it starts. A SIGINT/SIGTERM stops it at the
 // next photon or free flight.
 #pragma once
 
@@ -138,10 +139,18 @@ private:
     void traceOne(uint64_t index, uint64_t count, uint64_t seed, Media::Accessor &acc,
                   std::vector<Photon> *out, SurfacePhotonLists &surface, double storeQ,
                   uint64_t *countOnly = nullptr) const;
-    /// "auto": q from a pilot of the first photons (see the file comment).
-    double autoStoreProbability(uint64_t count, uint64_t seed) const;
+    /// "auto": q from a pilot of the first photons (see the file comment); `perPhoton` gets the
+    /// pilot's volume stores per photon before thinning (0 without a pilot).
+    double autoStoreProbability(uint64_t count, uint64_t seed, double &perPhoton) const;
     /// A stored photon; `key` seeds the rounding dither of its power (photon.h).
     Photon makePhoton(const Vec3 &pos, const Vec3 &dir, const RGB &power, uint64_t key) const;
+    /// The pass is refused before it starts when the pilot's stores per photon, thinned, put the
+    /// map at more than this many times what the budget leaves (the pilot's estimate varies by
+    /// ~±20% in dense media: a pass near the budget runs, and stops if it outgrows it).
+    static constexpr double kPilotRefusalFactor = 1.5;
+    /// The one-line error for a pass the pilot shows would outgrow the budget.
+    static std::string pilotOutOfMemoryMessage(double perPhoton, double q, uint64_t count,
+                                               uint64_t available);
     /// The one-line error for a pass stopped by the memory budget.
     static std::string outOfMemoryMessage(uint64_t stored, uint64_t traced, uint64_t count,
                                           uint64_t available, int maxBounces);

@@ -367,6 +367,28 @@ TEST(Stress, PhotonMapOutgrowingTheBudgetIsRefused) {
     }
 }
 
+TEST(Stress, PhotonMapThePilotShowsOverTheBudgetIsRefusedBeforeThePass) {
+    // With "auto" thinning the pilot measures ~1e5 collisions a photon and keeps ~8 of them:
+    // 1M photons would store ~8M (~300 MiB), far over the 32 MiB left, so the pass is refused
+    // before it traces a photon of its own (the budget check before pass 1 assumes one stored
+    // photon an emitted one and lets it through).
+    TempDir dir;
+    SceneDesc d = denseWhiteScene(dir);
+    d.render.photons = 1000000;
+    const MemoryLimitScope limit(residentMemoryBytes() + (uint64_t(32) << 20));
+    try {
+        const TestRenderer r(d);
+        ADD_FAILURE() << "the photon pass was not refused";
+    } catch (const Error &e) {
+        EXPECT_EQ(e.code(), kExitOutOfMemory) << e.what();
+        const std::string msg = e.what();
+        EXPECT_NE(msg.find("photon pass: the pilot photons found "), std::string::npos) << msg;
+        EXPECT_NE(msg.find("1000000 photons would store about "), std::string::npos) << msg;
+        EXPECT_NE(msg.find("--max-memory"), std::string::npos) << msg;
+        EXPECT_EQ(msg.find('\n'), std::string::npos) << msg;
+    }
+}
+
 TEST(Stress, PhotonMapMemoryMatchesTheEstimate) {
     // PhotonTracer::kBytesPerStoredPhoton must not underestimate the peak of the pass and the
     // map built from it. Measured in a fresh process (this test alone, Release): 995000 stored
