@@ -347,24 +347,34 @@ TEST(Stress, DenseWhiteMediumIsBounded) {
     renderChecked(d, "dense white medium, light outside");
 }
 
+namespace {
+/// Runs `d`'s photon pass with 32 MiB left in the budget; the one-line message of the refusal
+/// (exit code 6), or "" when the pass was not refused.
+std::string photonPassRefusal(const SceneDesc &d) {
+    const MemoryLimitScope limit(residentMemoryBytes() + (uint64_t(32) << 20));
+    try {
+        const TestRenderer r(d);
+    } catch (const Error &e) {
+        const std::string msg = e.what();
+        EXPECT_EQ(e.code(), kExitOutOfMemory) << msg;
+        EXPECT_EQ(msg.find('\n'), std::string::npos) << msg;
+        EXPECT_NE(msg.find("--max-memory"), std::string::npos) << msg;
+        return msg;
+    }
+    return "";
+}
+}  // namespace
+
 TEST(Stress, PhotonMapOutgrowingTheBudgetIsRefused) {
     // 2000 photons of 1e5 scatterings each would store 2e8 photons (15 GiB): the pass stops once
     // the stored photons would need more than the memory left, with exit code 6.
     TempDir dir;
     SceneDesc d = denseWhiteScene(dir);
     d.render.photons = 2000;
-    d.render.photonStoreProbability = 1.0;  // every collision stored ("auto" would keep ~8 a photon)
-    const MemoryLimitScope limit(residentMemoryBytes() + (uint64_t(32) << 20));
-    try {
-        const TestRenderer r(d);
-        ADD_FAILURE() << "the photon pass was not stopped";
-    } catch (const Error &e) {
-        EXPECT_EQ(e.code(), kExitOutOfMemory) << e.what();
-        const std::string msg = e.what();
-        EXPECT_NE(msg.find("photon pass"), std::string::npos) << msg;
-        EXPECT_NE(msg.find("--max-memory"), std::string::npos) << msg;
-        EXPECT_EQ(msg.find('\n'), std::string::npos) << msg;
-    }
+    d.render.photonStoreProbability = 1.0;  // every collision stored, no pilot ("auto" keeps ~8 a photon)
+    const std::string msg = photonPassRefusal(d);
+    EXPECT_NE(msg.find("photon pass: "), std::string::npos) << msg;
+    EXPECT_NE(msg.find(" photons stored after "), std::string::npos) << msg;
 }
 
 TEST(Stress, PhotonMapThePilotShowsOverTheBudgetIsRefusedBeforeThePass) {
@@ -375,18 +385,9 @@ TEST(Stress, PhotonMapThePilotShowsOverTheBudgetIsRefusedBeforeThePass) {
     TempDir dir;
     SceneDesc d = denseWhiteScene(dir);
     d.render.photons = 1000000;
-    const MemoryLimitScope limit(residentMemoryBytes() + (uint64_t(32) << 20));
-    try {
-        const TestRenderer r(d);
-        ADD_FAILURE() << "the photon pass was not refused";
-    } catch (const Error &e) {
-        EXPECT_EQ(e.code(), kExitOutOfMemory) << e.what();
-        const std::string msg = e.what();
-        EXPECT_NE(msg.find("photon pass: the pilot photons found "), std::string::npos) << msg;
-        EXPECT_NE(msg.find("1000000 photons would store about "), std::string::npos) << msg;
-        EXPECT_NE(msg.find("--max-memory"), std::string::npos) << msg;
-        EXPECT_EQ(msg.find('\n'), std::string::npos) << msg;
-    }
+    const std::string msg = photonPassRefusal(d);
+    EXPECT_NE(msg.find("photon pass: the pilot photons found "), std::string::npos) << msg;
+    EXPECT_NE(msg.find("1000000 photons would store about "), std::string::npos) << msg;
 }
 
 TEST(Stress, PhotonMapMemoryMatchesTheEstimate) {
