@@ -45,8 +45,8 @@ uint64_t reservedMemoryBytes();
 uint64_t availableMemoryBytes();
 
 /// What the program is doing, for the message of an allocation failure caught at the top
-/// (main's std::bad_alloc): "reading frame 3's grids", "the photon pass", ... Set by the front
-/// end between its steps, from one thread; "" = unknown.
+/// (main's std::bad_alloc): "loading the scene", "the photon pass", ... A string literal (it is
+/// kept, not copied); set by the front end between its steps, from one thread; "" = unknown.
 void setMemoryStage(const char *stage);
 /// "vdb_photon: error: out of memory during the photon pass: the system refused an allocation
 /// (resident 51.9 MiB, peak 236.0 MiB, budget the machine's memory (23.54 GiB)); lower --photons

@@ -7,10 +7,11 @@
 // `extern template` declarations below stop that; the definitions are compiled once, in
 // vdb_templates_scalar.cpp and vdb_templates_vector.cpp.
 //
-// Every target that links vdbphoton_core gets this header as a precompiled header, included
-// before anything else (CMakeLists.txt: target_precompile_headers), so the declarations precede
-// every use. Built without precompiled headers (CMAKE_DISABLE_PRECOMPILE_HEADERS=ON) each file
-// instantiates what it uses, as before: slower to compile, the same program.
+// This header is the core library's precompiled header, reused by the targets that link it
+// and included before anything else in each of their files that reaches an OpenVDB header
+// (cmake/VdbpOpenVdbPch.cmake), so the declarations precede every use. Built without
+// precompiled headers (CMAKE_DISABLE_PRECOMPILE_HEADERS=ON) each file instantiates what it
+// uses, as before: slower to compile, the same program.
 #pragma once
 
 #include <openvdb/openvdb.h>
