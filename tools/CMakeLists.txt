@@ -7,9 +7,8 @@
 
 # The generator needs OpenVDB only, so it builds even when the renderer's library does not.
 add_executable(vdb_photon_make_samples make_samples.cpp)
-# vdbphoton_core for OpenVDB's grid classes compiled once (src/io/vdb_templates.h)
-target_link_libraries(vdb_photon_make_samples PRIVATE vdbphoton_core OpenVDB::openvdb TBB::tbb)
-vdbp_openvdb_pch(vdb_photon_make_samples)
+# (So it compiles OpenVDB's grid classes itself, without the core's src/io/vdb_templates.h: ~25 s.)
+target_link_libraries(vdb_photon_make_samples PRIVATE OpenVDB::openvdb TBB::tbb)
 
 add_custom_target(samples
   COMMAND vdb_photon_make_samples ${PROJECT_SOURCE_DIR}/vdb_samples
