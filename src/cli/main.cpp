@@ -6,6 +6,7 @@
 #include "core/error.h"
 #include "core/log.h"
 #include "core/memory.h"
+#include "io/read_sandbox.h"
 #include "scene/scene_desc.h"
 
 #include <CLI/CLI.hpp>
@@ -74,6 +75,7 @@ void addRenderOptions(CLI::App &cmd, vdbp::RenderOptions &o) {
 }  // namespace
 
 int main(int argc, char **argv) {
+    vdbp::stopIdleLibraryThreads();  // before any thread of ours: see read_sandbox.h
     CLI::App app{"vdb_photon: volume photon mapping (Jensen & Christensen 1998) for OpenVDB smoke and fire"};
     app.footer(kExitCodes);
     app.require_subcommand(0, 1);

@@ -6,6 +6,8 @@
 
 #include <tbb/global_control.h>
 
+#include <dirent.h>
+#include <dlfcn.h>
 #include <fcntl.h>
 #include <poll.h>
 #include <signal.h>
@@ -218,11 +220,32 @@ std::string firstInformativeLine(const std::string &text) {
     return "";
 }
 
+/// True when this process has exactly one thread (counted in /proc/self/task; false when that
+/// cannot be read). Only this thread could start another, so the answer holds until it does.
+bool isSingleThreaded() {
+    DIR *dir = ::opendir("/proc/self/task");
+    if (!dir) return false;
+    int threads = 0;
+    while (const struct dirent *e = ::readdir(dir))
+        if (e->d_name[0] != '.') ++threads;
+    ::closedir(dir);
+    return threads == 1;
+}
+
 double secondsSince(std::chrono::steady_clock::time_point t) {
     return std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count();
 }
 
 }  // namespace
+
+void stopIdleLibraryThreads() {
+    // log4cplus::shutdownThreadPool() (log4cplus 2.0) resets the default context's pool, joining
+    // its threads, idle at this point. The pool serves only appenders configured with
+    // AsyncAppend, which nothing in this program configures (OpenVDB logs synchronously).
+    using Fn = void (*)();
+    if (auto fn = reinterpret_cast<Fn>(::dlsym(RTLD_DEFAULT, "_ZN9log4cplus18shutdownThreadPoolEv")))
+        fn();
+}
 
 bool sandboxChildRequest(std::vector<std::string> &request) {
     const char *text = std::getenv(kEnvRequest);
@@ -292,13 +315,16 @@ SandboxOutcome runSandboxed(const std::function<std::string()> &work, const Sand
         ::close(resultPipe[1]);
         throw Error(kExitRenderFailure, std::string("cannot create a pipe: ") + std::strerror(e));
     }
-    // Under ASan the child's resident memory is watched instead of RLIMIT_AS; it starts out
-    // sharing this process's pages, so the limit counts from what this process holds now.
-    const uint64_t residentBase =
-        builtWithAddressSanitizer() && execRequest.empty() ? statmBytes("self", 1) : 0;
     // Exec mode: the environment of the new image, built before fork() (only async-signal-safe
-    // calls may follow it in the child of a multi-threaded process).
-    const bool execMode = !execRequest.empty();
+    // calls may follow it in the child of a multi-threaded process). A process with one thread
+    // forks without exec: no other thread can hold a lock the child would need, and the child
+    // is spared loading the program's libraries again (~35 ms, most of it libopenvdb's
+    // relocations: a preview's read cost twice vdb_render's start-up).
+    const bool execMode = !execRequest.empty() && !isSingleThreaded();
+    // Under ASan the child's resident memory is watched instead of RLIMIT_AS; a forked child
+    // starts out sharing this process's pages, so its limit counts from what this process holds.
+    const uint64_t residentBase =
+        builtWithAddressSanitizer() && !execMode ? statmBytes("self", 1) : 0;
     std::vector<std::string> envText;
     std::vector<char *> envp;
     if (execMode) {
@@ -384,6 +410,8 @@ SandboxOutcome runSandboxed(const std::function<std::string()> &work, const Sand
     while (::waitpid(pid, &status, 0) < 0 && errno == EINTR) {
     }
     out.stderrHead = firstInformativeLine(errText);
+    out.execd = execMode;
+    out.seconds = secondsSince(start);
 
     // Step 3: what happened.
     using S = SandboxOutcome::Status;

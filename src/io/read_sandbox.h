@@ -41,6 +41,8 @@ struct SandboxOutcome {
     int signal = 0;             ///< Crashed / Interrupted / OutOfMemory: the signal, else 0
     int exitStatus = 0;         ///< Crashed without a signal: the exit status
     std::string stderrHead;     ///< the first line of what the child wrote to stderr, one line
+    bool execd = false;         ///< the child exec'd this program afresh (else: forked only)
+    double seconds = 0.0;       ///< wall time from the fork to the child's end
 };
 
 /// @brief Runs @p work in a forked child and reports how it went.
@@ -57,14 +59,24 @@ struct SandboxOutcome {
 /// here, OpenVDB's readers and this project's own code. The caller must make sure no other thread
 /// holds a lock that @p work needs (vdb_reader.cpp serialises forks against its own reads).
 ///
-/// With a non-empty @p execRequest the child does not run @p work but execs this program afresh
-/// (/proc/self/exe) with the request in its environment; a constructor of the program (see
-/// vdb_reader.cpp) sees sandboxChildRequest() and calls runSandboxChild() before main. The file
-/// readers always use it: a plain forked child of a multi-threaded process can deadlock on a lock
-/// another thread held at the fork (seen with ASan's allocator and, once in CI, in Release).
+/// With a non-empty @p execRequest, in a process that has more than one thread, the child does
+/// not run @p work but execs this program afresh (/proc/self/exe) with the request in its
+/// environment; a constructor of the program (see vdb_reader.cpp) sees sandboxChildRequest() and
+/// calls runSandboxChild() before main. The file readers always pass one: a plain forked child
+/// of a multi-threaded process can deadlock on a lock another thread held at the fork (seen with
+/// ASan's allocator and, once in CI, in Release). A process with one thread (a render's first
+/// read, before any worker thread exists) forks and runs @p work, which must then do what the
+/// request asks: the exec costs ~35 ms of library loading.
 /// @throw vdbp::Error(kExitRenderFailure) when the pipe or the child cannot be created.
 SandboxOutcome runSandboxed(const std::function<std::string()> &work, const SandboxLimits &limits,
                             const std::vector<std::string> &execRequest = {});
+
+/// Stops the idle worker threads a linked library starts before main and never needs here
+/// (log4cplus, through libopenvdb, starts a pool of 4 for asynchronous appenders, which OpenVDB's
+/// synchronous logging does not use), so that a program's first sandboxed read finds it with
+/// one thread and forks without exec. Looked up with dlsym: a no-op where the library is absent.
+/// Call it at the start of main, before any other thread is started.
+void stopIdleLibraryThreads();
 
 /// In a child exec'd by runSandboxed(): true, with the request it was given.
 bool sandboxChildRequest(std::vector<std::string> &request);

@@ -2,6 +2,7 @@
 #include "io/vdb_reader.h"
 
 #include "core/error.h"
+#include "core/log.h"
 #include "io/grid_info_wire.h"
 #include "io/read_sandbox.h"
 #include "io/vdb_file_check.h"
@@ -416,8 +417,28 @@ std::string gibText(uint64_t bytes) {
     return buf;
 }
 
-/// Runs @p request ("info FILE", "stored FILE GRID...", or "scalar FILE GRID KEY AS_FOG") for @p file in a sandbox
-/// child exec'd afresh (runSandboxed; sandboxChildEntry() below does the work); returns its
+/// What a sandbox child does for @p request: the read, and the payload to report.
+std::string sandboxWork(const std::vector<std::string> &request) {
+    initializeOpenVdb();
+    if (request.size() == 2 && request[0] == "info")
+        return encodeGridInfos(readGridInfoDirect(request[1]));
+    // "scalar FILE AS_FOG (GRID KEY)...": each grid in turn, the first failure reported.
+    if (request.size() >= 5 && request.size() % 2 == 1 && request[0] == "scalar") {
+        for (size_t i = 3; i + 1 < request.size(); i += 2)
+            readScalarGridDirect(request[1], request[i], request[i + 1], /*fixValues=*/false,
+                                 /*levelSetAsFog=*/request[2] == "levelset-as-fog");
+        return std::string();
+    }
+    if (request.size() >= 2 && request[0] == "stored") {
+        const std::vector<std::string> names(request.begin() + 2, request.end());
+        readGridsAsStoredDirect(request[1], names);
+        return std::string();
+    }
+    throw Error(kExitRenderFailure, "unknown sandbox request");
+}
+
+/// Runs @p request ("info FILE", "stored FILE GRID...", or "scalar FILE AS_FOG (GRID KEY)...") for @p file in a sandbox
+/// child, forked or exec'd afresh (runSandboxed; sandboxWork() does the work); returns its
 /// payload when it succeeded, else throws the one-line error for what happened. @p what names
 /// the grid(s) ("grid 'density'").
 std::string readInSandbox(const std::string &file, const std::string &what,
@@ -425,12 +446,14 @@ std::string readInSandbox(const std::string &file, const std::string &what,
     const uint64_t bytes = checkFile(file);  // cheap refusals need no child
     std::string budget;
     const SandboxLimits limits = limitsFor(vdbReadPolicy(), bytes, budget);
-    const SandboxOutcome r = runSandboxed([] { return std::string(); }, limits, request);
+    const SandboxOutcome r = runSandboxed([&] { return sandboxWork(request); }, limits, request);
     const std::string prefix = what.empty() ? std::string() : what + ": ";
     const std::string corrupt = prefix + "corrupt VDB file (the OpenVDB reader ";
     using S = SandboxOutcome::Status;
     switch (r.status) {
     case S::Ok:
+        verbose(file, ": ", what.empty() ? "" : what + " ", "checked in a reader process (",
+                r.execd ? "started afresh" : "forked", ", ", int(r.seconds * 1000.0 + 0.5), " ms)");
         return r.payload;
     case S::Error:  // the child's vdbp::Error names the file; anything else gets it here
         throw Error(ExitCode(r.code), r.message.rfind(file + ": ", 0) == 0
@@ -471,22 +494,7 @@ std::string readInSandbox(const std::string &file, const std::string &what,
 __attribute__((constructor)) void sandboxChildEntry() {
     std::vector<std::string> request;
     if (!sandboxChildRequest(request)) return;
-    runSandboxChild([&]() -> std::string {
-        initializeOpenVdb();
-        if (request.size() == 2 && request[0] == "info")
-            return encodeGridInfos(readGridInfoDirect(request[1]));
-        if (request.size() == 5 && request[0] == "scalar") {
-            readScalarGridDirect(request[1], request[2], request[3], /*fixValues=*/false,
-                                 /*levelSetAsFog=*/request[4] == "levelset-as-fog");
-            return std::string();
-        }
-        if (request.size() >= 2 && request[0] == "stored") {
-            const std::vector<std::string> names(request.begin() + 2, request.end());
-            readGridsAsStoredDirect(request[1], names);
-            return std::string();
-        }
-        throw Error(kExitRenderFailure, "unknown sandbox request");
-    });
+    runSandboxChild([&] { return sandboxWork(request); });
 }
 
 }  // namespace
@@ -518,15 +526,31 @@ std::vector<GridInfo> readGridInfo(const std::string &file) {
 
 ScalarGrid readScalarGrid(const std::string &file, const std::string &gridName,
                           const std::string &keyPath) {
+    return readScalarGrids(file, {{gridName, keyPath}}).front();
+}
+
+std::vector<ScalarGrid> readScalarGrids(const std::string &file,
+                                        const std::vector<ScalarGridRequest> &grids) {
     initializeOpenVdb();
     const VdbReadPolicy policy = vdbReadPolicy();
     const bool asFog = policy.levelSetAsFog;
-    if (!inSandboxChild() && policy.sandbox)
-        readInSandbox(file, "grid '" + gridName + "'",
-                      {"scalar", file, gridName, keyPath, asFog ? "levelset-as-fog" : ""});
+    if (!inSandboxChild() && policy.sandbox && !grids.empty()) {
+        std::vector<std::string> request = {"scalar", file, asFog ? "levelset-as-fog" : ""};
+        std::string what = grids.size() == 1 ? "grid " : "grids ";
+        for (size_t i = 0; i < grids.size(); ++i) {
+            request.push_back(grids[i].name);
+            request.push_back(grids[i].keyPath);
+            what += (i == 0 ? "'" : i + 1 == grids.size() ? " and '" : ", '") + grids[i].name + "'";
+        }
+        readInSandbox(file, what, request);
+    }
     std::shared_lock<std::shared_mutex> lock(forkGuard(), std::defer_lock);
     if (!inSandboxChild()) lock.lock();
-    return readScalarGridDirect(file, gridName, keyPath, /*fixValues=*/true, asFog);
+    std::vector<ScalarGrid> out;
+    out.reserve(grids.size());
+    for (const ScalarGridRequest &g : grids)
+        out.push_back(readScalarGridDirect(file, g.name, g.keyPath, /*fixValues=*/true, asFog));
+    return out;
 }
 
 StoredGrids readGridsAsStored(const std::string &file, const std::vector<std::string> &names) {

@@ -105,6 +105,18 @@ struct ScalarGrid {
 ScalarGrid readScalarGrid(const std::string &file, const std::string &gridName,
                           const std::string &keyPath);
 
+/// @brief One grid for readScalarGrids(): its name and the scene key that named it.
+struct ScalarGridRequest {
+    std::string name, keyPath;
+};
+
+/// @brief readScalarGrid() for several grids of one file, in the order given, with one sandbox
+/// child for all of them (a child costs a fork, or ~35 ms of library loading once the process
+/// has threads). Errors as readScalarGrid(): a grid that is missing or of the wrong type is
+/// named; a crash, time-out or memory limit in the child names every grid asked for.
+std::vector<ScalarGrid> readScalarGrids(const std::string &file,
+                                        const std::vector<ScalarGridRequest> &grids);
+
 /// @brief Name, value type and class of one grid, from the file's metadata alone.
 struct GridHeader {
     std::string name;       ///< as stored ("" for an unnamed grid)

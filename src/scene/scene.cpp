@@ -12,15 +12,22 @@ std::unique_ptr<Scene> Scene::load(const SceneDesc &desc, const Mat3 &xyzToRende
     // Volumes: read only the grids the scene names.
     std::vector<std::unique_ptr<GridMedium>> volumes;
     for (const VolumeDesc &v : desc.volumes) {
-        ScalarGrid density = readScalarGrid(v.file, v.densityGrid, v.keyPath + ".density_grid");
+        // One read of the file for all of the volume's grids (one sandbox child).
+        const bool withEmission = v.emission.mode != EmissionDesc::Mode::None;
+        const bool withMask = withEmission && !v.emission.densityMask.empty();
+        std::vector<ScalarGridRequest> wanted = {{v.densityGrid, v.keyPath + ".density_grid"}};
+        if (withEmission) wanted.push_back({v.emission.grid, v.keyPath + ".emission.grid"});
+        if (withMask) wanted.push_back({v.emission.densityMask, v.keyPath + ".emission.density_mask"});
+        std::vector<ScalarGrid> grids = readScalarGrids(v.file, wanted);
+        const ScalarGrid &density = grids[0];
         if (density.invalidValues)
             warn(v.file, ": grid '", v.densityGrid, "': ", density.invalidValues,
                  " NaN, infinite or negative values read as 0");
         verbose("read ", v.file, ": grid '", v.densityGrid, "' (", density.grid->activeVoxelCount(),
                 " active voxels)");
         openvdb::FloatGrid::Ptr emission;
-        if (v.emission.mode != EmissionDesc::Mode::None) {
-            ScalarGrid e = readScalarGrid(v.file, v.emission.grid, v.keyPath + ".emission.grid");
+        if (withEmission) {
+            const ScalarGrid &e = grids[1];
             if (e.invalidValues)
                 warn(v.file, ": grid '", v.emission.grid, "': ", e.invalidValues,
                      " NaN, infinite or negative values read as 0");
@@ -29,10 +36,9 @@ std::unique_ptr<Scene> Scene::load(const SceneDesc &desc, const Mat3 &xyzToRende
             emission = e.grid;
         }
         openvdb::FloatGrid::Ptr mask;
-        if (emission && !v.emission.densityMask.empty()) {
-            ScalarGrid m = readScalarGrid(v.file, v.emission.densityMask, v.keyPath + ".emission.density_mask");
+        if (withMask) {
             verbose("read ", v.file, ": grid '", v.emission.densityMask, "' (density mask)");
-            mask = m.grid;
+            mask = grids[2].grid;
         }
         if (density.grid->activeVoxelCount() == 0)
             warn(v.file, ": grid '", v.densityGrid, "' is empty");

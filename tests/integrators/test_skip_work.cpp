@@ -226,3 +226,32 @@ TEST(SkipWorkCli, ReadsOnlyTheGridsTheSceneNames) {
     EXPECT_EQ(text.find("'vel'"), std::string::npos) << text;
     EXPECT_NE(text.find("pass 2 work:"), std::string::npos) << text;
 }
+
+// The read sandbox's child costs a fork, not a fresh start of the program (~35 ms of library
+// loading, twice vdb_render's whole start-up): the first read comes before any worker thread
+// exists (main stops log4cplus's idle pool), and a volume's grids share one child.
+TEST(SkipWorkCli, ReadsAVolumesGridsInOneForkedReaderProcess) {
+    TempDir dir;
+    const std::string vdb = dir.file("fire.vdb");
+    writeVdb(vdb, {makeCubeGrid("density", kN, kVoxel, 1.0f), makeCubeGrid("temperature", kN, kVoxel, 2.0f)});
+    const std::string scene = dir.file("scene.json");
+    std::ofstream(scene) << R"({"camera": {"position": [0, 0, 3], "look_at": [0, 0, 0], "fov": 30,
+        "resolution": [4, 4]}, "volumes": [{"file": "fire.vdb", "sigma_s": 1,
+        "emission": {"grid": "temperature", "mode": "color", "color": [1, 0.5, 0.1]}}],
+        "lights": [{"type": "directional", "direction": [0, -1, 0]}],
+        "render": {"spp": 1, "integrator": "single"}})";
+    const std::string log = dir.file("log.txt");
+    const std::string cmd = "env -u VDBP_NO_SANDBOX " + std::string(VDBP_BINARY) + " render " + scene +
+                            " -o " + dir.file("out.exr") + " -v 2> " + log;
+    ASSERT_EQ(std::system(cmd.c_str()), 0);
+    std::stringstream ss;
+    ss << std::ifstream(log).rdbuf();
+    const std::string text = ss.str();
+    const std::string checked = "checked in a reader process";
+    const size_t first = text.find(checked);
+    EXPECT_NE(text.find("grids 'density' and 'temperature' " + checked + " (forked, "), std::string::npos)
+        << text;
+    EXPECT_EQ(text.find(checked, first + checked.size()), std::string::npos)
+        << "more than one reader process:\n" << text;
+    EXPECT_NE(text.find("grid 'temperature' ("), std::string::npos) << text;
+}
