@@ -15,6 +15,11 @@ tools/bench_error.py builds its smoke_a50) it renders two variants:
            vdb_render are timed here, interleaved, several times; both images are compared with
            the matched path reference.
 
+Ours also runs the matched scene at 1 spp with coarser marching (steps of 2 and 4 voxels, no
+halving: the documented render.step and render.max_subdivisions), the way vdb_render's own steps
+trade error for time; the target's comparison at equal error takes the cheapest of our runs whose
+relMSE is at most vdb_render's (--no-coarse leaves them out).
+
 Every run is one process (wall time, CPU time = user + system from os.wait4); the machine is
 shared, so each timed configuration runs --repeat times, interleaved with the others, and the
 summary gives the minimum and the median. The time ratio is ours / vdb_render's. Errors:
@@ -173,10 +178,12 @@ def translate(tools, scene_path, work, name, res):
 # Runs
 # ---------------------------------------------------------------------------------------------
 
-def ours_single_cmd(tools, scene, res, exr, spp, step=None):
+def ours_single_cmd(tools, scene, res, exr, spp, step=None, subdivisions=None):
     cmd = be.ours_cmd(tools, scene, res, exr, "single", spp, seed=1)
     if step is not None:
         cmd += ["--set", "render.step=%g" % step]
+    if subdivisions is not None:
+        cmd += ["--set", "render.max_subdivisions=%d" % subdivisions]
     return cmd
 
 
@@ -342,8 +349,8 @@ def summarise(scenes, rows, meta, target=1.5):
                          % (variant, label, ratios[0], ratios[1], ratios[2], ratios[3],
                             rs[0]["relmse"], vdb[0]["relmse"],
                             "" if variant == "matched" else " (ours with sun + sky)"))
-        # The target: the cheapest default single run of the matched scene whose relMSE is at
-        # most vdb_render's (equal or lower error), by median wall and median CPU time.
+        # The target: the cheapest single run of the matched scene (default or coarser steps)
+        # whose relMSE is at most vdb_render's (equal or lower error), by median CPU time.
         better = [g for k, g in groups.items() if k[0] == "matched" and k[1] == "single"
                   and "sandbox" not in k[2] and g[0]["relmse"] <= vdb[0]["relmse"]]
         if better:
@@ -364,7 +371,8 @@ def summarise(scenes, rows, meta, target=1.5):
         # CPU time ~ a + b*spp).
         fine = groups.get(("matched", "vdb_render", "fine"))
         runs = sorted((g for k, g in groups.items() if k[0] == "matched" and k[1] == "single"
-                       and "sandbox" not in k[2]), key=lambda g: g[0]["spp"])
+                       and "sandbox" not in k[2] and "step" not in k[2]),
+                      key=lambda g: g[0]["spp"])
         noise = m["noise"].get("matched", 0.0)
         if fine and len(runs) >= 2 and fine[0]["relmse"] > noise:
             (r1, r2) = runs[0], runs[1]
@@ -411,12 +419,15 @@ def main():
     ap.add_argument("--spp", default="", help="spp of the timed single runs [full 1,4; ci 1]")
     ap.add_argument("--ref-spp", type=int, default=0, help="reference spp [full 1024, ci 64]")
     ap.add_argument("--vdb-render", default="", help="vdb_render binary [PATH]")
+    ap.add_argument("--no-coarse", action="store_true",
+                    help="skip the 1-spp runs at steps of 2 and 4 voxels without halving")
     args = ap.parse_args()
     ci = args.config == "ci"
     repeat = args.repeat or (1 if ci else 5)
     spps = [int(s) for s in args.spp.split(",")] if args.spp else ([1] if ci else [1, 4])
     ref_spp = args.ref_spp or (64 if ci else 1024)
     agree_spp = [] if ci else [16, 64]  # untimed, for the agreement check only
+    coarse = [] if ci or args.no_coarse else [(2.0, 0), (4.0, 0)]  # (step voxels, subdivisions)
 
     vdb_render = args.vdb_render or shutil.which("vdb_render")
     if not vdb_render or not os.access(vdb_render, os.X_OK):
@@ -474,6 +485,13 @@ def main():
                                  spp, 1.0))
             timed.append(run("full", "single", "spp=%d" % spp,
                              lambda exr, s=spp: ours_single_cmd(tools, scene, res, exr, s), spp, 1.0))
+        # Coarser marching at 1 spp (documented scene keys, no new code path): larger steps
+        # and no halving trade some of our accuracy for time, the way vdb_render's steps do.
+        for step, sub in (coarse if tr else []):
+            timed.append(run("matched", "single", "spp=1 step=%g sub=%d" % (step, sub),
+                             lambda exr, st=step, sb=sub: ours_single_cmd(tools, tr["scene"], res,
+                                                                          exr, 1, st, sb),
+                             1, step))
         if tr and not ci:
             # For information: without the VDB read sandbox (a child process that reads the
             # file first, io/read_sandbox.h), the start-up cost vdb_render does not have.
