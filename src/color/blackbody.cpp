@@ -4,6 +4,9 @@
 #include "color/cie1931_cmf.h"
 #include "core/error.h"
 
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+
 #include <array>
 #include <cmath>
 
@@ -66,11 +69,16 @@ BlackbodyTable::BlackbodyTable(const Options &options) : options_(options) {
     options_.cutoffK = std::max(options_.cutoffK, kMinK);
     const size_t n = size_t(std::ceil((kMaxK - options_.cutoffK) / kStepK)) + 2;
     table_.resize(n);
-    for (size_t i = 0; i < n; ++i) {
-        const RGB xyz = blackbodyXyz(options_.cutoffK + double(i) * kStepK);
-        table_[i].rgb = max(options_.xyzToRgb * (xyz / xyz.g), RGB(0.0));
-        table_[i].logY = std::log(xyz.g);
-    }
+    // ~8000 entries of 471 wavelengths: ~30 ms of expm1 on one core, a fire scene's largest
+    // serial cost before its first ray. Each entry is independent, so the threads give the
+    // same table bit for bit.
+    tbb::parallel_for(tbb::blocked_range<size_t>(0, n, 256), [&](const tbb::blocked_range<size_t> &r) {
+        for (size_t i = r.begin(); i != r.end(); ++i) {
+            const RGB xyz = blackbodyXyz(options_.cutoffK + double(i) * kStepK);
+            table_[i].rgb = max(options_.xyzToRgb * (xyz / xyz.g), RGB(0.0));
+            table_[i].logY = std::log(xyz.g);
+        }
+    });
 }
 
 RGB BlackbodyTable::evaluate(double kelvin) const {
