@@ -1,6 +1,6 @@
 #include "media/dense_copy.h"
 
-#include <openvdb/tools/Interpolation.h>
+#include "media/trilinear.h"
 
 #include <cmath>
 #include <limits>
@@ -36,11 +36,11 @@ std::unique_ptr<DenseCopy> DenseCopy::build(const openvdb::FloatGrid &grid, uint
     return d;
 }
 
-bool DenseCopy::sample(const Vec3 &idx, float &out) const {
-    // The same floor, fractions, eight values and interpolation as BoxSampler::sample on the
-    // tree (grid_medium.cpp sampleTrilinear), so the result is bit for bit the tree's.
-    // Range first (also rules out NaN and values an int64 cannot hold), then std::floor's exact
-    // value by truncation (std::floor itself is a library call without SSE4.1).
+bool DenseCopy::sample(const Vec3 &idx, double &out) const {
+    // The same floor, fractions, eight values and interpolation as sampleTree() on the tree, so
+    // the result is bit for bit the tree's. Range first (also rules out NaN and values an int64
+    // cannot hold), then std::floor's exact value by truncation (std::floor itself is a library
+    // call without SSE4.1).
     if (!(idx[0] >= lo_[0] && idx[0] < hi_[0] + 1.0 && idx[1] >= lo_[1] && idx[1] < hi_[1] + 1.0 &&
           idx[2] >= lo_[2] && idx[2] < hi_[2] + 1.0))
         return false;
@@ -54,10 +54,9 @@ bool DenseCopy::sample(const Vec3 &idx, float &out) const {
     const size_t o = size_t(int64_t(fx) - m.x()) * xs + size_t(int64_t(fy) - m.y()) * ys +
                      size_t(int64_t(fz) - m.z());
     const float *v = dense_.data() + o;
-    float data[2][2][2] = {{{v[0], v[1]}, {v[ys], v[ys + 1]}},
-                           {{v[xs], v[xs + 1]}, {v[xs + ys], v[xs + ys + 1]}}};
-    const openvdb::Vec3R uvw = idx - openvdb::Vec3R(fx, fy, fz);
-    out = openvdb::tools::BoxSampler::trilinearInterpolation(data, uvw);
+    const float c[2][2][2] = {{{v[0], v[1]}, {v[ys], v[ys + 1]}},
+                              {{v[xs], v[xs + 1]}, {v[xs + ys], v[xs + ys + 1]}}};
+    out = trilinear(c, idx[0] - fx, idx[1] - fy, idx[2] - fz);
     return true;
 }
 

@@ -12,9 +12,8 @@
 // to the memory of a render node (a Blender smoke frame: 62k active voxels in a box of 0.5M), so
 // GridMedium keeps a dense copy (openvdb::tools::Dense, filled by tools::copyToDense) of every
 // grid whose box fits the limits above and reads the eight values from it. The values and the
-// interpolation (BoxSampler::trilinearInterpolation, in the same order) are the tree's, so
-// every image is bit for bit the same with or without the copy; a stencil outside the box
-// falls back to the tree.
+// interpolation (media/trilinear.h) are the tree lookup's, so every image is bit for bit the
+// same with or without the copy; a stencil outside the box falls back to the tree.
 #pragma once
 
 #include "core/math.h"
@@ -37,7 +36,7 @@ public:
 
     /// Trilinear value at index-space position `idx` into `out`; false (out untouched) when the
     /// 2×2×2 stencil is not inside the copy.
-    bool sample(const Vec3 &idx, float &out) const;
+    bool sample(const Vec3 &idx, double &out) const;
 
     uint64_t bytes() const { return uint64_t(dense_.valueCount()) * sizeof(float); }
     const openvdb::CoordBBox &box() const { return dense_.bbox(); }

@@ -40,10 +40,12 @@ enum class FlightEnd {
 };
 
 namespace detail {
-/// The walk behind sampleFreeFlight() and residualTransmittance(): per non-empty majorant cell,
+/// The walk behind sampleFreeFlight() and transmittance(): per non-empty majorant cell,
 /// `onCell(t0, t1, control) -> bool` first (false stops), then tentative collisions at rate
-/// σ̄ − control, each given to `cb(t, mp, rate, control) -> bool`. The control is the cell's
-/// minorant when kResidual, else 0.
+/// σ̄ − control, each given to `cb(t, mp, rate, control) -> bool`. When kResidual (ratio
+/// tracking) the control is the cell's minorant and `mp` is σ_t alone (an RGB: the lookup skips
+/// the phase mixture and emission it does not need); else the control is 0 and `mp` the whole
+/// MediumPoint.
 template <bool kResidual, class OnCell, class Callback>
 FlightEnd walkFlight(const Media &media, Media::Accessor &acc, const Ray &ray, double tMin,
                      double tMax, Rng &rng, bool withEmission, OnCell &&onCell, Callback &&cb) {
@@ -74,8 +76,12 @@ FlightEnd walkFlight(const Media &media, Media::Accessor &acc, const Ray &ray, d
             if (++inCell > kMaxTentativePerCell || ++total > kMaxTentativeCollisions)
                 return FlightEnd::GaveUp;
             if (total % 4096 == 0 && cancelled()) return FlightEnd::GaveUp;
-            const MediumPoint mp = media.sample(ray.at(t), acc, withEmission);
-            if (!cb(t, mp, rate, control)) return FlightEnd::Stopped;
+            if constexpr (kResidual) {
+                if (!cb(t, media.sigmaT(ray.at(t), acc), rate, control)) return FlightEnd::Stopped;
+            } else {
+                const MediumPoint mp = media.sample(ray.at(t), acc, withEmission);
+                if (!cb(t, mp, rate, control)) return FlightEnd::Stopped;
+            }
         }
     }
     return FlightEnd::Reached;
@@ -112,8 +118,7 @@ inline RGB transmittance(const Media &media, Media::Accessor &acc, const Ray &ra
         if (control > 0) T *= std::exp(-control * (t1 - t0));
         return roulette();
     };
-    const auto ratio = [&](double, const MediumPoint &mp, double rate, double control) {
-        const RGB st = mp.sigmaT();
+    const auto ratio = [&](double, const RGB &st, double rate, double control) {
         T *= RGB(1.0 - (st.r - control) / rate, 1.0 - (st.g - control) / rate,
                  1.0 - (st.b - control) / rate);
         return roulette();

@@ -3,6 +3,7 @@
 #include "color/blackbody.h"
 #include "core/error.h"
 #include "core/memory.h"
+#include "media/trilinear.h"
 
 #include <openvdb/tools/Interpolation.h>
 
@@ -98,31 +99,6 @@ Box3 GridMedium::worldBoxOfIndexBox(const Affine &indexToWorld, const openvdb::C
     return w;
 }
 
-namespace {
-/// openvdb::tools::BoxSampler::sample with a fast path: where the 2×2×2 stencil lies inside one
-/// 8³ leaf (7 of 8 positions on each axis, (7/8)³ ≈ 67% of lookups), one leaf probe and eight
-/// reads from its buffer instead of eight accessor probes; where no leaf holds the stencil, the
-/// tile (or background) value shared by the whole 8³ block. The same eight values and
-/// BoxSampler's own interpolation, so the result is bit for bit BoxSampler's.
-float sampleTrilinear(openvdb::FloatGrid::ConstAccessor &acc, const Vec3 &idx) {
-    using openvdb::tools::BoxSampler;
-    const openvdb::Vec3i i = openvdb::tools::local_util::floorVec3(idx);
-    const openvdb::Coord ijk(i.x(), i.y(), i.z());
-    constexpr int kMask = int(openvdb::FloatTree::LeafNodeType::DIM) - 1;
-    if ((ijk.x() & kMask) == kMask || (ijk.y() & kMask) == kMask || (ijk.z() & kMask) == kMask)
-        return BoxSampler::sample(acc, idx);
-    const auto *leaf = acc.probeConstLeaf(ijk);
-    if (!leaf) return acc.getValue(ijk);
-    using Leaf = openvdb::FloatTree::LeafNodeType;
-    const float *v = leaf->buffer().data();
-    const openvdb::Index o = Leaf::coordToOffset(ijk);
-    constexpr openvdb::Index dx = 1u << (2 * Leaf::LOG2DIM), dy = 1u << Leaf::LOG2DIM, dz = 1;
-    float data[2][2][2] = {{{v[o], v[o + dz]}, {v[o + dy], v[o + dy + dz]}},
-                           {{v[o + dx], v[o + dx + dz]}, {v[o + dx + dy], v[o + dx + dy + dz]}}};
-    const openvdb::Vec3R uvw = idx - openvdb::Vec3R(i.x(), i.y(), i.z());
-    return BoxSampler::trilinearInterpolation(data, uvw);
-}
-}  // namespace
 
 GridMedium::Accessor GridMedium::accessor() const {
     Accessor a{density_->getConstAccessor(), std::nullopt, std::nullopt};
@@ -133,9 +109,9 @@ GridMedium::Accessor GridMedium::accessor() const {
 
 double GridMedium::density(const Vec3 &pWorld, Accessor &acc) const {
     const Vec3 idx = worldToIndex_.apply(pWorld);
-    float v;
-    if (!denseDensity_ || !denseDensity_->sample(idx, v)) v = sampleTrilinear(acc.density, idx);
-    return double(v) * densityScale_;
+    double v;
+    if (!denseDensity_ || !denseDensity_->sample(idx, v)) v = sampleTree(acc.density, idx);
+    return v * densityScale_;
 }
 
 double GridMedium::minDensityIn(const Box3 &world, Accessor &acc, long maxVoxels) const {
@@ -172,9 +148,8 @@ double GridMedium::minDensityIn(const Box3 &world, Accessor &acc, long maxVoxels
 RGB GridMedium::emittedRadiance(const Vec3 &pWorld, Accessor &acc) const {
     if (!emission_) return RGB(0.0);
     const Vec3 idx = emissionWorldToIndex_.apply(pWorld);
-    float e;
-    if (!denseEmission_ || !denseEmission_->sample(idx, e)) e = sampleTrilinear(*acc.emission, idx);
-    const double v = double(e);
+    double v;
+    if (!denseEmission_ || !denseEmission_->sample(idx, v)) v = sampleTree(*acc.emission, idx);
     if (!(v > 0)) return RGB(0.0);
     if (emissionDesc_.mode == EmissionDesc::Mode::Color)
         return emissionDesc_.color * (emissionDesc_.scale * v);
@@ -187,9 +162,9 @@ RGB GridMedium::emissionSource(const Vec3 &pWorld, double density, Accessor &acc
     double d = density;
     if (mask_) {
         const Vec3 idx = maskWorldToIndex_.apply(pWorld);
-        float mv;
-        if (!denseMask_ || !denseMask_->sample(idx, mv)) mv = sampleTrilinear(*acc.mask, idx);
-        d = double(mv) * densityScale_;
+        double mv;
+        if (!denseMask_ || !denseMask_->sample(idx, mv)) mv = sampleTree(*acc.mask, idx);
+        d = mv * densityScale_;
     }
     if (!(d > 0)) return RGB(0.0);
     return sigmaA_ * d * emittedRadiance(pWorld, acc);

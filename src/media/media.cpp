@@ -72,4 +72,18 @@ MediumPoint Media::sample(const Vec3 &p, Accessor &acc, bool withEmission) const
     return mp;
 }
 
+RGB Media::sigmaT(const Vec3 &p, Accessor &acc) const {
+    RGB sigmaA(0.0), sigmaS(0.0);
+    for (size_t i = 0; i < volumes_.size(); ++i) {
+        const GridMedium &v = *volumes_[i];
+        if (!v.bounds().contains(p)) continue;
+        const double d = v.density(p, acc.perVolume[i]);
+        ++acc.counts.densityLookups;
+        if (!(d > 0)) continue;
+        sigmaA += v.sigmaA() * d;
+        sigmaS += v.sigmaS() * d;
+    }
+    return sigmaA + sigmaS;
+}
+
 }  // namespace vdbp

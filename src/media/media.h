@@ -37,6 +37,9 @@ public:
     Accessor accessor() const;
     /// Coefficients at p; emission is only looked up when `withEmission`.
     MediumPoint sample(const Vec3 &p, Accessor &acc, bool withEmission = true) const;
+    /// σ_t at p alone, bit for bit sample(p).sigmaT() (the same sums in the same order), for
+    /// ratio tracking, which needs nothing else.
+    RGB sigmaT(const Vec3 &p, Accessor &acc) const;
 
     bool empty() const { return volumes_.empty() || bounds_.empty(); }
     const Box3 &bounds() const { return bounds_; }

@@ -1,8 +1,9 @@
-// The dense copy GridMedium's lookups read (media/dense_copy.h): bit for bit OpenVDB's
-// BoxSampler on the tree wherever it answers, no answer outside its box, and refused over its
-// budget.
+// The dense copy GridMedium's lookups read (media/dense_copy.h): bit for bit the tree lookup
+// (media/trilinear.h) wherever it answers, no answer outside its box, and refused over its
+// budget; and the tree lookup within a float rounding of OpenVDB's BoxSampler.
 #include "core/rng.h"
 #include "media/dense_copy.h"
+#include "media/trilinear.h"
 
 #include <gtest/gtest.h>
 
@@ -10,6 +11,7 @@
 
 #include <cmath>
 #include <cstring>
+#include <limits>
 
 using namespace vdbp;
 
@@ -29,7 +31,7 @@ openvdb::FloatGrid::Ptr testGrid(float background) {
     return grid;
 }
 
-bool sameBits(float a, float b) { return std::memcmp(&a, &b, sizeof a) == 0; }
+bool sameBits(double a, double b) { return std::memcmp(&a, &b, sizeof a) == 0; }
 
 }  // namespace
 
@@ -45,14 +47,18 @@ TEST(DenseCopy, BitForBitTheTreesTrilinearLookupInsideItsBox) {
             // Over the box and a margin around it, and exactly on voxel centres now and then.
             Vec3 idx(-18 + 44 * rng.uniform(), -10 + 28 * rng.uniform(), -26 + 36 * rng.uniform());
             if (n % 7 == 0) idx = Vec3(std::round(idx[0]), std::round(idx[1]), std::round(idx[2]));
-            float v = -1;
-            const float tree = openvdb::tools::BoxSampler::sample(acc, idx);
+            double v = -1;
+            const double tree = sampleTree(acc, idx);
+            // BoxSampler rounds each of its three levels of lerps to float: within a few float
+            // roundings (2^-24 ≈ 6e-8) of the stencil's values, which are at most 2.5 here.
+            const double box = openvdb::tools::BoxSampler::sample(acc, idx);
+            ASSERT_NEAR(tree, box, 4 * 6e-8 * 2.5) << idx;
             if (copy->sample(idx, v)) {
                 ++inside;
                 ASSERT_TRUE(sameBits(v, tree)) << idx << ": copy " << v << ", tree " << tree;
             } else {
                 ++outside;
-                EXPECT_EQ(v, -1.0f) << "no answer leaves the value alone";
+                EXPECT_EQ(v, -1.0) << "no answer leaves the value alone";
                 // Only where the stencil leaves the box.
                 const openvdb::CoordBBox &b = copy->box();
                 bool out = false;
@@ -72,7 +78,7 @@ TEST(DenseCopy, NoAnswerForNaNOrHugePositions) {
     const auto grid = testGrid(0.0f);
     const auto copy = DenseCopy::build(*grid, DenseCopy::kMaxBytes);
     ASSERT_NE(copy, nullptr);
-    float v = 0;
+    double v = 0;
     EXPECT_FALSE(copy->sample(Vec3(std::nan(""), 0, -10), v));
     EXPECT_FALSE(copy->sample(Vec3(1e300, 0, -10), v));
     EXPECT_FALSE(copy->sample(Vec3(-1e19, 0, -10), v));
@@ -96,4 +102,30 @@ TEST(DenseCopy, NoneForAnEmptyGridOrOverItsBudget) {
     sparse->tree().setValue(openvdb::Coord(-2000000000, -2000000000, -2000000000), 1.0f);
     sparse->tree().setValue(openvdb::Coord(2000000000, 2000000000, 2000000000), 1.0f);
     EXPECT_EQ(DenseCopy::build(*sparse, UINT64_MAX), nullptr);
+}
+
+TEST(Trilinear, ExactOnAConstantStencilAndNeverOutsideItsValues) {
+    // The majorant grid bounds the eight values of each stencil, and residual ratio tracking
+    // takes a constant cell in closed form: a lookup must never exceed the stencil's maximum,
+    // and must return a constant stencil's value exactly.
+    Rng rng(5, 6);
+    for (int n = 0; n < 100000; ++n) {
+        float c[2][2][2];
+        float lo = std::numeric_limits<float>::max(), hi = -lo;
+        const float k = float(std::exp(40.0 * rng.uniform() - 20.0));
+        for (auto &a : c)
+            for (auto &b : a)
+                for (float &x : b) {
+                    x = n % 5 == 0 ? k : float(rng.uniform()) * k;
+                    lo = std::min(lo, x);
+                    hi = std::max(hi, x);
+                }
+        const double u = rng.uniform(), v = rng.uniform(), w = n % 3 ? rng.uniform() : 1.0;
+        const double t = trilinear(c, u, v, w);
+        ASSERT_GE(t, double(lo)) << n;
+        ASSERT_LE(t, double(hi)) << n;
+        if (n % 5 == 0) {
+            ASSERT_EQ(t, double(k)) << n;
+        }
+    }
 }
