@@ -129,6 +129,13 @@ def photon_sweep(config):
     # The final gather's far ends lit by the photon map alone (render.final_gather_direct).
     for extra in ({}, {"spp": 4}, {"spp": 8}, {"photons": 500000, "spp": 4}):
         runs.append(dict(PHOTON_BASE, direct_by_photons=True, **extra))
+    # The sky through the photon map (render.environment_direct "photons": no phase-sampled
+    # shadow ray towards it per step); measured 3x less relMSE x CPU time on the sky-lit cloud
+    # and smoke at 200k-1M photons (docs/performance.md, session 8).
+    for extra in ({"spp": 1}, {}, {"spp": 4}, {"photons": 500000}, {"photons": 500000, "spp": 4},
+                  {"photons": 1000000, "spp": 4}, {"photons": 2000000, "spp": 8},
+                  {"photons": 500000, "direct_by_photons": True}):
+        runs.append(dict(PHOTON_BASE, env_by_photons=True, **extra))
     return runs
 
 
@@ -286,6 +293,9 @@ def measure_ours(tools, work, name, scene, res, ref, method, params, repeat=1):
         if params.get("direct_by_photons"):
             cmd += ["--set", 'render.final_gather_direct="photons"']
             label += " fg-direct=photons"
+        if params.get("env_by_photons"):
+            cmd += ["--set", 'render.environment_direct="photons"']
+            label += " env=photons"
     else:
         cmd = ours_cmd(tools, scene, res, exr, "path", params["spp"])
         label = "spp=%d" % params["spp"]
