@@ -130,8 +130,9 @@ def photon_sweep(config):
     for extra in ({}, {"spp": 4}, {"spp": 8}, {"photons": 500000, "spp": 4}):
         runs.append(dict(PHOTON_BASE, direct_by_photons=True, **extra))
     # The sky through the photon map (render.environment_direct "photons": no phase-sampled
-    # shadow ray towards it per step); measured 3x less relMSE x CPU time on the sky-lit cloud
-    # and smoke at 200k-1M photons (docs/performance.md, session 8).
+    # shadow ray towards it per step; what "auto" picks with a sun and >= 1e5 photons);
+    # measured 2-3x less relMSE x CPU time on the sky-lit cloud and smoke at 200k-2M photons
+    # (docs/performance.md, session 8). The other photon runs set "shadow_rays".
     for extra in ({"spp": 1}, {}, {"spp": 4}, {"photons": 500000}, {"photons": 500000, "spp": 4},
                   {"photons": 1000000, "spp": 4}, {"photons": 2000000, "spp": 8},
                   {"photons": 500000, "direct_by_photons": True}):
@@ -293,9 +294,13 @@ def measure_ours(tools, work, name, scene, res, ref, method, params, repeat=1):
         if params.get("direct_by_photons"):
             cmd += ["--set", 'render.final_gather_direct="photons"']
             label += " fg-direct=photons"
+        # Both ways explicitly (the default "auto" resolves by the scene and the photon count):
+        # rows without env=photons are the sky's shadow rays, as before session 8.
         if params.get("env_by_photons"):
             cmd += ["--set", 'render.environment_direct="photons"']
             label += " env=photons"
+        else:
+            cmd += ["--set", 'render.environment_direct="shadow_rays"']
     else:
         cmd = ours_cmd(tools, scene, res, exr, "path", params["spp"])
         label = "spp=%d" % params["spp"]

@@ -110,7 +110,8 @@ bool PhotonIntegrator::useFinalGather() const {
 }
 
 bool PhotonIntegrator::environmentByPhotons() const {
-    return scene_.settings.environmentByPhotons && scene_.photons && scene_.photons->size();
+    return scene_.settings.environmentByPhotonsOn(hasNonEnvironmentLight(scene_.lights)) &&
+           scene_.photons && scene_.photons->size();
 }
 
 double PhotonIntegrator::gatherSpacing(const March &m, const RGB &sigmaT) const {

@@ -10,7 +10,7 @@
 // | max_gather_radius  | double | 0       | world units, 0 = no limit                        |
 // | density_normalized_gather | bool | true | estimate × σ_s(x) / mean σ_s over the gather ball |
 // | gather_phase_order | int    | -1      | −1 exact HG in the gather; 0..3 band-limited       |
-// | environment_direct | string | shadow_rays | or "photons": the sky through the photon map |
+// | environment_direct | string | auto       | "photons": the sky through the photon map; "auto": that with another light and >= 1e5 photons, else shadow rays |
 // | shadow_rays        | int    | 1       | shadow rays per light at each step               |
 // | radiance_cache     | bool / "auto" | "auto" | photon estimates from a lattice (photons/radiance_cache.h); auto: every volume |g| ≤ 0.5 |
 // | radiance_cache_spacing | double | 0    | its spacing in median gather radii; 0: 2 final gather, 1 plain |

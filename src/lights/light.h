@@ -74,6 +74,9 @@ public:
 /// Builds the light described by `d`.
 std::unique_ptr<Light> createLight(const LightDesc &d);
 
+/// Whether any of `lights` is not an environment light (RenderSettings::environmentByPhotonsOn).
+bool hasNonEnvironmentLight(const std::vector<std::unique_ptr<Light>> &lights);
+
 /// A disk of radius `radius` perpendicular to `dir`, centred on `center` and moved back by
 /// `radius` along -dir: where directional and environment photons start.
 Ray diskPhotonRay(const Vec3 &center, double radius, const Vec3 &dir, Rng &rng);

@@ -35,4 +35,10 @@ std::unique_ptr<Light> createLight(const LightDesc &d) {
     return nullptr;
 }
 
+bool hasNonEnvironmentLight(const std::vector<std::unique_ptr<Light>> &lights) {
+    for (const auto &l : lights)
+        if (!l->isEnvironment()) return true;
+    return false;
+}
+
 }  // namespace vdbp

@@ -93,9 +93,10 @@ std::vector<Photon> Scene::tracePhotons(const RenderSettings &st, PhotonPassStat
     // The final gather's far ends read every light's first scattering from the map.
     const bool allFirst = st.finalGatherDirectByPhotons &&
                           st.finalGatherOn(media_.hasEmission(), surfaces_ != nullptr);
+    const bool envByPhotons = st.environmentByPhotonsOn(hasNonEnvironmentLight(lights_));
     for (const auto &l : lights_) {
         lights.push_back(l.get());
-        storeFirst.push_back(allFirst || (st.environmentByPhotons && l->isEnvironment()));
+        storeFirst.push_back(allFirst || (envByPhotons && l->isEnvironment()));
     }
     PhotonTracer tracer(media_, lights, emitter(), st.maxBounces, storeFirst);
     tracer.setStoreProbability(st.photonStoreProbability.value_or(0.0));  // 0: "auto"

@@ -42,7 +42,7 @@ public:
     Vec3 photonOrigin() const { return vdbp::photonOrigin(media_.bounds()); }
     /// Pass 1: traces st.photons photons and stores them (without the index: see PhotonMap).
     /// Lights that pass 2 leaves to the photons (the environment when
-    /// st.environmentByPhotons) have their photons stored from the first scattering.
+    /// st.environmentByPhotonsOn()) have their photons stored from the first scattering.
     /// Photons stored on diffuse surfaces go to `surfacePhotons` (dropped when null).
     std::vector<Photon> tracePhotons(const RenderSettings &st, PhotonPassStats &stats,
                                      const std::function<void(uint64_t, uint64_t)> &progress,

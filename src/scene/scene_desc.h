@@ -100,7 +100,19 @@ struct RenderSettings {
     bool densityNormalizedGather = true; ///< scale estimates by σ_s(x)/mean σ_s over the ball
     /// Photon integrator: environment light through the photon map (its photons stored from
     /// the first scattering) instead of a shadow ray per step. render.environment_direct.
-    bool environmentByPhotons = false;
+    /// nullopt ("auto"): see environmentByPhotonsOn().
+    std::optional<bool> environmentByPhotons;
+    /// "auto" takes the environment through the map when another light is there (the sky is
+    /// fill light) and at least this many photons are emitted; measured 2-3x less relMSE x
+    /// time on the sun-and-sky lit cloud and Blender smoke at 2e5-2e6 photons. A sky-only
+    /// albedo-1 medium (the white furnace at optical depth 4: per-pixel spread 0.979-1.020
+    /// against 0.985-1.014) and 1e4 photons (mean +1.8%) are better with shadow rays
+    /// (docs/performance.md, session 8).
+    static constexpr long long kEnvironmentByPhotonsMinPhotons = 100000;
+    bool environmentByPhotonsOn(bool hasOtherLight) const {
+        return environmentByPhotons.value_or(hasOtherLight &&
+                                             photons >= kEnvironmentByPhotonsMinPhotons);
+    }
     int surfaceGatherK = 64;     ///< photons per estimate of the surface global photon map
     int causticGatherK = 32;     ///< photons per estimate of the surface caustic photon map
     int gatherPhaseOrder = -1;   ///< −1 exact HG in the gather; 0..3 band-limited (less noise)

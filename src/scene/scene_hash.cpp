@@ -4,6 +4,7 @@
 
 #include <zlib.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <fstream>
 #include <map>
@@ -116,7 +117,12 @@ std::string photonSceneHash(const SceneDesc &desc, const std::string &extra) {
     d.key("photons") << r.photons;
     d.key("seed") << (long long)r.seed;
     d.key("max_bounces") << (long long)r.maxBounces;
-    d.key("environment_by_photons") << (long long)r.environmentByPhotons;
+    // The resolved choice (what the map holds), so that "auto" and the explicit value it
+    // resolves to share their maps.
+    const bool otherLight = std::any_of(desc.lights.begin(), desc.lights.end(), [](const LightDesc &l) {
+        return l.type != LightDesc::Type::Environment;
+    });
+    d.key("environment_by_photons") << (long long)r.environmentByPhotonsOn(otherLight);
     // What decides whether first scatterings are stored ("auto" resolves from the volumes above).
     d.key("first_scatterings") << autoBool(r.finalGather) << ','
                                << (long long)r.finalGatherDirectByPhotons;

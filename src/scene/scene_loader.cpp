@@ -420,8 +420,9 @@ RenderSettings parseRender(ParamDict d) {
     r.gatherK = d.getInt("gather_k", r.gatherK, R::atLeast(1));
     r.maxGatherRadius = d.getDouble("max_gather_radius", r.maxGatherRadius, R::atLeast(0));
     r.densityNormalizedGather = d.getBool("density_normalized_gather", r.densityNormalizedGather);
-    r.environmentByPhotons =
-        d.getEnum("environment_direct", "shadow_rays", {"shadow_rays", "photons"}) == "photons";
+    const std::string envDirect =
+        d.getEnum("environment_direct", "auto", {"auto", "shadow_rays", "photons"});
+    if (envDirect != "auto") r.environmentByPhotons = envDirect == "photons";
     r.surfaceGatherK = d.getInt("surface_gather_k", r.surfaceGatherK, R::atLeast(1));
     r.causticGatherK = d.getInt("caustic_gather_k", r.causticGatherK, R::atLeast(1));
     r.gatherPhaseOrder = d.getInt("gather_phase_order", r.gatherPhaseOrder, ParamRange::closed(-1, 3));
