@@ -26,6 +26,10 @@
 // cells, 4³ majorant blocks; 2026-12-15): stored 702, 2744, 10522, 41964; relMSE (raw) 0.0114,
 // 0.00202, 0.00141, 0.00084; mean 1.061, 1.017, 1.019, 1.007; slope −0.31 — another
 // realisation of the same frozen errors, which is why the bound on the slope is loose.
+// Since environment_direct "auto" (session 8; this scene has a sun, so from 1e5 photons the sky
+// comes from the map): 160000 photons stored 53024, relMSE (raw) 0.00073, mean 1.004; the three
+// smaller sizes are unchanged (shadow rays); slope −0.32. With the map's sky at every size (tried
+// as a default, not kept) 10000 photons read mean 1.018 and the final gather's check failed.
 // These are the plain gather's (final_gather false: the photon map read at the gather point,
 // whose kernel bias is what shrinks with N). The default final gather reads it one scattering
 // further back, so the kernel's bias reaches the image only after two scatterings: at 1e4
