@@ -2,7 +2,7 @@
 #include "cli/commands.h"
 
 #include "core/error.h"
-#include "io/vdb_reader.h"
+#include "io/grid_summary.h"
 
 #include <iostream>
 

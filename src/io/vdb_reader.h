@@ -13,7 +13,6 @@
 #include <openvdb/openvdb.h>
 
 #include <cstdint>
-#include <iosfwd>
 #include <string>
 #include <vector>
 
@@ -139,12 +138,6 @@ struct StoredGrids {
 /// headers and all the grids at once, then this process reads them.
 /// @throw vdbp::Error(kExitBadInput) naming the file (and grid) as readScalarGrid().
 StoredGrids readGridsAsStored(const std::string &file, const std::vector<std::string> &names);
-
-/// @brief Prints the `vdb_photon info FILE.vdb` table: one row per grid with name, type, class,
-/// voxel size, active voxels, memory, value range, active bounding box in index and world space.
-/// Empty grids show "empty" instead of a box.
-/// @throw vdbp::Error(kExitBadInput) as readGridInfo().
-void printVdbInfo(const std::string &file, std::ostream &out);
 
 /// Calls openvdb::initialize() exactly once, whatever the number of threads asking.
 void initializeOpenVdb();

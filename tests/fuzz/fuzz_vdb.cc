@@ -14,6 +14,7 @@
 // Run: `make fuzz` (see docs/robustness.md).
 #include "core/error.h"
 #include "film/image.h"
+#include "io/grid_summary.h"
 #include "io/vdb_reader.h"
 #include "scene/quicklook.h"
 #include "scene/scene.h"

@@ -1,6 +1,7 @@
 // Tests for io/vdb_reader: synthetic files for each error path, then the real caches in
 // ../shared/vdb (skipped when that folder is absent, as in a fresh clone).
 #include "core/error.h"
+#include "io/grid_summary.h"
 #include "io/vdb_reader.h"
 
 #include <gtest/gtest.h>
