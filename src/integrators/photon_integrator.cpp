@@ -64,6 +64,9 @@ struct PhotonIntegrator::March {
 
 PhotonIntegrator::PhotonIntegrator(const SceneView &scene) : Integrator(scene) {
     const RenderSettings &st = scene_.settings;
+    // Resolved once: it is asked at every march step and final gather.
+    envByPhotons_ = st.environmentByPhotonsOn(hasNonEnvironmentLight(scene_.lights)) &&
+                    scene_.photons && scene_.photons->size();
     if (!scene_.photons || scene_.photons->size() == 0 || !wantsRadianceCache(st, scene_.media)) return;
     RadianceCache::Params p;
     p.k = st.gatherK;
@@ -107,11 +110,6 @@ bool PhotonIntegrator::useFinalGather() const {
     // photons in the map (the fireball sample, 200k photons, 2 spp: relMSE 1.0e-2 final-gathered,
     // 1.5e-3 plain).
     return scene_.settings.finalGatherOn(scene_.media.hasEmission(), scene_.surfaces != nullptr);
-}
-
-bool PhotonIntegrator::environmentByPhotons() const {
-    return scene_.settings.environmentByPhotonsOn(hasNonEnvironmentLight(scene_.lights)) &&
-           scene_.photons && scene_.photons->size();
 }
 
 double PhotonIntegrator::gatherSpacing(const March &m, const RGB &sigmaT) const {

@@ -112,8 +112,9 @@ private:
     RGB finalGather(March &m, const Vec3 &x, const PhaseMix &phase) const;
     /// render.final_gather, "auto" resolved: on unless the media emit; never with surfaces.
     bool useFinalGather() const;
-    /// Environment light left to the photon map (no shadow rays towards it).
-    bool environmentByPhotons() const;
+    /// Environment light left to the photon map (no shadow rays towards it): render.
+    /// environment_direct resolved, and a photon map to leave it to.
+    bool environmentByPhotons() const { return envByPhotons_; }
     double densityRatio(const Vec3 &x, double r, const RGB &sigmaS, Media::Accessor &acc) const;
     /// The photon estimate at x towards dOut (σ_s·∫p·L_in; × the density ratio when
     /// density-normalised): from the radiance cache where it covers x, else the k-NN estimate.
@@ -122,6 +123,7 @@ private:
                        ThreadState &ts, double &r) const;
 
     std::unique_ptr<RadianceCache> cache_;
+    bool envByPhotons_ = false;
 };
 
 }  // namespace vdbp
