@@ -17,8 +17,8 @@ bool DirectionalLight::sampleLi(const Vec3 &, const Vec3 &, const PhaseMix &, Rn
     return !E_.isBlack();
 }
 
-PhotonEmission DirectionalLight::emitPhoton(Rng &rng) const {
-    return {diskPhotonRay(center_, radius_, dir_, rng), power()};
+PhotonEmission DirectionalLight::emitPhotonAt(const EmissionSample &s) const {
+    return {diskPhotonRay(center_, radius_, dir_, s.u[0], s.u[1]), power()};
 }
 
 }  // namespace vdbp

@@ -22,10 +22,9 @@ bool EnvironmentLight::sampleLi(const Vec3 &, const Vec3 &dOut, const PhaseMix &
     return !L_.isBlack();
 }
 
-PhotonEmission EnvironmentLight::emitPhoton(Rng &rng) const {
-    const double u1 = rng.uniform(), u2 = rng.uniform();
-    const Vec3 dir = uniformSphere(u1, u2);
-    return {diskPhotonRay(center_, radius_, dir, rng), power()};
+PhotonEmission EnvironmentLight::emitPhotonAt(const EmissionSample &s) const {
+    const Vec3 dir = uniformSphere(s.u[0], s.u[1]);
+    return {diskPhotonRay(center_, radius_, dir, s.u[2], s.u[3]), power()};
 }
 
 }  // namespace vdbp

@@ -30,6 +30,13 @@ struct PhotonEmission {
     RGB power;
 };
 
+/// @brief The uniforms in [0, 1) a light turns into one photon: the first pair places it (a point
+/// on the light, or its direction for a point light), the second aims it; lights that need fewer
+/// use the first ones. Pass 1 takes them from a low-discrepancy sequence (photons/emission_sequence.h).
+struct EmissionSample {
+    double u[4];
+};
+
 class Light {
 public:
     virtual ~Light() = default;
@@ -42,7 +49,14 @@ public:
                           LiSample &s) const = 0;
     /// Total emitted power towards the scene bounds, W (RGB).
     virtual RGB power() const = 0;
-    virtual PhotonEmission emitPhoton(Rng &rng) const = 0;
+    /// One photon from the uniforms `s`.
+    virtual PhotonEmission emitPhotonAt(const EmissionSample &s) const = 0;
+    /// One photon from four draws of `rng`.
+    PhotonEmission emitPhoton(Rng &rng) const {
+        EmissionSample s;
+        for (double &u : s.u) u = rng.uniform();
+        return emitPhotonAt(s);
+    }
     /// Camera rays: radiance seen along `ray` if it hits the light before tMax (quad lights).
     virtual bool intersect(const Ray &ray, double tMax, double &t, RGB &L) const {
         (void)ray; (void)tMax; (void)t; (void)L;
@@ -78,8 +92,9 @@ std::unique_ptr<Light> createLight(const LightDesc &d);
 bool hasNonEnvironmentLight(const std::vector<std::unique_ptr<Light>> &lights);
 
 /// A disk of radius `radius` perpendicular to `dir`, centred on `center` and moved back by
-/// `radius` along -dir: where directional and environment photons start.
-Ray diskPhotonRay(const Vec3 &center, double radius, const Vec3 &dir, Rng &rng);
+/// `radius` along -dir: where directional and environment photons start, at the point (u1, u2)
+/// of the unit square mapped to the disk.
+Ray diskPhotonRay(const Vec3 &center, double radius, const Vec3 &dir, double u1, double u2);
 /// Uniform direction on the sphere.
 Vec3 uniformSphere(double u1, double u2);
 

@@ -15,11 +15,11 @@ Vec3 uniformSphere(double u1, double u2) {
     return {r * std::cos(phi), r * std::sin(phi), z};
 }
 
-Ray diskPhotonRay(const Vec3 &center, double radius, const Vec3 &dir, Rng &rng) {
+Ray diskPhotonRay(const Vec3 &center, double radius, const Vec3 &dir, double u1, double u2) {
     Vec3 s, t;
     coordinateSystem(dir, s, t);
-    const double r = radius * std::sqrt(rng.uniform());
-    const double phi = 2.0 * kPi * rng.uniform();
+    const double r = radius * std::sqrt(u1);
+    const double phi = 2.0 * kPi * u2;
     const Vec3 o = center + s * (r * std::cos(phi)) + t * (r * std::sin(phi)) - dir * (radius * 1.001);
     return {o, dir};
 }

@@ -13,9 +13,8 @@ bool PointLight::sampleLi(const Vec3 &p, const Vec3 &, const PhaseMix &, Rng &, 
     return !I_.isBlack();
 }
 
-PhotonEmission PointLight::emitPhoton(Rng &rng) const {
-    const double u1 = rng.uniform(), u2 = rng.uniform();
-    return {{pos_, uniformSphere(u1, u2)}, power()};
+PhotonEmission PointLight::emitPhotonAt(const EmissionSample &s) const {
+    return {{pos_, uniformSphere(s.u[0], s.u[1])}, power()};
 }
 
 }  // namespace vdbp

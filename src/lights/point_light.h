@@ -16,7 +16,7 @@ public:
     bool sampleLi(const Vec3 &p, const Vec3 &dOut, const PhaseMix &phase, Rng &rng,
                   LiSample &s) const override;
     RGB power() const override { return I_ * (4.0 * kPi); }
-    PhotonEmission emitPhoton(Rng &rng) const override;
+    PhotonEmission emitPhotonAt(const EmissionSample &s) const override;
     const char *typeName() const override { return "point"; }
 
 private:

@@ -23,10 +23,10 @@ bool QuadLight::sampleLi(const Vec3 &p, const Vec3 &, const PhaseMix &, Rng &rng
     return !L_.isBlack();
 }
 
-PhotonEmission QuadLight::emitPhoton(Rng &rng) const {
-    const Vec3 o = corner_ + eu_ * rng.uniform() + ev_ * rng.uniform();
+PhotonEmission QuadLight::emitPhotonAt(const EmissionSample &s) const {
+    const Vec3 o = corner_ + eu_ * s.u[0] + ev_ * s.u[1];
     // Cosine-weighted hemisphere about the normal: weight = L·A·π.
-    const double u1 = rng.uniform(), u2 = rng.uniform();
+    const double u1 = s.u[2], u2 = s.u[3];
     const Vec3 dir = directionAround(n_, std::sqrt(u1), u2);
     return {{o, dir}, power()};
 }

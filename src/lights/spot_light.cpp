@@ -32,9 +32,9 @@ bool SpotLight::sampleLi(const Vec3 &p, const Vec3 &, const PhaseMix &, Rng &, L
     return f > 0 && !I_.isBlack();
 }
 
-PhotonEmission SpotLight::emitPhoton(Rng &rng) const {
+PhotonEmission SpotLight::emitPhotonAt(const EmissionSample &s) const {
     // Uniform in the cone out to cosEnd; weight = I(θ) / pdf.
-    const double u1 = rng.uniform(), u2 = rng.uniform();
+    const double u1 = s.u[0], u2 = s.u[1];
     const double cosT = 1.0 - u1 * (1.0 - cosEnd_);
     const double pdf = 1.0 / (2.0 * kPi * (1.0 - cosEnd_));
     const Vec3 dir = directionAround(axis_, cosT, u2);

@@ -13,6 +13,7 @@
 #include <atomic>
 #include <chrono>
 #include <cstdio>
+#include <memory>
 
 namespace vdbp {
 
@@ -60,19 +61,26 @@ Photon PhotonTracer::makePhoton(const Vec3 &pos, const Vec3 &dir, const RGB &pow
     return p;
 }
 
-void PhotonTracer::traceOne(uint64_t index, uint64_t count, uint64_t seed, Media::Accessor &acc,
-                            std::vector<Photon> *out, SurfacePhotonLists &surface, double storeQ,
-                            uint64_t *countOnly) const {
+void PhotonTracer::traceOne(uint64_t index, uint64_t count, uint64_t seed, EmissionSequence *sequence,
+                            Media::Accessor &acc, std::vector<Photon> *out, SurfacePhotonLists &surface,
+                            double storeQ, uint64_t *countOnly) const {
     Rng rng(seed, 0x9407'0000'0000ULL + index);
+    // The source, then where on it and towards where: point `index` of the sequence, or draws.
+    double u[EmissionSequence::kDims];
+    if (sequence) sequence->point(index, u);
+    else
+        for (double &v : u) v = rng.uniform();
+    EmissionSample es;
+    std::copy(u + 1, u + EmissionSequence::kDims, es.u);
     // Choose a source in proportion to its power.
-    const double x = rng.uniform() * totalWeight_;
+    const double x = u[0] * totalWeight_;
     size_t src = size_t(std::upper_bound(sourceCdf_.begin(), sourceCdf_.end(), x) - sourceCdf_.begin());
     src = std::min(src, sourceCdf_.size() - 1);
     const double pSrc = (sourceCdf_[src] - (src ? sourceCdf_[src - 1] : 0.0)) / totalWeight_;
     if (!(pSrc > 0)) return;
     const bool fromVolume = src >= lights_.size();
     const bool storeFirst = fromVolume || storeFirst_[src];
-    const PhotonEmission em = fromVolume ? emitter_->emitPhoton(rng, acc) : lights_[src]->emitPhoton(rng);
+    const PhotonEmission em = fromVolume ? emitter_->emitPhoton(es, rng, acc) : lights_[src]->emitPhotonAt(es);
     RGB beta = em.power / (pSrc * double(count));
     if (!beta.isFinite() || beta.isBlack()) return;
     const double beta0 = beta.maxComponent();
@@ -170,6 +178,7 @@ std::vector<Photon> PhotonTracer::trace(uint64_t count, uint64_t seed, PhotonPas
     std::atomic<bool> overBudget{false};
     tbb::parallel_for(tbb::blocked_range<uint64_t>(0, blocks, 1), [&](const tbb::blocked_range<uint64_t> &r) {
         Media::Accessor acc = media_.accessor();
+        std::unique_ptr<EmissionSequence> sequence(sobol_ ? new EmissionSequence(seed) : nullptr);
         for (uint64_t b = r.begin(); b != r.end(); ++b) {
             const uint64_t i0 = b * kBlock, i1 = std::min(count, i0 + kBlock);
             std::vector<Photon> &out = perBlock[b];
@@ -178,7 +187,7 @@ std::vector<Photon> PhotonTracer::trace(uint64_t count, uint64_t seed, PhotonPas
             for (uint64_t i = i0; i < i1; ++i) {
                 if (cancelled() || overBudget.load(std::memory_order_relaxed)) return;
                 const size_t before = out.size() + sout.caustic.size() + sout.global.size();
-                traceOne(i, count, seed, acc, &out, sout, storeQ);
+                traceOne(i, count, seed, sequence.get(), acc, &out, sout, storeQ);
                 traced.fetch_add(1, std::memory_order_relaxed);
                 const size_t added = out.size() + sout.caustic.size() + sout.global.size() - before;
                 if (stored.fetch_add(added) + added > maxStored) overBudget.store(true);
@@ -229,11 +238,12 @@ double PhotonTracer::autoStoreProbability(uint64_t count, uint64_t seed, double 
         const uint64_t end = std::min(pilot, traced + kChunk);
         tbb::parallel_for(tbb::blocked_range<uint64_t>(traced, end, 8), [&](const tbb::blocked_range<uint64_t> &r) {
             Media::Accessor acc = media_.accessor();
+            std::unique_ptr<EmissionSequence> sequence(sobol_ ? new EmissionSequence(seed) : nullptr);
             SurfacePhotonLists scratch;
             uint64_t n = 0;
             for (uint64_t i = r.begin(); i != r.end(); ++i) {
                 if (cancelled()) break;
-                traceOne(i, count, seed, acc, nullptr, scratch, 1.0, &n);
+                traceOne(i, count, seed, sequence.get(), acc, nullptr, scratch, 1.0, &n);
             }
             events.fetch_add(n, std::memory_order_relaxed);
         });

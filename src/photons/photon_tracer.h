@@ -6,6 +6,7 @@
 // | max_bounces | int   | 100000  | scattering events per photon at most                   |
 // | seed        | int   | 0       | photon i uses the random stream (seed, i)              |
 // | photon_store_probability | number or "auto" | auto | (0, 1]: each volume photon is stored with this probability, its power divided by it |
+// | photon_sampler | string | "sobol" | where photons start: point i of a Sobol sequence, or "independent" (photons/emission_sequence.h) |
 //
 // Lights (and emissive volumes) emit in proportion to their power. Free flight is spectral
 // tracking on the shared majorant walk; at every real collision the photon is absorbed or
@@ -54,6 +55,7 @@
 
 #include "lights/light.h"
 #include "media/media.h"
+#include "photons/emission_sequence.h"
 #include "photons/photon.h"
 #include "photons/volume_emitter.h"
 
@@ -122,6 +124,9 @@ public:
     static constexpr uint64_t kPilotCollisions = uint64_t(1) << 22;
     /// Volume photons stored with probability `q` in (0, 1], or, for q <= 0, "auto".
     void setStoreProbability(double q) { storeProbability_ = q; }
+    /// Photons start from a Sobol sequence (the default) or from their own random streams
+    /// (photons/emission_sequence.h).
+    void setSobol(bool sobol) { sobol_ = sobol; }
 
     /// Total power of all sources (what the photons carry between them).
     RGB totalPower() const;
@@ -136,8 +141,9 @@ public:
 
 private:
     /// One photon's walk. `out` null: count its volume stores in `countOnly` instead (the pilot).
-    void traceOne(uint64_t index, uint64_t count, uint64_t seed, Media::Accessor &acc,
-                  std::vector<Photon> *out, SurfacePhotonLists &surface, double storeQ,
+    /// `sequence`: where its emission comes from (null: its random stream).
+    void traceOne(uint64_t index, uint64_t count, uint64_t seed, EmissionSequence *sequence,
+                  Media::Accessor &acc, std::vector<Photon> *out, SurfacePhotonLists &surface, double storeQ,
                   uint64_t *countOnly = nullptr) const;
     /// "auto": q from a pilot of the first photons (see the file comment); `perPhoton` gets the
     /// pilot's volume stores per photon before thinning (0 without a pilot).
@@ -166,6 +172,7 @@ private:
     std::vector<double> sourceCdf_;  ///< lights first, then the emitter
     double totalWeight_ = 0;
     double storeProbability_ = 1;  ///< <= 0: "auto"
+    bool sobol_ = true;
 };
 
 }  // namespace vdbp

@@ -38,9 +38,9 @@ VolumeEmitter::VolumeEmitter(const Media &media) : media_(&media) {
     }
 }
 
-PhotonEmission VolumeEmitter::emitPhoton(Rng &rng, Media::Accessor &acc) const {
+PhotonEmission VolumeEmitter::emitPhoton(const EmissionSample &s, Rng &rng, Media::Accessor &acc) const {
     // Pick a voxel by its weight, then a uniform point in it.
-    const double x = rng.uniform() * total_;
+    const double x = s.u[0] * total_;
     size_t i = size_t(std::upper_bound(cdf_.begin(), cdf_.end(), x) - cdf_.begin());
     i = std::min(i, cdf_.size() - 1);
     const double wi = cdf_[i] - (i ? cdf_[i - 1] : 0.0);
@@ -52,8 +52,7 @@ PhotonEmission VolumeEmitter::emitPhoton(Rng &rng, Media::Accessor &acc) const {
     // Weight = 4π σ_a Le(p) / pdf(p), pdf(p) = wi / (total · cell volume).
     const double volume = std::abs(A.determinant()) * vx.size * vx.size * vx.size;
     const RGB e = emissionOf(v, p, acc.perVolume[vx.volume]);
-    const double u1 = rng.uniform(), u2 = rng.uniform();
-    return {{p, uniformSphere(u1, u2)}, e * (4.0 * kPi * total_ * volume / wi)};
+    return {{p, uniformSphere(s.u[2], s.u[3])}, e * (4.0 * kPi * total_ * volume / wi)};
 }
 
 }  // namespace vdbp

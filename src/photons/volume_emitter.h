@@ -19,8 +19,9 @@ public:
     bool empty() const { return cdf_.empty() || !(total_ > 0); }
     /// Estimated emitted power, W (RGB), 4π ∫ σ_a Le dV.
     RGB power() const { return power_; }
-    /// `acc` must come from the same Media.
-    PhotonEmission emitPhoton(Rng &rng, Media::Accessor &acc) const;
+    /// `acc` must come from the same Media. The voxel from s.u[0], the direction from s.u[2..3],
+    /// the point in the voxel from `rng`.
+    PhotonEmission emitPhoton(const EmissionSample &s, Rng &rng, Media::Accessor &acc) const;
 
 private:
     struct Voxel {

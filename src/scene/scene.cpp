@@ -100,6 +100,7 @@ std::vector<Photon> Scene::tracePhotons(const RenderSettings &st, PhotonPassStat
     }
     PhotonTracer tracer(media_, lights, emitter(), st.maxBounces, storeFirst);
     tracer.setStoreProbability(st.photonStoreProbability.value_or(0.0));  // 0: "auto"
+    tracer.setSobol(st.photonSobol);
     if (surfaces_) {
         // Distant lights' photons start outside every bounded surface (the lights were
         // prepared with the lit bounds only, which leave the occluders out).

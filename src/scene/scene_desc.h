@@ -145,6 +145,9 @@ struct RenderSettings {
     /// it (thinning in dense media, photons/photon_tracer.h); nullopt ("auto"): 1 unless a pilot
     /// of the first photons stores more than 8 a photon. render.photon_store_probability.
     std::optional<double> photonStoreProbability;
+    /// Pass 1: where photons start, from a Sobol sequence (true, the default) or from each
+    /// photon's random stream (photons/emission_sequence.h). render.photon_sampler.
+    bool photonSobol = true;
     int threads = 0;             ///< 0 = all the process may use
     std::vector<std::string> aovs;
 };

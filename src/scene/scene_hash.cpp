@@ -128,6 +128,7 @@ std::string photonSceneHash(const SceneDesc &desc, const std::string &extra) {
                                << (long long)r.finalGatherDirectByPhotons;
     // Thinning: −1 for "auto" (resolved from the scene and the photon settings above).
     d.key("store_probability") << r.photonStoreProbability.value_or(-1.0);
+    d.key("photon_sampler") << std::string(r.photonSobol ? "sobol" : "independent");
     d.key("extra") << extra;
     return hashed(d.str());
 }

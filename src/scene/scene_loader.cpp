@@ -27,7 +27,7 @@
 //            max_gather_radius 0 (>= 0)  density_normalized_gather true  spp 16 (>= 1)  seed 0 (>= 0)  step 1.0 (> 0, voxels)
 //            adaptive_threshold 0.05 (>= 0)  max_subdivisions 3 [0,16]
 //            min_transmittance 1e-4 [0,1)  max_bounces 100000 (>= 0)  threads 0 (>= 0)  aovs []
-//            photon_store_probability "auto" | (0,1]
+//            photon_store_probability "auto" | (0,1]  photon_sampler "sobol"|"independent"
 #include "scene/scene_loader.h"
 
 #include "core/error.h"
@@ -444,6 +444,7 @@ RenderSettings parseRender(ParamDict d) {
     r.photonStoreProbability =
         d.getDoubleOrAuto("photon_store_probability", r.photonStoreProbability, R::openClosed(0, 1));
     r.threads = d.getInt("threads", r.threads, R::atLeast(0));
+    r.photonSobol = d.getEnum("photon_sampler", "sobol", {"sobol", "independent"}) == "sobol";
     r.aovs = d.getStrings("aovs", r.aovs);
     for (size_t i = 0; i < r.aovs.size(); ++i) {
         const std::string key = "aovs[" + std::to_string(i) + "]";

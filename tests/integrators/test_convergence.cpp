@@ -39,6 +39,12 @@
 // (measured with three photon-stream realisations, final against plain: 0.00052 / 0.0041,
 // 0.00063 / 0.0023, 0.00064 / 0.0019 — the plain gather's frozen error varies, the final
 // gather's does not).
+// Since render.photon_sampler "sobol" (session 9; photons/emission_sequence.h): relMSE (raw)
+// 0.00413, 0.00231, 0.00114, 0.00063; mean 1.022, 1.019, 1.012, 1.006; slope −0.251, flatter
+// because the smallest size gained most. Over seeds 0–5 (mean of e, this test's plain gather):
+// sobol 0.00542, 0.00270, 0.00131, 0.00051 (slope −0.28); independent streams 0.0109, 0.00295,
+// 0.00117, 0.00046 (−0.38): the sequence halves the error at 2500 photons and is even from
+// 10000 on, where the kernel's bias and pass 2's noise, not where photons start, set it.
 // Run time ~4 s (the reference ~0.9 s, each photon size 0.4–0.7 s).
 #include "support/test_scenes.h"
 

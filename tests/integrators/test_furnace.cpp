@@ -196,8 +196,16 @@ TEST(FurnacePlainGather, IsOneWithinFivePercent) {
 //           kept a photon (q 0.003 fixed, ~1 kept a photon: mean 1.067 … 1.135, pixels
 //           0.591 … 2.618); pass 1 3.2–3.5 CPU s (~80 µs a photon), where every collision
 //           stored would keep ~13M photons
-// Checked: finite, the mean and every pixel within bounds that hold for all four seeds with a
-// margin. The 2% of the issue is not met at these depths (docs/accuracy.md, "What is not met").
+// Since render.photon_sampler "sobol" (the default since session 9: photons start from a Sobol
+// sequence, photons/emission_sequence.h), seeds 0–3 (rms is of pixel − 1; independent streams,
+// the same runs, in brackets):
+//   τ 100, 240k photons, 128 spp (the test): mean 1.022 / 1.036 / 1.039 / 1.026 (1.052 / 1.037 /
+//           1.056 / 1.046), pixels 0.902 … 1.179 (0.907 … 1.219), rms 0.051 … 0.067 (0.066 … 0.080)
+//   τ 1000, 40k photons, 32 spp (the test): mean 0.959 / 1.040 / 1.115 / 0.993 (1.128 / 1.082 /
+//           1.155 / 1.183), pixels 0.486 … 2.372 (0.553 … 2.319), rms 0.22 … 0.33 (0.29 … 0.40)
+// Checked: finite, the mean and every pixel within bounds that hold for all four seeds of both
+// samplers with a margin (τ 1000's lower bound on the mean was 0.95 before the sequence).
+// The 2% of the issue is not met at these depths (docs/accuracy.md, "What is not met").
 namespace {
 
 /// The dense furnace (g 0, k 64, 4 shadow rays, thinning "auto"), rendered and reported.
@@ -247,7 +255,7 @@ TEST(FurnaceDense, PhotonIntegratorAtDepth1000) {
     EXPECT_TRUE(run.finite);
     if (!full) return;
     EXPECT_LT(run.stored, size_t(16 * photons));
-    EXPECT_GT(run.stats.mean, 0.95);
+    EXPECT_GT(run.stats.mean, 0.9);
     EXPECT_LT(run.stats.mean, 1.3);
     EXPECT_GT(run.stats.min, 0.4);
     EXPECT_LT(run.stats.max, 3.0);
@@ -259,7 +267,8 @@ TEST(FurnaceDense, PhotonIntegratorAtDepth1000) {
 //       --gtest_also_run_disabled_tests --gtest_filter=FurnaceDense.DISABLED_Measure
 // VDBP_FURNACE_{TAU 100, G 0, PHOTONS 20000, Q auto (a number in (0, 1] fixes it), SEED 0,
 // SPP 32, RES 8, BIN 1 (render RES·BIN at SPP and bin), K 64, SHADOW_RAYS 4, CACHE (0 or 1:
-// radiance_cache; unset: "auto"), SPACING (radiance_cache_spacing; unset: auto)}.
+// radiance_cache; unset: "auto"), SPACING (radiance_cache_spacing; unset: auto), SOBOL (1: photon_sampler
+// "sobol", the default; 0: "independent")}.
 TEST(FurnaceDense, DISABLED_Measure) {
     auto env = [](const char *name, double def) {
         const char *v = std::getenv((std::string("VDBP_FURNACE_") + name).c_str());
@@ -276,6 +285,7 @@ TEST(FurnaceDense, DISABLED_Measure) {
     if (env("Q", 0) > 0) d.render.photonStoreProbability = env("Q", 0);
     if (env("CACHE", -1) >= 0) d.render.radianceCache = env("CACHE", -1) > 0;
     if (env("SPACING", 0) > 0) d.render.radianceCacheSpacing = env("SPACING", 0);
+    d.render.photonSobol = env("SOBOL", 1) > 0;
     const auto t0 = std::chrono::steady_clock::now();
     TestRenderer r(d);
     const auto t1 = std::chrono::steady_clock::now();
