@@ -135,7 +135,13 @@ def photon_sweep(config):
     # (docs/performance.md, session 8). The other photon runs set "shadow_rays".
     for extra in ({"spp": 1}, {}, {"spp": 4}, {"photons": 500000}, {"photons": 500000, "spp": 4},
                   {"photons": 1000000, "spp": 4}, {"photons": 2000000, "spp": 8},
-                  {"photons": 500000, "direct_by_photons": True}):
+                  {"photons": 500000, "direct_by_photons": True},
+                  # The cheap end of the front (session 9: the front's cheapest point was the
+                  # 50k-photon, step-2, 1-spp run above with the sky's shadow rays, 1.45x below
+                  # Cycles on the smoke).
+                  {"photons": 50000, "gather_k": 16, "step": 2.0, "spp": 1},
+                  {"photons": 100000, "gather_k": 16, "step": 2.0, "spp": 1},
+                  {"photons": 200000, "step": 2.0, "spp": 1}):
         runs.append(dict(PHOTON_BASE, env_by_photons=True, **extra))
     return runs
 
