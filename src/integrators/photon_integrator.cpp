@@ -441,7 +441,7 @@ RadianceSample PhotonIntegrator::liWithSurfaces(const Ray &cameraRay, Rng &rng, 
         const double tLight = backgroundHit(ray, bgL, bounce > 0);
         const bool surfaceFirst = toSurface && hit.t < tLight;
         March m{ray, rng, ts, stepLen};
-            march(m, surfaceFirst ? hit.t : tLight);
+        march(m, surfaceFirst ? hit.t : tLight);
         out.direct += beta * m.direct;
         out.indirect += beta * m.indirect;
         out.emission += beta * m.emission;
