@@ -5,8 +5,8 @@
 //
 // Tolerances: path tracer, image mean within 1% (the bound; tests/integrators/
 // test_path_furnace.cpp sweeps g and optical depths 1e-3 … 1e3). Photon integrator, every pixel
-// within the case's bound: 2% (the issue's) except g = 0.9 at depth 4 (4%, see below). Each case
-// names its gather: final gather (the default, photon_integrator.h) or the plain estimate.
+// within the case's bound: 2% (the issue's), for every case. Each case names its gather: final
+// gather (the default, photon_integrator.h) or the plain estimate.
 //
 // Measured (Release, seed 0, 8×8 photon image, 4e6 photons, k = 64, 16 shadow rays per step):
 //   photon g=0    tau=0.01 final  64 spp: mean 1.000, min 0.997, max 1.003
@@ -28,8 +28,12 @@
 // g = ±0.9 cases at 1e6 photons and 512 spp (about the time the 4e6 / 128 spp runs took):
 //   photon g=-0.9 tau=1    0.990 … 1.007;  g=0.9 tau=1: 0.991 … 1.009 (per-pixel sd 0.4%)
 //   photon g=0.9  tau=4    0.982 … 1.019 (another camera seed 0.972 … 1.018; sd 0.92%, no
-//                          photon-map part left): held to 4%
+//                          photon-map part left): held to 4% until session 9
 //                          (plain 64 spp: 0.923 … 1.107)
+// Session 9 (photons from the Sobol sequence), g = 0.9 at depth 4, seeds 0–5 at 512 spp:
+// 0.978 … 1.025 (independent photon streams: 0.978 … 1.021) — camera noise at the extremes of
+// 64 pixels; at 2048 spp, seeds 0–3: 0.990 … 1.010, 0.993 … 1.013, 0.990 … 1.010, 0.983 …
+// 1.012 (7–10 s each). So the case now runs at 2048 spp and is held to the 2%.
 // What made g = 0 fit (it was 0.965 … 1.068 at depth 4 with 1e6 photons): per camera sample the
 // noise was mostly (1) the camera transmittance behind the cube's one-voxel density ramp, from a
 // single jittered σ_t sample per step — now two antithetic samples, unbiased and exact for a
@@ -71,6 +75,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
 #include <iostream>
 #include <sstream>
@@ -268,7 +273,7 @@ TEST(FurnaceDense, PhotonIntegratorAtDepth1000) {
 // VDBP_FURNACE_{TAU 100, G 0, PHOTONS 20000, Q auto (a number in (0, 1] fixes it), SEED 0,
 // SPP 32, RES 8, BIN 1 (render RES·BIN at SPP and bin), K 64, SHADOW_RAYS 4, CACHE (0 or 1:
 // radiance_cache; unset: "auto"), SPACING (radiance_cache_spacing; unset: auto), SOBOL (1: photon_sampler
-// "sobol", the default; 0: "independent")}.
+// "sobol", the default; 0: "independent"), PRINT (1: print the pixels)}.
 TEST(FurnaceDense, DISABLED_Measure) {
     auto env = [](const char *name, double def) {
         const char *v = std::getenv((std::string("VDBP_FURNACE_") + name).c_str());
@@ -300,6 +305,12 @@ TEST(FurnaceDense, DISABLED_Measure) {
             sq += (v - 1) * (v - 1);
             finite = finite && std::isfinite(v);
         }
+    if (env("PRINT", 0) > 0)
+        for (int y = 0; y < img.height; ++y) {
+            std::cout << "[ pixels   ]";
+            for (int x = 0; x < img.width; ++x) std::printf(" %6.3f", pixelValue(img, x, y));
+            std::cout << std::endl;
+        }
     std::cout << "[ furnace  ] tau " << env("TAU", 100) << " g " << env("G", 0) << " photons " << d.render.photons
               << " stored " << (r.photonMap() ? r.photonMap()->size() : 0) << " spp " << d.render.spp
               << ": mean " << s.mean << " min " << s.min << " max " << s.max << " rms(pixel - 1) "
@@ -314,5 +325,5 @@ INSTANTIATE_TEST_SUITE_P(AlbedoOne, Furnace,
                                          FurnaceCase{0.0, 4.0, false},
                                          FurnaceCase{-0.9, 1.0, true, 512, 0.02, 1000000},
                                          FurnaceCase{0.9, 1.0, true, 512, 0.02, 1000000},
-                                         FurnaceCase{0.9, 4.0, true, 512, 0.04, 1000000, 4}),
+                                         FurnaceCase{0.9, 4.0, true, 2048, 0.02, 1000000, 4}),
                          caseName);
