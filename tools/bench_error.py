@@ -141,7 +141,13 @@ def photon_sweep(config):
                   # Cycles on the smoke).
                   {"photons": 50000, "gather_k": 16, "step": 2.0, "spp": 1},
                   {"photons": 100000, "gather_k": 16, "step": 2.0, "spp": 1},
-                  {"photons": 200000, "step": 2.0, "spp": 1}):
+                  {"photons": 200000, "step": 2.0, "spp": 1},
+                  # ... and without the step halving (render.max_subdivisions 0): at step 2 on
+                  # the smoke 23% less CPU and 7% less relMSE (50k photons, 1 spp).
+                  {"photons": 50000, "gather_k": 16, "step": 2.0, "spp": 1, "max_subdivisions": 0},
+                  {"photons": 100000, "gather_k": 16, "step": 2.0, "spp": 1, "max_subdivisions": 0},
+                  {"photons": 200000, "step": 2.0, "spp": 1, "max_subdivisions": 0},
+                  {"photons": 500000, "spp": 4, "max_subdivisions": 0}):
         runs.append(dict(PHOTON_BASE, env_by_photons=True, **extra))
     return runs
 
@@ -307,6 +313,9 @@ def measure_ours(tools, work, name, scene, res, ref, method, params, repeat=1):
             label += " env=photons"
         else:
             cmd += ["--set", 'render.environment_direct="shadow_rays"']
+        if "max_subdivisions" in params:
+            cmd += ["--set", "render.max_subdivisions=%d" % params["max_subdivisions"]]
+            label += " sub=%d" % params["max_subdivisions"]
     else:
         cmd = ours_cmd(tools, scene, res, exr, "path", params["spp"])
         label = "spp=%d" % params["spp"]

@@ -30,9 +30,10 @@ struct PhotonEmission {
     RGB power;
 };
 
-/// @brief The uniforms in [0, 1) a light turns into one photon: the first pair places it (a point
-/// on the light, or its direction for a point light), the second aims it; lights that need fewer
-/// use the first ones. Pass 1 takes them from a low-discrepancy sequence (photons/emission_sequence.h).
+/// @brief The uniforms in [0, 1) a light turns into one photon, as two pairs (each light's
+/// emitPhotonAt maps a pair to where on the light or to which way; lights that need one pair use
+/// the first). Pass 1 takes them from a low-discrepancy sequence (photons/emission_sequence.h),
+/// whose pairs (u[0], u[1]) and (u[2], u[3]) are each evenly spread.
 struct EmissionSample {
     double u[4];
 };
