@@ -19,7 +19,7 @@ uint64_t residentMemoryBytes();
 /// The machine's memory: physical memory, or the cgroup (v2 memory.max, v1
 /// memory.limit_in_bytes) limit when that is lower; 0 if unknown.
 uint64_t machineMemoryBytes();
-/// "123.4 MiB"
+/// "512 B", "12.3 KiB", "123.4 MiB", "1.23 GiB"
 std::string formatBytes(uint64_t bytes);
 
 /// Parses a size: a number (decimals allowed) with an optional binary suffix K, M, G or T

@@ -1,6 +1,8 @@
 // vdb_photon — a grid's summary for `vdb_photon info` and the quick look (see grid_summary.h).
 #include "io/grid_summary.h"
 
+#include "core/memory.h"
+
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -67,15 +69,6 @@ struct ValueSummary {
         }
     }
 };
-
-std::string formatBytes(uint64_t bytes) {
-    char buf[32];
-    if (bytes < 1024) std::snprintf(buf, sizeof(buf), "%llu B", (unsigned long long)bytes);
-    else if (bytes < 1024 * 1024) std::snprintf(buf, sizeof(buf), "%.1f KiB", bytes / 1024.0);
-    else if (bytes < (1ull << 30)) std::snprintf(buf, sizeof(buf), "%.1f MiB", bytes / 1048576.0);
-    else std::snprintf(buf, sizeof(buf), "%.2f GiB", bytes / 1073741824.0);
-    return buf;
-}
 
 std::string formatVec(const openvdb::Vec3d &v) {
     if (v.x() == v.y() && v.y() == v.z()) return formatNumber(v.x());
