@@ -152,6 +152,22 @@ def photon_sweep(config):
     return runs
 
 
+def shortest_of(sweeps):
+    """A peer's sweep run --repeat times: each render's row from the first sweep (its image and
+    errors) with the shortest wall, render and CPU times any sweep measured for it, as
+    measure_ours keeps the shortest of our repeated runs, so that --repeat treats both alike."""
+    first = sweeps[0]
+    for row in first:
+        for other in sweeps[1:]:
+            for o in other:
+                if o["label"] != row["label"]:
+                    continue
+                for k in ("wall_s", "render_s", "cpu_s"):
+                    if row.get(k, "") != "" and o.get(k, "") != "":
+                        row[k] = min(row[k], o[k])
+    return first
+
+
 def path_sweep(config):
     return [1, 4, 16] if config == "ci" else [1, 2, 4, 8, 16, 32, 64, 128, 256, 512]
 
@@ -660,7 +676,8 @@ def main():
                     help="the time of the fronts, plot and summary (CPU: user + system of the "
                          "process, steadier on a shared machine)")
     ap.add_argument("--repeat", type=int, default=1,
-                    help="run each of ours N times and keep the shortest wall time")
+                    help="run each of ours, and each peer's sweep, N times and keep the shortest "
+                         "times (the images are the same: every renderer gets a fixed seed)")
     ap.add_argument("--any-version-references", action="store_true",
                     help="key the cached references by scene and settings only, not by the "
                          "renderer's version: reuse a reference across changes that you know leave "
@@ -716,8 +733,9 @@ def main():
                       (rows[-1]["label"], rows[-1]["wall_s"], rows[-1]["relmse"],
                        rows[-1]["peak_rss_mib"]), flush=True)
         for peer in peers if peers_ok else []:
-            for r in peer.sweep(tools, work, name, scene, res, ref, peer_sweep(args.config, peer.name),
-                                run_child, read_exr, errors):
+            sweeps = [peer.sweep(tools, work, name, scene, res, ref, peer_sweep(args.config, peer.name),
+                                 run_child, read_exr, errors) for _ in range(max(1, args.repeat))]
+            for r in shortest_of(sweeps):
                 r["load_avg"] = load_average()
                 rows.append(r)
                 print("  %-6s %-32s %7.2f s  relMSE %.3e  mean/ref %.3f" %
