@@ -283,8 +283,8 @@ bool renderFrame(const RenderOptions &o) {
     sum << "  pass 2      " << rstats.seconds << " s: " << rstats.cameraSamples << " camera samples\n";
     const WorkCounts &w = rstats.work;
     verbose("pass 2 work: ", w.marchSteps, " march steps, ", w.densityLookups, " density lookups, ",
-            w.emissionLookups, " emission lookups, ", w.shadowRays, " shadow rays, ", w.photonQueries,
-            " photon queries");
+            w.emissionLookups, " emission lookups, ", w.shadowRays, " shadow rays (",
+            w.shadowCacheLookups, " read from a shadow cache), ", w.photonQueries, " photon queries");
     if (const std::string note = integrator->statsLine(); !note.empty()) verbose(note);
     if (rstats.seconds > 0)
         verbose("pass 2 threads: ", rstats.threads, ", ", rstats.tiles, " tiles, busy ",

@@ -11,6 +11,7 @@ struct WorkCounts {
     uint64_t emissionLookups = 0;  ///< lookups of an emission grid
     uint64_t marchSteps = 0;       ///< camera-ray march steps (photon and single integrators)
     uint64_t shadowRays = 0;       ///< transmittance rays towards a light sample
+    uint64_t shadowCacheLookups = 0; ///< ... of which read from a shadow cache (no ray traced)
     uint64_t photonQueries = 0;    ///< k-nearest-photon radiance estimates
 
     WorkCounts &operator+=(const WorkCounts &o) {
@@ -18,6 +19,7 @@ struct WorkCounts {
         emissionLookups += o.emissionLookups;
         marchSteps += o.marchSteps;
         shadowRays += o.shadowRays;
+        shadowCacheLookups += o.shadowCacheLookups;
         photonQueries += o.photonQueries;
         return *this;
     }

@@ -2,12 +2,15 @@
 
 #include "integrators/path_integrator.h"
 #include "integrators/photon_integrator.h"
+#include "core/memory.h"
 #include "media/free_flight.h"
 
 #include <algorithm>
 #include <cmath>
+#include <sstream>
 
 namespace vdbp {
+
 
 Integrator::Integrator(const SceneView &scene) : scene_(scene) {
     // A light's power, 0 unless finite and positive (then a light is picked uniformly).
@@ -20,6 +23,55 @@ Integrator::Integrator(const SceneView &scene) : scene_(scene) {
     const double n = double(scene_.lights.size());
     for (const auto &l : scene_.lights)
         lightPick_.push_back(std::isfinite(total) && total > 0 ? 0.8 * power(*l) / total + 0.2 / n : 1.0 / n);
+    shadowCaches_.resize(scene_.lights.size());
+    const RenderSettings &st = scene_.settings;
+    if (st.shadowCache && st.integrator != RenderSettings::Integrator::Path && !scene_.media.empty()) {
+        // 1/16 of the memory the render may use, for all of them; a table coarser than twice
+        // the spacing asked for is not made (its shadows would blur more than the setting says).
+        const uint64_t limit = memoryLimitBytes();
+        uint64_t budget = limit == UINT64_MAX ? uint64_t(1) << 30 : limit / 16;  // (max: unknown machine)
+        const double spacing = st.shadowCacheSpacing * scene_.media.finestVoxel();
+        for (size_t i = 0; i < scene_.lights.size(); ++i) {
+            Vec3 travel;
+            if (!scene_.lights[i]->parallelDirection(travel)) continue;
+            shadowCaches_[i] = ShadowCache::build(scene_.media, travel, spacing, budget, 2.0 * spacing);
+            if (shadowCaches_[i]) {
+                budget -= std::min(budget, shadowCaches_[i]->bytes());
+            } else {
+                shadowCacheNote_ += (shadowCacheNote_.empty() ? "" : "; ") + std::string("light ") +
+                                    std::to_string(i) + " has no shadow cache: it would need " +
+                                    formatBytes(uint64_t(std::min(1e18, ShadowCache::bytesAt(scene_.media, travel,
+                                                                                            2.0 * spacing)))) +
+                                    " at twice the spacing, more than the " + formatBytes(budget) +
+                                    " left of its budget (1/16 of " + memoryLimitText() + "); shadow rays";
+            }
+        }
+    }
+}
+
+RGB Integrator::lightTransmittance(size_t l, const Vec3 &p, const Vec3 &wi, double dist, Rng &rng,
+                                   Media::Accessor &acc) const {
+    ++acc.counts.shadowRays;
+    if (const ShadowCache *c = shadowCaches_[l].get()) {
+        ++acc.counts.shadowCacheLookups;
+        return c->transmittance(p);
+    }
+    return transmittance(scene_.media, acc, {p, wi}, 0.0, dist, rng);
+}
+
+std::string Integrator::shadowCacheLine() const {
+    std::ostringstream os;
+    for (size_t i = 0; i < shadowCaches_.size(); ++i) {
+        const ShadowCache *c = shadowCaches_[i].get();
+        if (!c) continue;
+        if (os.tellp() > 0) os << "; ";
+        os << "shadow cache of light " << i << " (" << scene_.lights[i]->typeName() << "): " << c->nodes()
+           << " nodes " << c->spacing() << " apart (" << c->spacing() / scene_.media.finestVoxel()
+           << " voxels), " << formatBytes(c->bytes()) << ", " << c->lookups() << " density lookups, built in "
+           << c->seconds() << " s";
+    }
+    if (!shadowCacheNote_.empty()) os << (os.tellp() > 0 ? "; " : "") << shadowCacheNote_;
+    return os.str();
 }
 
 RGB Integrator::directLightOne(const Vec3 &p, const Vec3 &dOut, const PhaseMix &phase, Rng &rng,
@@ -46,8 +98,7 @@ RGB Integrator::directLightOne(const Vec3 &p, const Vec3 &dOut, const PhaseMix &
         if (!light.sampleLi(p, dOut, phase, rng, s) || !(s.pdf > 0)) return RGB(0.0);
         const double f = s.phaseSampled ? 1.0 : phase.eval(-s.wi, dOut) / s.pdf;
         if (!(f > 0) || shadowed(p, s.wi, s.dist)) return RGB(0.0);
-        ++acc.counts.shadowRays;
-        const RGB Tr = transmittance(scene_.media, acc, {p, s.wi}, 0.0, s.dist, rng);
+        const RGB Tr = lightTransmittance(i, p, s.wi, s.dist, rng, acc);
         return s.Li * Tr * (f / pick);
     }
     return RGB(0.0);
@@ -56,14 +107,14 @@ RGB Integrator::directLightOne(const Vec3 &p, const Vec3 &dOut, const PhaseMix &
 RGB Integrator::directLight(const Vec3 &p, const Vec3 &dOut, const PhaseMix &phase, Rng &rng,
                             Media::Accessor &acc, bool skipEnvironment, double phaseSampledWeight) const {
     RGB sum(0.0);
-    for (const auto &light : scene_.lights) {
-        if (skipEnvironment && light->isEnvironment()) continue;
+    for (size_t i = 0; i < scene_.lights.size(); ++i) {
+        const Light &light = *scene_.lights[i];
+        if (skipEnvironment && light.isEnvironment()) continue;
         LiSample s;
-        if (!light->sampleLi(p, dOut, phase, rng, s) || !(s.pdf > 0)) continue;
+        if (!light.sampleLi(p, dOut, phase, rng, s) || !(s.pdf > 0)) continue;
         const double f = s.phaseSampled ? phaseSampledWeight : phase.eval(-s.wi, dOut) / s.pdf;
         if (!(f > 0) || shadowed(p, s.wi, s.dist)) continue;
-        ++acc.counts.shadowRays;
-        const RGB Tr = transmittance(scene_.media, acc, {p, s.wi}, 0.0, s.dist, rng);
+        const RGB Tr = lightTransmittance(i, p, s.wi, s.dist, rng, acc);
         sum += s.Li * Tr * f;
     }
     return sum;
@@ -93,12 +144,12 @@ RGB Integrator::surfaceDirect(const SurfaceHit &hit, const Vec3 &dIn, Rng &rng,
     const Vec3 p = spawnRay(hit, side).org;
     const PhaseMix isotropic;  // lights that sample a phase function sample the sphere
     RGB sum(0.0);
-    for (const auto &light : scene_.lights) {
+    for (size_t i = 0; i < scene_.lights.size(); ++i) {
         LiSample s;
-        if (!light->sampleLi(p, side, isotropic, rng, s) || !(s.pdf > 0)) continue;
+        if (!scene_.lights[i]->sampleLi(p, side, isotropic, rng, s) || !(s.pdf > 0)) continue;
         const double cosT = s.wi.dot(side);
         if (!(cosT > 0) || shadowed(p, s.wi, s.dist)) continue;
-        const RGB Tr = transmittance(scene_.media, acc, {p, s.wi}, 0.0, s.dist, rng);
+        const RGB Tr = lightTransmittance(i, p, s.wi, s.dist, rng, acc);
         sum += s.Li * Tr * (cosT * kInvPi / s.pdf);
     }
     return sum * hit.material->albedo();

@@ -3,6 +3,7 @@
 
 #include "lights/light.h"
 #include "media/media.h"
+#include "media/shadow_cache.h"
 #include "photons/photon_map.h"
 #include "photons/surface_photon_map.h"
 #include "surfaces/surface_scene.h"
@@ -46,7 +47,7 @@ public:
     virtual ~Integrator() = default;
     virtual RadianceSample Li(const Ray &ray, Rng &rng, ThreadState &ts) const = 0;
     /// What the integrator built for itself and how it was used, for `-v` ("" when nothing).
-    virtual std::string statsLine() const { return {}; }
+    virtual std::string statsLine() const { return shadowCacheLine(); }
     ThreadState makeThreadState() const {
         return {scene_.media.accessor(), PhotonMap::Scratch(scene_.settings.gatherK),
                 PhotonMap::Scratch(scene_.settings.causticGatherK),
@@ -82,8 +83,19 @@ protected:
         return mp.sigmaT().maxComponent() * scene_.media.finestVoxel() > 1e-3;
     }
 
+    /// Transmittance from p towards light `l` (sample `wi`, `dist` away) through the media: its
+    /// shadow cache when it has one, else residual ratio tracking. Counts the shadow ray.
+    RGB lightTransmittance(size_t l, const Vec3 &p, const Vec3 &wi, double dist, Rng &rng,
+                           Media::Accessor &acc) const;
+    /// The `-v` line on the shadow caches ("" without any).
+    std::string shadowCacheLine() const;
+
     SceneView scene_;  ///< by value: it only holds references, and callers may pass a temporary
     std::vector<double> lightPick_;  ///< directLightOne's probability of each light
+    /// Per light: its shadow cache (render.shadow_cache, directional lights, not the path
+    /// tracer), or null.
+    std::vector<std::unique_ptr<const ShadowCache>> shadowCaches_;
+    std::string shadowCacheNote_;  ///< why a directional light has none ("" when all have one)
 };
 
 std::unique_ptr<Integrator> createIntegrator(const SceneView &scene);

@@ -87,8 +87,10 @@ PhotonIntegrator::PhotonIntegrator(const SceneView &scene) : Integrator(scene) {
 }
 
 std::string PhotonIntegrator::statsLine() const {
-    if (!cache_) return {};
+    const std::string shadows = shadowCacheLine();
+    if (!cache_) return shadows;
     std::ostringstream os;
+    if (!shadows.empty()) os << shadows << "\n";
     os << "radiance cache: spacing " << cache_->spacing() << " (order " << cache_->order() << "), "
        << cache_->filledPoints() << " of " << cache_->capacityPoints() << " points filled, "
        << formatBytes(cache_->filledPoints() * cache_->capacityBytes() / std::max<size_t>(1, cache_->capacityPoints()))

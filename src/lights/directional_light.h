@@ -22,6 +22,10 @@ public:
     PhotonEmission emitPhotonAt(const EmissionSample &s) const override;
     const char *typeName() const override { return "directional"; }
     bool isDistant() const override { return true; }
+    bool parallelDirection(Vec3 &travel) const override {
+        travel = dir_;
+        return !E_.isBlack();
+    }
 
 private:
     Vec3 dir_;

@@ -84,6 +84,9 @@ public:
     /// Light from infinitely far away (directional, environment): its photons start on a disk
     /// covering prepare()'s bounds, and must start farther out when surfaces lie beyond them.
     virtual bool isDistant() const { return false; }
+    /// The one direction all of this light's rays travel (a directional light), for the shadow
+    /// cache (media/shadow_cache.h); false for every other light.
+    virtual bool parallelDirection(Vec3 &travel) const { (void)travel; return false; }
 };
 
 /// Builds the light described by `d`.

@@ -134,6 +134,10 @@ struct RenderSettings {
     /// (whose far-end estimates tolerate the blur), 1 with the plain gather.
     double radianceCacheSpacing = 0;
     int shadowRays = 1;          ///< photon integrator: shadow rays per light at each march step
+    /// Photon and single integrators: directional lights' shadow rays read a table of optical
+    /// depth (media/shadow_cache.h; slightly biased), its nodes this many voxels apart.
+    bool shadowCache = true;
+    double shadowCacheSpacing = 1.0;
     int spp = 16;                ///< camera samples per pixel
     uint64_t seed = 0;
     double step = 1.0;           ///< ray-march step, in voxels of the finest volume

@@ -28,6 +28,7 @@
 //            adaptive_threshold 0.05 (>= 0)  max_subdivisions 3 [0,16]
 //            min_transmittance 1e-4 [0,1)  max_bounces 100000 (>= 0)  threads 0 (>= 0)  aovs []
 //            photon_store_probability "auto" | (0,1]  photon_sampler "sobol"|"independent"
+//            shadow_cache false  shadow_cache_spacing 1 [0.05,64] (voxels)
 #include "scene/scene_loader.h"
 
 #include "core/error.h"
@@ -427,6 +428,8 @@ RenderSettings parseRender(ParamDict d) {
     r.causticGatherK = d.getInt("caustic_gather_k", r.causticGatherK, R::atLeast(1));
     r.gatherPhaseOrder = d.getInt("gather_phase_order", r.gatherPhaseOrder, ParamRange::closed(-1, 3));
     r.shadowRays = d.getInt("shadow_rays", r.shadowRays, R::closed(1, 1024));
+    r.shadowCache = d.getBool("shadow_cache", r.shadowCache);
+    r.shadowCacheSpacing = d.getDouble("shadow_cache_spacing", r.shadowCacheSpacing, R::closed(0.05, 64));
     r.finalGather = d.getBoolOrAuto("final_gather", r.finalGather);
     r.finalGatherDirectByPhotons =
         d.getEnum("final_gather_direct", "shadow_rays", {"shadow_rays", "photons"}) == "photons";

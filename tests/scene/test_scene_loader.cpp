@@ -114,7 +114,8 @@ TEST(SceneLoader, FullCameraRenderAndVolume) {
         "render": {"integrator": "path", "photons": 1e6, "gather_k": 32, "max_gather_radius": 0.5,
                    "spp": 64, "seed": 7, "step": 0.25, "adaptive_threshold": 0.1,
                    "max_subdivisions": 2, "min_transmittance": 0.001, "max_bounces": 8,
-                   "threads": 4, "aovs": ["direct", "indirect"]}})");
+                   "threads": 4, "aovs": ["direct", "indirect"], "shadow_cache": false,
+                   "shadow_cache_spacing": 0.5}})");
     EXPECT_EQ(s.camera.position, Vec3(1, 2, 3));
     EXPECT_EQ(s.camera.up, Vec3(0, 1, 0));  // normalized
     EXPECT_DOUBLE_EQ(s.camera.fovDeg, 30);
@@ -148,6 +149,9 @@ TEST(SceneLoader, FullCameraRenderAndVolume) {
     EXPECT_EQ(r.maxBounces, 8);
     EXPECT_EQ(r.threads, 4);
     EXPECT_EQ(r.aovs, (std::vector<std::string>{"direct", "indirect"}));
+    EXPECT_FALSE(r.shadowCache);
+    EXPECT_DOUBLE_EQ(r.shadowCacheSpacing, 0.5);
+    EXPECT_TRUE(RenderSettings{}.shadowCache) << "on by default";
 }
 
 TEST(SceneLoader, ColorEmission) {
@@ -315,6 +319,9 @@ TEST(SceneLoader, OutOfRange) {
               "scene.json: render.spp: must be >= 1, got 0");
     EXPECT_EQ(parseError(R"({"render": {"step": 0}})"),
               "scene.json: render.step: must be > 0, got 0");
+    EXPECT_EQ(parseError(R"({"render": {"shadow_cache_spacing": 0}})"),
+              "scene.json: render.shadow_cache_spacing: must be in [0.05, 64], got 0");
+    EXPECT_EQ(parseError(R"({"render": {"shadow_cache": "yes"}})").rfind("scene.json: render.shadow_cache:", 0), 0u);
     EXPECT_EQ(parseError(R"({"render": {"threads": 3000000000}})"),
               "scene.json: render.threads: must be in [-2147483648, 2147483647], got 3000000000");
 }

@@ -1,0 +1,156 @@
+#include "media/shadow_cache.h"
+
+#include <tbb/parallel_for.h>
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <new>
+#include <utility>
+
+namespace vdbp {
+
+namespace {
+/// The lattice of a table: axes (u, v, w = the direction the light travels), the media's box in
+/// that frame, and the node counts at a spacing.
+struct Layout {
+    Vec3 axis[3];
+    double lo[3], hi[3];
+    int n[3];
+
+    Layout(const Media &media, const Vec3 &travel) {
+        axis[2] = travel / travel.length();
+        coordinateSystem(axis[2], axis[0], axis[1]);
+        const Box3 &b = media.bounds();
+        for (int a = 0; a < 3; ++a) lo[a] = kInfinity, hi[a] = -kInfinity;
+        for (int corner = 0; corner < 8; ++corner) {
+            const Vec3 p((corner & 1) ? b.hi.x() : b.lo.x(), (corner & 2) ? b.hi.y() : b.lo.y(),
+                         (corner & 4) ? b.hi.z() : b.lo.z());
+            for (int a = 0; a < 3; ++a) {
+                lo[a] = std::min(lo[a], p.dot(axis[a]));
+                hi[a] = std::max(hi[a], p.dot(axis[a]));
+            }
+        }
+    }
+    /// Node counts at spacing h, and the table's bytes (in double: no overflow for absurd
+    /// sizes). Across the light one node of margin each side, where τ = 0: the interpolation's
+    /// fall-off at the shadow's edge stays outside the media's own shadow. Along it, the first
+    /// node on the side facing the light (τ = 0) and the last past the far side.
+    double size(double h) {
+        for (int a = 0; a < 2; ++a) n[a] = int(std::min(1e9, std::ceil((hi[a] - lo[a]) / h))) + 3;
+        n[2] = std::max(2, int(std::min(1e9, std::ceil((hi[2] - lo[2]) / h))) + 1);
+        return double(n[0]) * double(n[1]) * double(n[2]) * 3.0 * sizeof(float);
+    }
+};
+
+bool usable(const Media &media, const Vec3 &travel, double spacing) {
+    const double len = travel.length();
+    return !media.empty() && spacing > 0 && std::isfinite(spacing) && len > 0 && std::isfinite(len);
+}
+}  // namespace
+
+double ShadowCache::bytesAt(const Media &media, const Vec3 &travelDir, double spacing) {
+    if (!usable(media, travelDir, spacing)) return 0;
+    return Layout(media, travelDir).size(spacing);
+}
+
+std::unique_ptr<ShadowCache> ShadowCache::build(const Media &media, const Vec3 &travelDir, double spacing,
+                                                uint64_t budgetBytes, double maxSpacing) {
+    const auto start = std::chrono::steady_clock::now();
+    if (!usable(media, travelDir, spacing)) return nullptr;
+    std::unique_ptr<ShadowCache> c(new ShadowCache);
+    Layout layout(media, travelDir);
+    Vec3 *ax = c->axis_;
+    for (int a = 0; a < 3; ++a) ax[a] = layout.axis[a];
+    double h = spacing;
+    for (int tries = 0; layout.size(h) > double(budgetBytes); ++tries) {
+        if (tries == 64) return nullptr;  // a budget too small for any table
+        h *= 1.02 * std::cbrt(layout.size(h) / std::max(1.0, double(budgetBytes)));
+    }
+    if (h > maxSpacing) return nullptr;
+    const int *n = layout.n;
+    for (int a = 0; a < 3; ++a) c->n_[a] = n[a];
+    const double *lo = layout.lo;
+    c->h_ = h;
+    c->invH_ = 1.0 / h;
+    c->origin_ = ax[0] * (lo[0] - h) + ax[1] * (lo[1] - h) + ax[2] * lo[2];
+    try {
+        c->tau_.assign(size_t(n[0]) * n[1] * n[2] * 3, 0.0f);
+    } catch (const std::bad_alloc &) {
+        return nullptr;
+    }
+
+    // Each column from the side facing the light: τ at node k + 1 is τ at node k plus Simpson's
+    // rule over the interval between them, σ_t looked up only where a majorant cell is not empty.
+    std::atomic<uint64_t> lookups{0};
+    const int n0 = n[0], n2 = n[2];
+    tbb::parallel_for(tbb::blocked_range<int>(0, n[1]), [&](const tbb::blocked_range<int> &rows) {
+        Media::Accessor acc = media.accessor();
+        std::vector<std::pair<double, double>> cells;
+        uint64_t count = 0;
+        for (int j = rows.begin(); j != rows.end(); ++j)
+            for (int i = 0; i < n0; ++i) {
+                const Ray ray{c->origin_ + ax[0] * (i * h) + ax[1] * (j * h), ax[2]};
+                const double tEnd = (n2 - 1) * h;
+                cells.clear();
+                MajorantGrid::Iterator it(media.majorants(), ray, 0.0, tEnd);
+                double t0, t1, maj;
+                while (it.next(t0, t1, maj)) {
+                    if (!(maj > 0)) continue;
+                    if (!cells.empty() && t0 <= cells.back().second)
+                        cells.back().second = std::max(cells.back().second, t1);
+                    else
+                        cells.emplace_back(t0, t1);
+                }
+                if (cells.empty()) continue;  // no media in this column: τ = 0 all along
+                float *col = &c->tau_[c->node(i, j, 0)];
+                RGB tau(0.0), fa(0.0);
+                bool haveA = false;
+                size_t cell = 0;
+                for (int k = 0; k + 1 < n2; ++k) {
+                    const double a = k * h, bEnd = a + h;
+                    while (cell < cells.size() && cells[cell].second <= a) ++cell;
+                    if (cell < cells.size() && cells[cell].first < bEnd) {
+                        if (!haveA) fa = media.sigmaT(ray.at(a), acc);
+                        const RGB fm = media.sigmaT(ray.at(a + 0.5 * h), acc);
+                        const RGB fb = media.sigmaT(ray.at(bEnd), acc);
+                        count += haveA ? 2 : 3;
+                        tau += (fa + 4.0 * fm + fb) * (h / 6.0);
+                        fa = fb;
+                        haveA = true;
+                    } else {
+                        haveA = false;  // an empty interval: τ carries over
+                    }
+                    for (int ch = 0; ch < 3; ++ch) col[(k + 1) * 3 + ch] = float(tau[ch]);
+                }
+            }
+        lookups.fetch_add(count, std::memory_order_relaxed);
+    });
+    c->lookups_ = lookups.load();
+    c->seconds_ = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    return c;
+}
+
+RGB ShadowCache::opticalDepth(const Vec3 &p) const {
+    const Vec3 d = p - origin_;
+    const double x = d.dot(axis_[0]) * invH_, y = d.dot(axis_[1]) * invH_;
+    // Outside the table across the light (and NaN): no media between p and the light.
+    if (!(x >= 0 && x < double(n_[0] - 1) && y >= 0 && y < double(n_[1] - 1))) return RGB(0.0);
+    double z = d.dot(axis_[2]) * invH_;
+    z = z > 0 ? std::min(z, double(n_[2] - 1)) : 0.0;  // before the media: 0; past them: the whole column
+    const int i = int(x), j = int(y), k = std::min(int(z), n_[2] - 2);
+    const double fx = x - i, fy = y - j, fz = z - k;
+    const size_t sx = size_t(n_[2]) * 3, sy = size_t(n_[0]) * n_[2] * 3;
+    const float *v = &tau_[node(i, j, k)];
+    RGB out;
+    for (int ch = 0; ch < 3; ++ch) {
+        auto lerpZ = [&](const float *q) { return double(q[ch]) + fz * (double(q[3 + ch]) - double(q[ch])); };
+        const double c00 = lerpZ(v), c10 = lerpZ(v + sx), c01 = lerpZ(v + sy), c11 = lerpZ(v + sx + sy);
+        const double c0 = c00 + fx * (c10 - c00), c1 = c01 + fx * (c11 - c01);
+        out[ch] = c0 + fy * (c1 - c0);
+    }
+    return out;
+}
+
+}  // namespace vdbp
