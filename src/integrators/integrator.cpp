@@ -11,7 +11,6 @@
 
 namespace vdbp {
 
-
 Integrator::Integrator(const SceneView &scene) : scene_(scene) {
     // A light's power, 0 unless finite and positive (then a light is picked uniformly).
     auto power = [](const Light &l) {

@@ -2,7 +2,7 @@
 //
 // | parameter            | type   | default | meaning                                            |
 // |----------------------|--------|---------|----------------------------------------------------|
-// | shadow_cache         | bool   | true    | render.shadow_cache: directional lights' shadow rays read this table (photon and single integrators; never the path tracer) |
+// | shadow_cache         | bool   | false   | render.shadow_cache: directional lights' shadow rays read this table (photon and single integrators; never the path tracer) |
 // | shadow_cache_spacing | double | 1       | render.shadow_cache_spacing: node spacing, in voxels of the finest volume |
 // | memory budget        | 1/16 of --max-memory, or of the machine's memory without one | the spacing grows until the table fits, up to twice the setting; beyond, no table (shadow rays) |
 //
@@ -15,9 +15,14 @@
 // lookups and a walk of the majorant grid on the benchmark smoke), and without its noise.
 //
 // It is biased: τ between lattice nodes is interpolated, so a density edge narrower than a
-// spacing is blurred in the shadow it casts (by half a spacing at most). Measured against the
-// ratio-tracked shadow rays in tests/media/test_shadow_cache.cpp and docs/accuracy.md. The path
-// tracer, the reference, never uses it. Deterministic: each column is integrated on its own, so
+// spacing is blurred in the shadow it casts (by half a spacing at most), and along a column the
+// linear interpolation overestimates τ in the interval where the column enters the medium (τ
+// is 0, then rises: convex), which darkens the lit surface where σ_t·spacing is large. Measured:
+// tests/media/test_shadow_cache.cpp and docs/accuracy.md; on the Blender smoke (σ_t·voxel up to
+// ~2) the single-scattering image's mean is 4% low with the sun alone, 1% with sun and sky
+// (tools/bench_single.py, session 10), hence off by default. The fix to try: store σ_t with τ at
+// each node and interpolate along the light by cubic Hermite. The path tracer, the reference,
+// never uses it. Deterministic: each column is integrated on its own, so
 // the table does not depend on the thread count.
 #pragma once
 
