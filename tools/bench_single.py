@@ -178,8 +178,13 @@ def translate(tools, scene_path, work, name, res):
 # Runs
 # ---------------------------------------------------------------------------------------------
 
+OURS_SET = []  # --set KEY=VALUE for every single-scattering run of ours (not the references)
+
+
 def ours_single_cmd(tools, scene, res, exr, spp, step=None, subdivisions=None):
     cmd = be.ours_cmd(tools, scene, res, exr, "single", spp, seed=1)
+    for kv in OURS_SET:
+        cmd += ["--set", kv]
     if step is not None:
         cmd += ["--set", "render.step=%g" % step]
     if subdivisions is not None:
@@ -419,9 +424,13 @@ def main():
     ap.add_argument("--spp", default="", help="spp of the timed single runs [full 1,4; ci 1]")
     ap.add_argument("--ref-spp", type=int, default=0, help="reference spp [full 1024, ci 64]")
     ap.add_argument("--vdb-render", default="", help="vdb_render binary [PATH]")
+    ap.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
+                    help="a scene setting for every single-scattering run of ours, e.g. "
+                         "render.shadow_cache=true (repeatable; the references keep theirs)")
     ap.add_argument("--no-coarse", action="store_true",
                     help="skip the 1-spp runs at steps of 2 and 4 voxels without halving")
     args = ap.parse_args()
+    OURS_SET[:] = args.set
     ci = args.config == "ci"
     repeat = args.repeat or (1 if ci else 5)
     spps = [int(s) for s in args.spp.split(",")] if args.spp else ([1] if ci else [1, 4])

@@ -53,7 +53,7 @@ RGB Integrator::lightTransmittance(size_t l, const Vec3 &p, const Vec3 &wi, doub
     ++acc.counts.shadowRays;
     if (const ShadowCache *c = shadowCaches_[l].get()) {
         ++acc.counts.shadowCacheLookups;
-        return c->transmittance(p);
+        return c->transmittance(p, acc);
     }
     return transmittance(scene_.media, acc, {p, wi}, 0.0, dist, rng);
 }

@@ -60,6 +60,7 @@ std::unique_ptr<ShadowCache> ShadowCache::build(const Media &media, const Vec3 &
     const auto start = std::chrono::steady_clock::now();
     if (!usable(media, travelDir, spacing)) return nullptr;
     std::unique_ptr<ShadowCache> c(new ShadowCache);
+    c->media_ = &media;
     Layout layout(media, travelDir);
     Vec3 *ax = c->axis_;
     for (int a = 0; a < 3; ++a) ax[a] = layout.axis[a];
@@ -132,23 +133,36 @@ std::unique_ptr<ShadowCache> ShadowCache::build(const Media &media, const Vec3 &
     return c;
 }
 
-RGB ShadowCache::opticalDepth(const Vec3 &p) const {
+RGB ShadowCache::opticalDepth(const Vec3 &p, Media::Accessor &acc) const {
     const Vec3 d = p - origin_;
     const double x = d.dot(axis_[0]) * invH_, y = d.dot(axis_[1]) * invH_;
     // Outside the table across the light (and NaN): no media between p and the light.
     if (!(x >= 0 && x < double(n_[0] - 1) && y >= 0 && y < double(n_[1] - 1))) return RGB(0.0);
-    double z = d.dot(axis_[2]) * invH_;
-    z = z > 0 ? std::min(z, double(n_[2] - 1)) : 0.0;  // before the media: 0; past them: the whole column
-    const int i = int(x), j = int(y), k = std::min(int(z), n_[2] - 2);
-    const double fx = x - i, fy = y - j, fz = z - k;
+    const double z = d.dot(axis_[2]) * invH_;
+    if (!(z > 0)) return RGB(0.0);  // on the light's side of the media
+    // τ at the lattice plane k just on the light's side of p, bilinear across the columns; then
+    // the segment from that plane to p (at most one spacing) integrated at p itself. Linear
+    // interpolation along the column would overestimate τ just inside a lit surface (τ is 0,
+    // then rises: convex), by up to σ_t·spacing/4, and darken it where σ_t·spacing is large.
+    const bool past = !(z < double(n_[2] - 1));  // past the last plane: the media have ended
+    const int k = past ? n_[2] - 1 : int(z);
+    const int i = int(x), j = int(y);
+    const double fx = x - i, fy = y - j;
     const size_t sx = size_t(n_[2]) * 3, sy = size_t(n_[0]) * n_[2] * 3;
     const float *v = &tau_[node(i, j, k)];
     RGB out;
     for (int ch = 0; ch < 3; ++ch) {
-        auto lerpZ = [&](const float *q) { return double(q[ch]) + fz * (double(q[3 + ch]) - double(q[ch])); };
-        const double c00 = lerpZ(v), c10 = lerpZ(v + sx), c01 = lerpZ(v + sy), c11 = lerpZ(v + sx + sy);
-        const double c0 = c00 + fx * (c10 - c00), c1 = c01 + fx * (c11 - c01);
+        const double c0 = double(v[ch]) + fx * (double(v[sx + ch]) - double(v[ch]));
+        const double c1 = double(v[sy + ch]) + fx * (double(v[sx + sy + ch]) - double(v[sy + ch]));
         out[ch] = c0 + fy * (c1 - c0);
+    }
+    const double s = past ? 0.0 : (z - k) * h_;
+    if (s > 0) {
+        // Two-point Gauss–Legendre over [plane, p]: exact for a cubic σ_t (the trilinear density
+        // along a ray inside one voxel; the stretch may cross a voxel face, then nearly so).
+        constexpr double kG = 0.21132486540518713;  // (1 − 1/√3) / 2
+        const Vec3 &w = axis_[2];
+        out += (media_->sigmaT(p - w * (s * kG), acc) + media_->sigmaT(p - w * (s * (1.0 - kG)), acc)) * (0.5 * s);
     }
     return out;
 }

@@ -10,19 +10,24 @@
 // optical depth to the light, τ(p) = ∫₀^∞ σ_t(p + s·ωᵢ) ds, is one smooth field for the whole
 // frame. The table holds it on a lattice aligned with the light: columns along the direction the
 // light travels, each integrated once from the side facing the light (Simpson's rule on every
-// interval of one spacing, σ_t looked up only in non-empty majorant cells). A lookup is one
-// trilinear interpolation of τ, then e^{−τ}: in place of a ratio-tracked shadow ray (~8 density
-// lookups and a walk of the majorant grid on the benchmark smoke), and without its noise.
+// interval of one spacing, σ_t looked up only in non-empty majorant cells). A lookup takes τ on
+// the lattice plane just on the light's side of p, bilinear across the columns, and adds the
+// last stretch from that plane to p (at most one spacing) by two-point Gauss–Legendre: two σ_t
+// lookups and e^{−τ}, in place of a ratio-tracked shadow ray (~8 density lookups and a walk of
+// the majorant grid on the benchmark smoke), and without its noise.
 //
-// It is biased: τ between lattice nodes is interpolated, so a density edge narrower than a
-// spacing is blurred in the shadow it casts (by half a spacing at most), and along a column the
-// linear interpolation overestimates τ in the interval where the column enters the medium (τ
-// is 0, then rises: convex), which darkens the lit surface where σ_t·spacing is large. Measured:
-// tests/media/test_shadow_cache.cpp and docs/accuracy.md; on the Blender smoke (σ_t·voxel up to
-// ~2) the single-scattering image's mean is 4% low with the sun alone, 1% with sun and sky
-// (tools/bench_single.py, session 10), hence off by default. The fix to try: store σ_t with τ at
-// each node and interpolate along the light by cubic Hermite. The path tracer, the reference,
-// never uses it. Deterministic: each column is integrated on its own, so
+// It is biased across the light: τ between columns is interpolated, so a density edge narrower
+// than a spacing is blurred in the shadow it casts (by half a spacing at most), and on the
+// Blender smoke, whose τ changes by up to ~2 from one column to the next, the interpolation
+// overestimates τ on average: weighted by σ_t·T over the medium, T is 2.3% low at a spacing of
+// one voxel and 0.6% at half a voxel (the error falls as the spacing squared); the sun-lit
+// single scattering reads 2.8% dark, 0.9% at half a voxel. Hence off by default. (Interpolating
+// e^{−τ} instead errs the other way: +2.5% and +0.9%.) Along the light
+// the last stretch is integrated at p itself: trilinear interpolation along the column (the
+// first version) overestimated τ just inside a lit surface (τ is 0, then rises: convex) by up to
+// σ_t·spacing/4, and read the Blender smoke's sun-lit single scattering 4.2% dark (σ_t·voxel up
+// to ~2; tools/bench_single.py, session 10), against 2.8% with the last stretch integrated. Measured: tests/media/test_shadow_cache.cpp and
+// docs/accuracy.md. The path tracer, the reference, never uses it. Deterministic: each column is integrated on its own, so
 // the table does not depend on the thread count.
 #pragma once
 
@@ -46,9 +51,10 @@ public:
     /// The bytes of the table build() would make at `spacing` (before any coarsening).
     static double bytesAt(const Media &media, const Vec3 &travelDir, double spacing);
 
-    /// Optical depth from p to the light (per channel); 0 outside the media's shadow.
-    RGB opticalDepth(const Vec3 &p) const;
-    RGB transmittance(const Vec3 &p) const { return exp(opticalDepth(p) * -1.0); }
+    /// Optical depth from p to the light (per channel); 0 outside the media's shadow. Two σ_t
+    /// lookups through `acc` (the last stretch to p, see the file comment).
+    RGB opticalDepth(const Vec3 &p, Media::Accessor &acc) const;
+    RGB transmittance(const Vec3 &p, Media::Accessor &acc) const { return exp(opticalDepth(p, acc) * -1.0); }
 
     double spacing() const { return h_; }
     size_t nodes() const { return size_t(n_[0]) * n_[1] * n_[2]; }
@@ -60,6 +66,7 @@ private:
     ShadowCache() = default;
     size_t node(int i, int j, int k) const { return ((size_t(j) * n_[0] + i) * n_[2] + k) * 3; }
 
+    const Media *media_ = nullptr;  ///< what the table was built from (it must outlive the table)
     Vec3 origin_{0, 0, 0};          ///< node (0, 0, 0)
     Vec3 axis_[3];                  ///< u, v, and w = the direction the light travels
     double h_ = 1, invH_ = 1;

@@ -135,7 +135,7 @@ struct RenderSettings {
     double radianceCacheSpacing = 0;
     int shadowRays = 1;          ///< photon integrator: shadow rays per light at each march step
     /// Photon and single integrators: directional lights' shadow rays read a table of optical
-    /// depth (media/shadow_cache.h; biased: -4% on a dense smoke, so off by default), its nodes
+    /// depth (media/shadow_cache.h; biased: -3% on a dense smoke, so off by default), its nodes
     /// this many voxels apart.
     bool shadowCache = false;
     double shadowCacheSpacing = 1.0;
