@@ -22,13 +22,15 @@
 // overestimates τ on average: weighted by σ_t·T over the medium, T is 2.3% low at a spacing of
 // one voxel and 0.6% at half a voxel (the error falls as the spacing squared); the sun-lit
 // single scattering reads 2.8% dark, 0.9% at half a voxel. Hence off by default. (Interpolating
-// e^{−τ} instead errs the other way: +2.5% and +0.9%.) Along the light
-// the last stretch is integrated at p itself: trilinear interpolation along the column (the
-// first version) overestimated τ just inside a lit surface (τ is 0, then rises: convex) by up to
-// σ_t·spacing/4, and read the Blender smoke's sun-lit single scattering 4.2% dark (σ_t·voxel up
-// to ~2; tools/bench_single.py, session 10), against 2.8% with the last stretch integrated. Measured: tests/media/test_shadow_cache.cpp and
-// docs/accuracy.md. The path tracer, the reference, never uses it. Deterministic: each column is integrated on its own, so
-// the table does not depend on the thread count.
+// e^{−τ} instead errs the other way: +2.5% and +0.9%.)
+//
+// Along the light the last stretch is integrated at p itself. Interpolating τ along the column
+// too (the first version) overestimated it just inside a lit surface (τ is 0, then rises:
+// convex) by up to σ_t·spacing/4 and read the smoke's sun-lit single scattering 4.2% dark
+// (σ_t·voxel up to ~2; tools/bench_single.py, session 10). Measured: tests/media/
+// test_shadow_cache.cpp and docs/accuracy.md. The path tracer, the reference, never uses it.
+// Deterministic: each column is integrated on its own, so the table does not depend on the
+// thread count.
 #pragma once
 
 #include "core/math.h"
