@@ -23,8 +23,10 @@ SAN_CXX      ?= clang++-14
 SAN_CC       ?= clang-14
 
 # -O1 keeps the sanitizer builds usable. UBSan findings stay recoverable at compile time so that
-# suppressions work; halt_on_error makes every other finding fatal.
-SANITIZE_FLAGS := -O1 -g -fno-omit-frame-pointer -fsanitize=address,undefined
+# suppressions work; halt_on_error makes every other finding fatal. Line tables only (file, line
+# and function of every frame, which is all a sanitizer report prints): full -g made the build
+# slower and the binaries several times larger.
+SANITIZE_FLAGS := -O1 -gline-tables-only -fno-omit-frame-pointer -fsanitize=address,undefined
 # Library false positives and library leaks on damaged input: tests/fuzz/{ubsan,lsan}.supp.
 SANITIZE_ENV   := ASAN_OPTIONS=halt_on_error=1:detect_leaks=1 \
                   LSAN_OPTIONS=suppressions=$(CURDIR)/tests/fuzz/lsan.supp \
@@ -68,7 +70,7 @@ slurm-test: build
 # Configured on every run (a no-op when nothing changed) so flag changes here take effect.
 sanitize-build: deps
 	CXX=$(SAN_CXX) CC=$(SAN_CC) cmake -S . -B $(SAN_DIR) -DCMAKE_BUILD_TYPE=Debug \
-	    -DCMAKE_CXX_FLAGS_DEBUG="-g" -DCMAKE_CXX_FLAGS="$(SANITIZE_FLAGS) -fsanitize=fuzzer-no-link" \
+	    -DCMAKE_CXX_FLAGS_DEBUG="-gline-tables-only" -DCMAKE_CXX_FLAGS="$(SANITIZE_FLAGS) -fsanitize=fuzzer-no-link" \
 	    -DCMAKE_EXE_LINKER_FLAGS="-fsanitize=address,undefined" \
 	    -DVDB_PHOTON_BUILD_TOOLS=OFF -DVDB_PHOTON_BUILD_FUZZERS=ON
 	cmake --build $(SAN_DIR) -j$(JOBS)

@@ -149,8 +149,8 @@ def photon_sweep(config):
                   {"photons": 200000, "step": 2.0, "spp": 1, "max_subdivisions": 0},
                   {"photons": 500000, "spp": 4, "max_subdivisions": 0}):
         runs.append(dict(PHOTON_BASE, env_by_photons=True, **extra))
-    # The sun by ratio-tracked shadow rays (render.shadow_cache false, the default) at a few
-    # points of the front, for comparison.
+    # The sun by ratio-tracked shadow rays (render.shadow_cache false; the default is true since
+    # session 11) at a few points of the front, for comparison.
     for extra in ({"photons": 50000, "gather_k": 16, "step": 2.0, "spp": 1},
                   {"photons": 200000, "step": 2.0, "spp": 1}, {"photons": 500000, "spp": 4},
                   {"photons": 2000000, "spp": 8}):
@@ -338,8 +338,9 @@ def measure_ours(tools, work, name, scene, res, ref, method, params, repeat=1):
         if "max_subdivisions" in params:
             cmd += ["--set", "render.max_subdivisions=%d" % params["max_subdivisions"]]
             label += " sub=%d" % params["max_subdivisions"]
-        # The sun's shadow rays read the shadow cache (render.shadow_cache, opt-in: biased, but
-        # 9-35% less CPU at the same relMSE on these scenes, session 10) unless a row turns it off.
+        # The sun's shadow rays read the shadow cache (render.shadow_cache, the default since
+        # session 11; 9-35% less CPU at the same relMSE on these scenes, session 10) unless a row
+        # turns it off. Passed explicitly so that older binaries measure the same thing.
         if params.get("shadow_cache", True):
             cmd += ["--set", "render.shadow_cache=true"]
         else:

@@ -105,6 +105,7 @@ std::unique_ptr<ShadowCache> ShadowCache::build(const Media &media, const Vec3 &
                         cells.emplace_back(t0, t1);
                 }
                 if (cells.empty()) continue;  // no media in this column: τ = 0 all along
+                const size_t plane = c->node(0, 0, 1);  // floats from one plane to the next
                 float *col = &c->tau_[c->node(i, j, 0)];
                 RGB tau(0.0), fa(0.0);
                 bool haveA = false;
@@ -123,7 +124,7 @@ std::unique_ptr<ShadowCache> ShadowCache::build(const Media &media, const Vec3 &
                     } else {
                         haveA = false;  // an empty interval: τ carries over
                     }
-                    for (int ch = 0; ch < 3; ++ch) col[(k + 1) * 3 + ch] = float(tau[ch]);
+                    for (int ch = 0; ch < 3; ++ch) col[(k + 1) * plane + ch] = float(tau[ch]);
                 }
             }
         lookups.fetch_add(count, std::memory_order_relaxed);
@@ -133,6 +134,52 @@ std::unique_ptr<ShadowCache> ShadowCache::build(const Media &media, const Vec3 &
     return c;
 }
 
+namespace {
+/// Catmull–Rom weights at t in [0, 1] for the nodes −1, 0, 1, 2.
+void catmullRom(double t, double w[4]) {
+    const double t2 = t * t, t3 = t2 * t;
+    w[0] = 0.5 * (-t3 + 2.0 * t2 - t);
+    w[1] = 0.5 * (3.0 * t3 - 5.0 * t2 + 2.0);
+    w[2] = 0.5 * (-3.0 * t3 + 4.0 * t2 + t);
+    w[3] = 0.5 * (t3 - t2);
+}
+}  // namespace
+
+RGB ShadowCache::acrossColumns(int k, int i, int j, double fx, double fy) const {
+    // Bicubic (Catmull–Rom) over the 4×4 columns around p, limited to the range of the 2×2 that
+    // enclose it: no overshoot past a shadow's edge and never a negative τ. Bilinear
+    // interpolation overestimated τ where it is convex across the columns (the lit side of a
+    // puff), by a bias that falls as the spacing squared (see the file comment).
+    double wx[4], wy[4];
+    catmullRom(fx, wx);
+    catmullRom(fy, wy);
+    int ix[4], iy[4];
+    for (int a = 0; a < 4; ++a) {
+        ix[a] = std::clamp(i - 1 + a, 0, n_[0] - 1);
+        iy[a] = std::clamp(j - 1 + a, 0, n_[1] - 1);
+    }
+    double sum[3] = {0, 0, 0}, lo[3], hi[3];
+    for (int ch = 0; ch < 3; ++ch) lo[ch] = kInfinity, hi[ch] = -kInfinity;
+    for (int b = 0; b < 4; ++b) {
+        const float *row = &tau_[node(0, iy[b], k)];
+        double r[3] = {0, 0, 0};
+        for (int a = 0; a < 4; ++a) {
+            const float *v = row + size_t(ix[a]) * 3;
+            for (int ch = 0; ch < 3; ++ch) {
+                r[ch] += wx[a] * double(v[ch]);
+                if ((a == 1 || a == 2) && (b == 1 || b == 2)) {
+                    lo[ch] = std::min(lo[ch], double(v[ch]));
+                    hi[ch] = std::max(hi[ch], double(v[ch]));
+                }
+            }
+        }
+        for (int ch = 0; ch < 3; ++ch) sum[ch] += wy[b] * r[ch];
+    }
+    RGB out;
+    for (int ch = 0; ch < 3; ++ch) out[ch] = std::clamp(sum[ch], lo[ch], hi[ch]);
+    return out;
+}
+
 RGB ShadowCache::opticalDepth(const Vec3 &p, Media::Accessor &acc) const {
     const Vec3 d = p - origin_;
     const double x = d.dot(axis_[0]) * invH_, y = d.dot(axis_[1]) * invH_;
@@ -140,22 +187,14 @@ RGB ShadowCache::opticalDepth(const Vec3 &p, Media::Accessor &acc) const {
     if (!(x >= 0 && x < double(n_[0] - 1) && y >= 0 && y < double(n_[1] - 1))) return RGB(0.0);
     const double z = d.dot(axis_[2]) * invH_;
     if (!(z > 0)) return RGB(0.0);  // on the light's side of the media
-    // τ at the lattice plane k just on the light's side of p, bilinear across the columns; then
+    // τ at the lattice plane k just on the light's side of p, interpolated across the columns; then
     // the segment from that plane to p (at most one spacing) integrated at p itself. Linear
     // interpolation along the column would overestimate τ just inside a lit surface (τ is 0,
     // then rises: convex), by up to σ_t·spacing/4, and darken it where σ_t·spacing is large.
     const bool past = !(z < double(n_[2] - 1));  // past the last plane: the media have ended
     const int k = past ? n_[2] - 1 : int(z);
     const int i = int(x), j = int(y);
-    const double fx = x - i, fy = y - j;
-    const size_t sx = size_t(n_[2]) * 3, sy = size_t(n_[0]) * n_[2] * 3;
-    const float *v = &tau_[node(i, j, k)];
-    RGB out;
-    for (int ch = 0; ch < 3; ++ch) {
-        const double c0 = double(v[ch]) + fx * (double(v[sx + ch]) - double(v[ch]));
-        const double c1 = double(v[sy + ch]) + fx * (double(v[sx + sy + ch]) - double(v[sy + ch]));
-        out[ch] = c0 + fy * (c1 - c0);
-    }
+    RGB out = acrossColumns(k, i, j, x - i, y - j);
     const double s = past ? 0.0 : (z - k) * h_;
     if (s > 0) {
         // Two-point Gauss–Legendre over [plane, p]: exact for a cubic σ_t (the trilinear density

@@ -2,7 +2,7 @@
 //
 // | parameter            | type   | default | meaning                                            |
 // |----------------------|--------|---------|----------------------------------------------------|
-// | shadow_cache         | bool   | false   | render.shadow_cache: directional lights' shadow rays read this table (photon and single integrators; never the path tracer) |
+// | shadow_cache         | bool   | true    | render.shadow_cache: directional lights' shadow rays read this table (photon and single integrators; never the path tracer) |
 // | shadow_cache_spacing | double | 1       | render.shadow_cache_spacing: node spacing, in voxels of the finest volume |
 // | memory budget        | 1/16 of --max-memory, or of the machine's memory without one | the spacing grows until the table fits, up to twice the setting; beyond, no table (shadow rays) |
 //
@@ -11,18 +11,20 @@
 // frame. The table holds it on a lattice aligned with the light: columns along the direction the
 // light travels, each integrated once from the side facing the light (Simpson's rule on every
 // interval of one spacing, σ_t looked up only in non-empty majorant cells). A lookup takes τ on
-// the lattice plane just on the light's side of p, bilinear across the columns, and adds the
-// last stretch from that plane to p (at most one spacing) by two-point Gauss–Legendre: two σ_t
-// lookups and e^{−τ}, in place of a ratio-tracked shadow ray (~8 density lookups and a walk of
-// the majorant grid on the benchmark smoke), and without its noise.
+// the lattice plane just on the light's side of p, bicubic (Catmull–Rom) across the 4×4 columns
+// around p and limited to the range of the 2×2 that enclose it, and adds the last stretch from
+// that plane to p (at most one spacing) by two-point Gauss–Legendre: two σ_t lookups and e^{−τ},
+// in place of a ratio-tracked shadow ray (~8 density lookups and a walk of the majorant grid on
+// the benchmark smoke), and without its noise.
 //
 // It is biased across the light: τ between columns is interpolated, so a density edge narrower
-// than a spacing is blurred in the shadow it casts (by half a spacing at most), and on the
-// Blender smoke, whose τ changes by up to ~2 from one column to the next, the interpolation
-// overestimates τ on average: weighted by σ_t·T over the medium, T is 2.3% low at a spacing of
-// one voxel and 0.6% at half a voxel (the error falls as the spacing squared); the sun-lit
-// single scattering reads 2.8% dark, 0.9% at half a voxel. Hence off by default. (Interpolating
-// e^{−τ} instead errs the other way: +2.5% and +0.9%.)
+// than a spacing is blurred in the shadow it casts. Bilinear interpolation (session 10)
+// overestimated τ where it is convex across the columns — the lit side of a puff — and on the
+// Blender smoke, whose τ changes by up to ~2 from one column to the next, T weighted by σ_t·T
+// over the medium was 2.3% low at a spacing of one voxel, 0.6% at half (the sun-lit single
+// scattering 2.8% dark). The limited Catmull–Rom reads −0.32% and −0.008% there
+// (tests/media/test_shadow_cache.cpp, WeightedBias…); the limiter keeps it from overshooting
+// past a shadow's edge and τ from going negative.
 //
 // Along the light the last stretch is integrated at p itself. Interpolating τ along the column
 // too (the first version) overestimated it just inside a lit surface (τ is 0, then rises:
@@ -66,14 +68,17 @@ public:
 
 private:
     ShadowCache() = default;
-    size_t node(int i, int j, int k) const { return ((size_t(j) * n_[0] + i) * n_[2] + k) * 3; }
+    /// τ on plane k at (i + fx, j + fy) in node units, interpolated across the columns.
+    RGB acrossColumns(int k, int i, int j, double fx, double fy) const;
+    /// Plane-major: the 4×4 columns a lookup reads on one plane lie in four short runs.
+    size_t node(int i, int j, int k) const { return ((size_t(k) * n_[1] + j) * n_[0] + i) * 3; }
 
     const Media *media_ = nullptr;  ///< what the table was built from (it must outlive the table)
     Vec3 origin_{0, 0, 0};          ///< node (0, 0, 0)
     Vec3 axis_[3];                  ///< u, v, and w = the direction the light travels
     double h_ = 1, invH_ = 1;
     int n_[3] = {0, 0, 0};
-    std::vector<float> tau_;        ///< RGB per node, each column (fixed i, j) contiguous in k
+    std::vector<float> tau_;        ///< RGB per node, each plane (fixed k) contiguous in i, then j
     uint64_t lookups_ = 0;
     double seconds_ = 0;
 };

@@ -135,9 +135,9 @@ struct RenderSettings {
     double radianceCacheSpacing = 0;
     int shadowRays = 1;          ///< photon integrator: shadow rays per light at each march step
     /// Photon and single integrators: directional lights' shadow rays read a table of optical
-    /// depth (media/shadow_cache.h; biased: -3% on a dense smoke, so off by default), its nodes
-    /// this many voxels apart.
-    bool shadowCache = false;
+    /// depth (media/shadow_cache.h; slightly biased: −0.5% on the sun-lit Blender smoke's single
+    /// scattering; false gives ratio-tracked shadow rays), its nodes this many voxels apart.
+    bool shadowCache = true;
     double shadowCacheSpacing = 1.0;
     int spp = 16;                ///< camera samples per pixel
     uint64_t seed = 0;

@@ -28,7 +28,7 @@
 //            adaptive_threshold 0.05 (>= 0)  max_subdivisions 3 [0,16]
 //            min_transmittance 1e-4 [0,1)  max_bounces 100000 (>= 0)  threads 0 (>= 0)  aovs []
 //            photon_store_probability "auto" | (0,1]  photon_sampler "sobol"|"independent"
-//            shadow_cache false  shadow_cache_spacing 1 [0.05,64] (voxels)
+//            shadow_cache true  shadow_cache_spacing 1 [0.05,64] (voxels)
 #include "scene/scene_loader.h"
 
 #include "core/error.h"

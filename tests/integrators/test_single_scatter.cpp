@@ -29,6 +29,7 @@
 // step); with the photon map, direct −0.5% (≤ 1.4σ). With 1e6 path samples / 4096 photon samples
 // per ray all of them are within ±0.4% (≤ 1.7σ), so neither integrator has a bias above ~0.2%.
 // The numbers are printed as "[ single   ]" lines.
+#include "io/read_sandbox.h"
 #include "support/stats.h"
 #include "support/test_scenes.h"
 
@@ -204,12 +205,14 @@ TEST_F(SingleScatter, PathTracerOneBounceMatchesIntegral) {
         const std::vector<Ray> rays = cameraRays();
         for (size_t i = 0; i < rays.size(); ++i) {
             const RGB expected = singleScatterIntegral(rays[i], geo);
-            const RayEstimate e = r.evalRay(rays[i], 80000);
+            // Under AddressSanitizer (~10× slower: 26 s for this test) a quarter of the paths.
+            const RayEstimate e = r.evalRay(rays[i], builtWithAddressSanitizer() ? 20000 : 80000);
             report("path  ", geo, int(i), expected, e.mean, e.stdError);
             for (int c = 0; c < 3; ++c) {
                 EXPECT_NEAR(e.mean[c], expected[c], 4 * e.stdError[c])
                     << geo.name << " ray " << i << " channel " << c << ": stderr " << e.stdError[c];
-                EXPECT_LT(e.stdError[c], 0.012 * expected[c]) << "the check should be tight";
+                EXPECT_LT(e.stdError[c], (builtWithAddressSanitizer() ? 0.024 : 0.012) * expected[c])
+                    << "the check should be tight";
                 EXPECT_NEAR(e.direct[c], e.mean[c], 1e-12) << "single scattering is all direct";
             }
         }
@@ -225,7 +228,8 @@ TEST_F(SingleScatter, PhotonMarcherDirectLightMatchesIntegral) {
         const std::vector<Ray> rays = cameraRays();
         for (size_t i = 0; i < rays.size(); ++i) {
             const RGB expected = singleScatterIntegral(rays[i], geo);
-            const RayEstimate e = r.evalRay(rays[i], 1024);
+            // Under AddressSanitizer (28 s for this test) a quarter of the samples.
+            const RayEstimate e = r.evalRay(rays[i], builtWithAddressSanitizer() ? 256 : 1024);
             report("photon", geo, int(i), expected, e.mean, e.stdError);
             for (int c = 0; c < 3; ++c)
                 EXPECT_NEAR(e.mean[c], expected[c], 4 * e.stdError[c] + 1e-3 * expected[c])

@@ -8,6 +8,7 @@
 #include "core/error.h"
 #include "io/read_sandbox.h"
 #include "io/vdb_reader.h"
+#include "support/shared_vdb.h"
 
 #include <gtest/gtest.h>
 #include <openvdb/io/File.h>
@@ -29,6 +30,7 @@
 
 namespace fs = std::filesystem;
 using namespace vdbp;
+using vdbp::test::sharedVdb;
 
 namespace {
 
@@ -58,9 +60,6 @@ void writeBytes(const std::string &path, const char *data, size_t size) {
     std::ofstream(path, std::ios::binary).write(data, std::streamsize(size));
 }
 
-std::string sharedVdb(const std::string &relative) {
-    return std::string(VDBP_SHARED_DIR) + "/vdb/" + relative;
-}
 
 /// Sets a read policy for one test and restores the previous one.
 class PolicyScope {
@@ -202,9 +201,6 @@ void runCorpus(const std::string &source, const std::string &grid, int flips) {
               << " harmless; slowest " << slowest << " s\n";
 }
 
-bool haveShared() { return fs::is_directory(std::string(VDBP_SHARED_DIR) + "/vdb"); }
-#define REQUIRE_SHARED() \
-    if (!haveShared()) GTEST_SKIP() << "no " VDBP_SHARED_DIR "/vdb (fresh clone)"
 
 std::string inputErrorOf(const std::function<void()> &f) {
     try {

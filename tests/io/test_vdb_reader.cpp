@@ -3,6 +3,7 @@
 #include "core/error.h"
 #include "io/grid_summary.h"
 #include "io/vdb_reader.h"
+#include "support/shared_vdb.h"
 
 #include <gtest/gtest.h>
 #include <openvdb/io/File.h>
@@ -18,6 +19,7 @@
 
 namespace fs = std::filesystem;
 using namespace vdbp;
+using vdbp::test::sharedVdb;
 
 namespace {
 
@@ -64,12 +66,6 @@ std::string inputErrorOf(const std::function<void()> &f) {
 #define EXPECT_CONTAINS(haystack, needle) \
     EXPECT_NE(std::string(haystack).find(needle), std::string::npos) << (haystack)
 
-std::string sharedVdb(const std::string &relative) {
-    return std::string(VDBP_SHARED_DIR) + "/vdb/" + relative;
-}
-bool haveShared() { return fs::is_directory(std::string(VDBP_SHARED_DIR) + "/vdb"); }
-#define REQUIRE_SHARED() \
-    if (!haveShared()) GTEST_SKIP() << "no " VDBP_SHARED_DIR "/vdb (fresh clone)"
 
 }  // namespace
 

@@ -8,7 +8,9 @@
 //   (d) rendered: a photon and a single-scattering image with the cache agree with the ratio-
 //       tracked shadow rays; every directional shadow ray reads the cache; the path tracer
 //       never builds one.
+#include "core/rng.h"
 #include "media/shadow_cache.h"
+#include "support/shared_vdb.h"
 #include "support/test_scenes.h"
 
 #include <gtest/gtest.h>
@@ -63,6 +65,32 @@ Agreement agreement(const Media &media, const ShadowCache &cache, const Vec3 &tr
     return a;
 }
 
+/// @brief The cache's bias where it matters: over `n` random points inside the media (σ_t > 0),
+/// weighted by σ_t·T (what single scattering adds up), the mean of e^{−τ_cache} − e^{−τ} relative
+/// to the mean T, and the mean τ_cache − τ. Red channel.
+struct Bias {
+    double relT = 0, tau = 0;
+};
+
+Bias weightedBias(const Media &media, const ShadowCache &cache, const Vec3 &travel, double voxel, int n) {
+    Media::Accessor acc = media.accessor();
+    Rng rng(3, 4);
+    const Box3 &b = media.bounds();
+    double w = 0, dT = 0, dTau = 0;
+    for (int found = 0, tries = 0; found < n && tries < 1000 * n; ++tries) {
+        const Vec3 p = b.lo + Vec3(rng.uniform() * b.extent().x(), rng.uniform() * b.extent().y(),
+                                   rng.uniform() * b.extent().z());
+        const double s = media.sigmaT(p, acc).r;
+        if (!(s > 0)) continue;
+        ++found;
+        const double want = integratedDepth(media, p, travel, voxel).r, got = cache.opticalDepth(p, acc).r;
+        w += s * std::exp(-want);
+        dT += s * (std::exp(-got) - std::exp(-want));
+        dTau += s * std::exp(-want) * (got - want);
+    }
+    return {dT / w, dTau / w};
+}
+
 const Vec3 kOblique = Vec3(0.45, -0.55, -0.70).unit();
 
 }  // namespace
@@ -95,16 +123,17 @@ TEST(ShadowCache, HomogeneousCubeIsExactAlongAnAxisAndCloseObliquely) {
     }
     // Obliquely, τ of a sharp-edged cube has a ridge along the shadow of each of its edges
     // (the least of two faces' distances: concave), which the interpolation across columns cuts:
-    // by at most ~σ_t·spacing/2 (σ_t = 4, spacing 1/16: 0.125). Measured: |Δτ| ≤ 0.089 there,
-    // |ΔT| ≤ 0.047 (0.099 and 0.051 when τ was also interpolated along the light).
+    // by at most ~σ_t·spacing/2 (σ_t = 4, spacing 1/16: 0.125). Measured: |Δτ| ≤ 0.051 there,
+    // |ΔT| ≤ 0.029 with the Catmull–Rom interpolant (bilinear: 0.089 and 0.047; 0.099 and 0.051
+    // when τ was also interpolated along the light). Bounds about 1.3× that.
     auto cache = ShadowCache::build(media, kOblique, kVoxel, 64u << 20);
     ASSERT_NE(cache, nullptr);
     const Agreement a = agreement(media, *cache, kOblique, kVoxel);
     std::cout << "[ shadow   ] cube, oblique light: worst |dtau| " << a.worstTau << ", |dT| " << a.worstT
               << " (tau up to " << a.maxTau << ")\n";
     EXPECT_GT(a.maxTau, 3.0);
-    EXPECT_LT(a.worstTau, 0.5 * 4.0 * kVoxel);
-    EXPECT_LT(a.worstT, 0.07);
+    EXPECT_LT(a.worstTau, 0.07);
+    EXPECT_LT(a.worstT, 0.04);
 }
 
 TEST(ShadowCache, SmoothBlobAndRoughGridMatchTheIntegral) {
@@ -127,12 +156,13 @@ TEST(ShadowCache, SmoothBlobAndRoughGridMatchTheIntegral) {
         double spacingVoxels, boundTau, boundT;
     };
     // Bounds about 1.3× what was measured (deterministic: the grids and lattice are fixed).
-    // Measured: the blob (σ_t up to 10, 0.42 a voxel) |Δτ| ≤ 0.052, |ΔT| ≤ 0.047 at a spacing of
-    // one voxel, 0.19 and 0.153 at two (near its rim, where τ is least smooth); the rough grid
+    // Measured (Catmull–Rom across the columns; bilinear in brackets): the blob (σ_t up to 10,
+    // 0.42 a voxel) |Δτ| ≤ 0.018, |ΔT| ≤ 0.017 at a spacing of one voxel (0.052, 0.047), 0.097
+    // and 0.082 at two (0.19, 0.153; near its rim, where τ is least smooth); the rough grid
     // (independent voxels, σ_t·voxel up to 0.08: τ changes at the scale of a voxel across
-    // columns, which the interpolation cannot follow) 0.112 and 0.059.
-    for (const Case &c : {Case{"blob", &blob, 1.0, 0.07, 0.06}, Case{"blob", &blob, 2.0, 0.25, 0.2},
-                          Case{"rough grid", &noisy, 1.0, 0.15, 0.08}}) {
+    // columns, which no interpolation can follow) 0.094 and 0.049 (0.112, 0.059).
+    for (const Case &c : {Case{"blob", &blob, 1.0, 0.025, 0.022}, Case{"blob", &blob, 2.0, 0.13, 0.11},
+                          Case{"rough grid", &noisy, 1.0, 0.125, 0.065}}) {
         auto cache = ShadowCache::build(*c.media, kOblique, c.spacingVoxels * kVoxel, 64u << 20);
         ASSERT_NE(cache, nullptr);
         const Agreement a = agreement(*c.media, *cache, kOblique, kVoxel);
@@ -142,6 +172,42 @@ TEST(ShadowCache, SmoothBlobAndRoughGridMatchTheIntegral) {
         EXPECT_GT(a.maxTau, 1.0) << c.name;
         EXPECT_LT(a.worstTau, c.boundTau) << c.name << ", spacing " << c.spacingVoxels;
         EXPECT_LT(a.worstT, c.boundT) << c.name << ", spacing " << c.spacingVoxels;
+    }
+}
+
+// The bias, weighted by σ_t·T: the interpolation across the columns is Catmull–Rom, limited to
+// the enclosing 2×2 columns. Bilinear interpolation overestimated τ where it is convex across
+// the columns (the lit side of a puff): on the Blender smoke, T weighted this way was 2.3% low
+// at a spacing of one voxel, 0.6% at half a voxel, and the sun-lit single scattering 2.8% dark
+// (tools/bench_single.py). Measured now (seed and points fixed): the smoke −0.32% at one voxel,
+// −0.008% at half; the blob as printed.
+TEST(ShadowCache, WeightedBiasIsSmallOnTheBlobAndTheBlenderSmoke) {
+    constexpr int kN = 24;
+    constexpr double kVoxel = 1.0 / 24;
+    Media blob = makeMedia({{volumeDesc("blob", RGB(0.5), RGB(9.5)), makeBlobGrid("density", kN, kVoxel, 0.5)}});
+    auto cache = ShadowCache::build(blob, kOblique, kVoxel, 64u << 20);
+    ASSERT_NE(cache, nullptr);
+    const Bias bb = weightedBias(blob, *cache, kOblique, kVoxel, 2000);
+    std::cout << "[ shadow   ] blob, spacing 1 voxel: weighted T bias " << bb.relT << ", tau bias " << bb.tau << "\n";
+    EXPECT_LT(std::abs(bb.relT), 1e-3);
+
+    REQUIRE_SHARED();
+    SceneDesc d;
+    d.camera = camera(Vec3(2.0, -4.6, 2.0), Vec3(2.0, 1.975, 2.0), 40, 8, 8, Vec3(0, 0, 1));
+    d.volumes.push_back(volumeDesc(sharedVdb("blender_fire_a/fluid_data_0050.vdb"), RGB(2.0), RGB(38.0), 0.3));
+    d.lights.push_back(directionalLight(Vec3(0.45, 0.55, -0.70), RGB(3.0)));
+    d.render.integrator = RenderSettings::Integrator::Single;
+    TestRenderer r(d);
+    const Media &smoke = r.scene().media();
+    const Vec3 travel = Vec3(0.45, 0.55, -0.70).unit();
+    const double voxel = smoke.finestVoxel();
+    for (const auto &[spacing, bound] : {std::pair{1.0, 6e-3}, std::pair{0.5, 1e-3}}) {
+        auto c = ShadowCache::build(smoke, travel, spacing * voxel, 1u << 30);
+        ASSERT_NE(c, nullptr);
+        const Bias bs = weightedBias(smoke, *c, travel, voxel, 3000);
+        std::cout << "[ shadow   ] Blender smoke, spacing " << spacing << " voxel: weighted T bias " << bs.relT
+                  << ", tau bias " << bs.tau << "\n";
+        EXPECT_LT(std::abs(bs.relT), bound) << "spacing " << spacing;
     }
 }
 

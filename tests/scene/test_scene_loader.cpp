@@ -151,7 +151,7 @@ TEST(SceneLoader, FullCameraRenderAndVolume) {
     EXPECT_EQ(r.aovs, (std::vector<std::string>{"direct", "indirect"}));
     EXPECT_FALSE(r.shadowCache);
     EXPECT_DOUBLE_EQ(r.shadowCacheSpacing, 0.5);
-    EXPECT_FALSE(RenderSettings{}.shadowCache) << "off by default (biased)";
+    EXPECT_TRUE(RenderSettings{}.shadowCache) << "on by default (session 11)";
 }
 
 TEST(SceneLoader, ColorEmission) {
