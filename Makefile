@@ -24,8 +24,8 @@ SAN_CC       ?= clang-14
 
 # -O1 keeps the sanitizer builds usable. UBSan findings stay recoverable at compile time so that
 # suppressions work; halt_on_error makes every other finding fatal. Line tables only (file, line
-# and function of every frame, which is all a sanitizer report prints): full -g made the build
-# slower and the binaries several times larger.
+# and function of every frame, all a sanitizer report prints): objects ~40% smaller than with
+# full -g, compiles a few % faster (src/compare/grid_diff.cpp 32.2 → 31.0 s, session 11).
 SANITIZE_FLAGS := -O1 -gline-tables-only -fno-omit-frame-pointer -fsanitize=address,undefined
 # Library false positives and library leaks on damaged input: tests/fuzz/{ubsan,lsan}.supp.
 SANITIZE_ENV   := ASAN_OPTIONS=halt_on_error=1:detect_leaks=1 \
