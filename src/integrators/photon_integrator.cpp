@@ -144,19 +144,45 @@ RGB PhotonIntegrator::photonEstimate(const Vec3 &x, const Vec3 &dOut, const Phas
     return E;
 }
 
-RGB PhotonIntegrator::gatherAt(March &m, double a, double h, double weight) const {
+RGB PhotonIntegrator::gatherAt(March &m, double a, double h, double weight, double sigma) const {
     const RenderSettings &st = scene_.settings;
     const double p = std::min(1.0, weight / kRouletteWeight);
     if (!(p > 0) || m.rng.uniform() >= p) return RGB(0.0);
-    // A uniform point of the stratum where the medium scatters: the stratum's weight already
-    // counts only where there is medium (∫T·σ_t), so a point in an empty part of it (in front of a
-    // dense cloud's edge, which may hold all the light the stratum sends) is drawn again; up to 8
-    // draws, then the stratum contributes nothing.
+    // The gather point. Per unit of extinction (the default) the stratum's weight is ∫T·σ_t, so
+    // the point must be drawn with density ∝ σ_t over the stratum: two antithetic candidates
+    // (a + u·h, a + (1 − u)·h), one of them chosen in proportion to its σ_t, which is exactly
+    // ∝ σ_t wherever σ_t is linear across the stratum (a voxel's density ramp at a face). A
+    // uniform point does not weigh the ramp's denser part more, where the light is brighter
+    // (less of it escapes): the white furnace cube at optical depth 10 (σ_t·voxel 0.67), the
+    // map's estimate at x' replaced by its exact value, read 0.991 with a uniform point, 1.0012
+    // with the σ_t pair, 1.0005 with the pair also following T (below); at depth 30, 1.0064 →
+    // 1.0045 for the last step (session 11, FurnaceDepth.*). A pair with no scattering
+    // medium (in front of a dense cloud's edge, which may hold all the light the stratum sends)
+    // is drawn again, up to 8 times, then the stratum contributes nothing. Per unit length
+    // (density_normalized_gather false) the weight is ∫T: a uniform point, none drawn again.
+    const bool byExtinction = st.densityNormalizedGather;
     Vec3 x;
     MediumPoint mp;
+    // The candidates' u, 1 − u go through the inverse CDF of the transmittance over the stratum
+    // at the σ_t of the step it began in (rate `sigma`), so that the pair also follows T.
+    const double cdf = byExtinction && sigma > 0 ? -std::expm1(-sigma * h) : 0.0;
+    const auto at = [&](double v) {
+        if (!(cdf > 1e-9)) return a + v * h;
+        return a + std::min(h, -std::log1p(-v * cdf) / sigma);
+    };
     for (int tries = 0; tries < 8; ++tries) {
-        x = m.ray.at(a + m.rng.uniform() * h);
+        const double u = m.rng.uniform();
+        x = m.ray.at(at(u));
         mp = scene_.media.sample(x, m.ts.acc, false);
+        if (!byExtinction) break;
+        const Vec3 x2 = m.ray.at(at(1.0 - u));
+        const MediumPoint mp2 = scene_.media.sample(x2, m.ts.acc, false);
+        const double s1 = mp.sigmaT().average(), s2 = mp2.sigmaT().average();
+        if (!(s1 + s2 > 0)) continue;
+        if (m.rng.uniform() * (s1 + s2) >= s1) {
+            x = x2;
+            mp = mp2;
+        }
         if (!mp.sigmaS.isBlack()) break;
     }
     if (mp.sigmaS.isBlack()) return RGB(0.0);
@@ -285,7 +311,7 @@ void PhotonIntegrator::gatherInStep(March &m, double a, double len, const RGB &t
             m.indPlanned = planned;
             m.indP = std::min(1.0, planned / kRouletteWeight);
             m.indTaken = 0;
-            m.indE = gatherAt(m, m.indA, m.indH, planned);
+            m.indE = gatherAt(m, m.indA, m.indH, planned, sigmaT.average());
             overlap(std::min(b, m.indA + m.indH), w, share);
         }
         m.indTaken += share;
@@ -346,16 +372,20 @@ void PhotonIntegrator::marchStep(March &m, double a, double len, int depth) cons
 
     // Direct light: shadow_rays shadow rays per light, Russian-rouletted where little can be seen.
     // The source is taken per unit of extinction (ω·L_direct) times the step's σ_t, so what the
-    // step scatters matches what its transmittance removes. A sample point in a part of the step
-    // with no scattering medium (past a density edge) takes its shadow rays from the other
-    // sample instead.
+    // step scatters matches what its transmittance removes. Its point is one of the two samples,
+    // chosen in proportion to σ_s there: with the pair's mean σ_s as the weight that is exact
+    // wherever σ_s is linear across the step (a uniform point over-weighted the thin outer part
+    // of a face's density ramp, where more of the sky is seen: the furnace cube at optical depth
+    // 10 read its direct light 0.3% high). A sample in a part of the step with no scattering
+    // medium (past a density edge) is never chosen.
     RGB direct(0.0);
     if (!albedo.isBlack()) {
         const double p = roulette(m.T, sigmaT, len);
         if (p > 0 && m.rng.uniform() < p) {
             Vec3 xs = x;
             PhaseMix phase = mp.phase;
-            if (mp.sigmaS.isBlack()) {
+            const double s1 = mp.sigmaS.average(), s2 = mq.sigmaS.average();
+            if (m.rng.uniform() * (s1 + s2) >= s1) {
                 xs = m.ray.at(a + (1.0 - u) * len);
                 phase = mq.phase;
             }

@@ -106,7 +106,7 @@ private:
     /// One photon estimate at a point of the stratum [a, a + h) where the medium scatters
     /// (Russian-rouletted by the stratum's weight): ω·L_in, or σ_s·L_in without density
     /// normalisation.
-    RGB gatherAt(March &m, double a, double h, double weight) const;
+    RGB gatherAt(March &m, double a, double h, double weight, double sigma) const;
     /// render.final_gather: ∫p(dIn → dOut)·L_in(x, dIn) dIn from one phase-sampled ray back to the
     /// next scattering x', where the direct light and the photon estimate are taken.
     RGB finalGather(March &m, const Vec3 &x, const PhaseMix &phase) const;

@@ -172,6 +172,39 @@ TEST(FurnacePlainGather, IsOneWithinFivePercent) {
     EXPECT_LT(s.max, 1.05);
 }
 
+// The march's single scattering in a dense cube (no photon map), along one ray through a face,
+// against the path tracer at one bounce: the sky seen from inside the cube's one-voxel density
+// ramp at its faces (σ_t·voxel 0.67 at depth 10, 2 at depth 30). The point of a march step that
+// takes the shadow rays was one of its two antithetic samples by preference, the first; where
+// σ_s rises across the step that over-weighted the thin, brighter part: 32×32 image means at a
+// quarter-voxel step 0.20799 (depth 10) and 0.16681 (depth 30) against the path tracer's 0.20734
+// and 0.16625 (4096 spp), +0.3%. Chosen in proportion to σ_s (photon_integrator.cpp,
+// marchStep): 0.20735 and 0.16626. At the default step of one voxel: +0.14% and +0.58% (the
+// step's own discretisation, the transmittance varying across a step of optical depth 2).
+// Along the one ray this test renders (a quarter-voxel step, 32768 samples against 2M paths)
+// the standard error is ~0.2%, so it guards against errors of ~1% (there was no test of the
+// march's single scattering at σ_t·voxel ≥ 0.5); the 0.3% above was measured on image means.
+// Measured (Release, seed 0): depth 10 −0.35% (−1.7σ), depth 30 +0.18% (+0.9σ).
+TEST(FurnaceDirect, MarchedSingleScatteringMatchesThePathTracerInADenseCube) {
+    const bool full = !builtWithAddressSanitizer();
+    const Ray ray{Vec3(0.3, 0.2, 3), (Vec3(0.05, -0.03, 0) - Vec3(0.3, 0.2, 3)).unit()};
+    for (double tau : {10.0, 30.0}) {
+        SceneDesc p = furnaceScene(0.0, tau, RenderSettings::Integrator::Path, 20.0, 4);
+        p.render.maxBounces = 1;
+        const RayEstimate ref = TestRenderer(p).evalRay(ray, full ? 2000000 : 20000);
+        SceneDesc m = furnaceScene(0.0, tau, RenderSettings::Integrator::Photon, 20.0, 4);
+        m.render.photons = 0;
+        m.render.step = 0.25;
+        m.render.shadowRays = 4;
+        const RayEstimate got = TestRenderer(m).evalRay(ray, full ? 32768 : 512);
+        const double a = got.mean.average(), b = ref.mean.average();
+        const double se = std::hypot(got.stdError.average(), ref.stdError.average());
+        std::cout << "[ furnace  ] single scattering, depth " << tau << ": march " << a << " path " << b << " ("
+                  << (a / b - 1) * 100 << "%, " << (a - b) / se << " sigma)" << std::endl;
+        EXPECT_NEAR(a, b, 4 * se + (full ? 1.2e-3 * b : 0.05 * b)) << "depth " << tau;
+    }
+}
+
 // Optical depths 100 and 1000 (the issue sweeps densities to 1e3): photons random-walk in an
 // albedo-1 cube, ~37 (τ 100) and ~330 (τ 1000) collisions each, one mean free path apart, and the
 // camera sees only the first mean free path (1/6 and 1/60 voxel) below the surface. Every
