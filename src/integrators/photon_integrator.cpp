@@ -156,8 +156,8 @@ RGB PhotonIntegrator::gatherAt(March &m, double a, double h, double weight, doub
     // (less of it escapes): the white furnace cube at optical depth 10 (σ_t·voxel 0.67), the
     // map's estimate at x' replaced by its exact value, read 0.991 with a uniform point, 1.0012
     // with the σ_t pair, 1.0005 with the pair also following T (below); at depth 30 the last
-    // step took it from 1.0064 to 1.0045 (session 11, docs/accuracy.md). A pair with no scattering
-    // medium (in front of a dense cloud's edge, which may hold all the light the stratum sends)
+    // step took it from 1.0064 to 1.0045 (session 11, docs/accuracy.md). A pair with no medium
+    // at all (in front of a dense cloud's edge, which may hold all the light the stratum sends)
     // is drawn again, up to 8 times, then the stratum contributes nothing. Per unit length
     // (density_normalized_gather false) the weight is ∫T: a uniform point, none drawn again.
     const bool byExtinction = st.densityNormalizedGather;
@@ -183,7 +183,7 @@ RGB PhotonIntegrator::gatherAt(March &m, double a, double h, double weight, doub
             x = x2;
             mp = mp2;
         }
-        if (!mp.sigmaS.isBlack()) break;
+        break;  // a point of a purely absorbing part is a sample too: it scatters nothing
     }
     if (mp.sigmaS.isBlack()) return RGB(0.0);
     const RGB sigmaT = mp.sigmaT();
