@@ -23,10 +23,10 @@ SAN_CXX      ?= clang++-14
 SAN_CC       ?= clang-14
 
 # -O1 keeps the sanitizer builds usable. UBSan findings stay recoverable at compile time so that
-# suppressions work; halt_on_error makes every other finding fatal. Line tables only (file, line
-# and function of every frame, all a sanitizer report prints): objects ~40% smaller than with
-# full -g, compiles a few % faster (src/compare/grid_diff.cpp 32.2 → 31.0 s, session 11).
-SANITIZE_FLAGS := -O1 -gline-tables-only -fno-omit-frame-pointer -fsanitize=address,undefined
+# suppressions work; halt_on_error makes every other finding fatal. (-gline-tables-only instead
+# of -g compiled only a few % faster, src/compare/grid_diff.cpp 32.2 → 31.0 s, and the suite
+# then ran ~1.4× slower under ASan, PhaseHG's chi-square 8.3 → 11.5 s: session 11, reverted.)
+SANITIZE_FLAGS := -O1 -g -fno-omit-frame-pointer -fsanitize=address,undefined
 # Library false positives and library leaks on damaged input: tests/fuzz/{ubsan,lsan}.supp.
 SANITIZE_ENV   := ASAN_OPTIONS=halt_on_error=1:detect_leaks=1 \
                   LSAN_OPTIONS=suppressions=$(CURDIR)/tests/fuzz/lsan.supp \
@@ -70,7 +70,7 @@ slurm-test: build
 # Configured on every run (a no-op when nothing changed) so flag changes here take effect.
 sanitize-build: deps
 	CXX=$(SAN_CXX) CC=$(SAN_CC) cmake -S . -B $(SAN_DIR) -DCMAKE_BUILD_TYPE=Debug \
-	    -DCMAKE_CXX_FLAGS_DEBUG="-gline-tables-only" -DCMAKE_CXX_FLAGS="$(SANITIZE_FLAGS) -fsanitize=fuzzer-no-link" \
+	    -DCMAKE_CXX_FLAGS_DEBUG="-g" -DCMAKE_CXX_FLAGS="$(SANITIZE_FLAGS) -fsanitize=fuzzer-no-link" \
 	    -DCMAKE_EXE_LINKER_FLAGS="-fsanitize=address,undefined" \
 	    -DVDB_PHOTON_BUILD_TOOLS=OFF -DVDB_PHOTON_BUILD_FUZZERS=ON
 	cmake --build $(SAN_DIR) -j$(JOBS)

@@ -120,7 +120,7 @@ TEST(Convergence, PhotonErrorFallsWithPhotonCount) {
         d.render.photons = n;
         d.render.finalGather = false;
         // The sun by its shadow rays, unbiased, as when the figures above were measured: this
-        // test is about the photon map. With the shadow cache (render.shadow_cache, opt-in)
+        // test is about the photon map. With the shadow cache (render.shadow_cache, the default)
         // the four errors read 0.00408, 0.00223, 0.00108, 0.00064 (its bias ~1e-5 under the
         // largest map's error; slope −0.249, against −0.251 here: the bound has no margin).
         d.render.shadowCache = false;

@@ -15,6 +15,7 @@
 //   emissive, no lights   relMSE 0.0016, 0.994    0.0016, 1.001
 // (Both sit near the path reference's own noise at 256 spp; test_convergence.cpp shows the gap.)
 #include "integrators/photon_integrator.h"
+#include "io/read_sandbox.h"
 #include "support/test_scenes.h"
 
 #include <gtest/gtest.h>
@@ -84,13 +85,20 @@ void expectAovsAddUp(const Image &img, const char *label) {
 struct Agreement {
     double relMSE, meanRatio, meanPath;
 };
-Agreement compare(const SceneDesc &desc, int pathSpp, long long photons, const char *label) {
+/// Under AddressSanitizer (~10× slower; the emissive case took 32 s there) a quarter of the
+/// samples and photons: relMSE then ~4× the Release runs' 0.0012–0.0016, still well inside the
+/// bounds of 0.02.
+/// (The point and quad lights' case keeps all of them: at a quarter its mean ratio read 1.046.)
+int sanitizerShare() { return builtWithAddressSanitizer() ? 4 : 1; }
+
+Agreement compare(const SceneDesc &desc, int pathSpp, long long photons, const char *label,
+                  int share = sanitizerShare()) {
     SceneDesc pathDesc = withIntegrator(desc, RenderSettings::Integrator::Path);
-    pathDesc.render.spp = pathSpp;
+    pathDesc.render.spp = pathSpp / share;
     const Image ref = TestRenderer(pathDesc).render();
     SceneDesc photonDesc = withIntegrator(desc, RenderSettings::Integrator::Photon);
-    photonDesc.render.spp = 16;
-    photonDesc.render.photons = photons;
+    photonDesc.render.spp = 16 / share;
+    photonDesc.render.photons = photons / share;
     photonDesc.render.gatherK = 64;
     TestRenderer photon(photonDesc);
     EXPECT_NE(photon.photonMap(), nullptr) << label;
@@ -105,12 +113,12 @@ Agreement compare(const SceneDesc &desc, int pathSpp, long long photons, const c
 
 TEST_F(PhotonVsPath, FullTransportAgrees) {
     SceneDesc pathDesc = withIntegrator(scene(), RenderSettings::Integrator::Path);
-    pathDesc.render.spp = 256;
+    pathDesc.render.spp = 256 / sanitizerShare();
     const Image ref = TestRenderer(pathDesc).render();
 
     SceneDesc photonDesc = withIntegrator(scene(), RenderSettings::Integrator::Photon);
-    photonDesc.render.spp = 16;
-    photonDesc.render.photons = 500000;
+    photonDesc.render.spp = 16 / sanitizerShare();
+    photonDesc.render.photons = 500000 / sanitizerShare();
     photonDesc.render.gatherK = 64;
     TestRenderer photon(photonDesc);
     ASSERT_NE(photon.photonMap(), nullptr);
@@ -158,7 +166,7 @@ TEST_F(PhotonVsPath, PointAndQuadLightsAgree) {
     d.lights.clear();
     d.lights.push_back(pointLight(Vec3(0.8, 0.7, 0.6), RGB(1.5, 1.2, 1.0)));
     d.lights.push_back(quadLight(Vec3(-0.5, 1.2, -0.5), Vec3(1, 0, 0), Vec3(0, 0, 1), RGB(1.0), false));
-    const Agreement a = compare(d, 256, 500000, "point + quad");
+    const Agreement a = compare(d, 256, 500000, "point + quad", 1);
     EXPECT_GT(a.meanPath, 0.01);
     EXPECT_LT(a.relMSE, 0.02);
     EXPECT_NEAR(a.meanRatio, 1.0, 0.03);
