@@ -3,7 +3,10 @@
 #include "core/memory.h"
 #include "media/free_flight.h"
 
+#include <algorithm>
+#include <cmath>
 #include <sstream>
+#include <vector>
 
 namespace vdbp {
 
@@ -33,6 +36,57 @@ constexpr double kStratumTau = 0.1;
 /// (per-pixel 1.9% → 2.8%, path noise from the extra vertices).
 constexpr double kGlossyMemory = 0.5;
 constexpr int kMaxGlossyBounces = 8;
+/// Final gather in media too dense for the map. Where a gather ball spans a few scattering
+/// lengths or more, the estimate at a point near the medium's face (where the camera looks, and
+/// where the first gather vertices x' fall) averages the light over the part of the ball inside
+/// the medium, which lies deeper than x', where more of the light is multiply scattered: biased
+/// high, the more so the sharper the face. White furnace cube (albedo 1, g 0), optical depth 100
+/// (240k photons, 128 spp, 8 × 8, seed 0): mean 1.029 with the one-voxel face ramp, 1.068 with a
+/// ramp 4× sharper; a finer quadrature of σ̄_s over the ball (8³, 16³ points) moves it < 0.1%.
+/// The map's frozen noise there is set by the few photon paths entering through a pixel's patch
+/// of the face (rms of pixel − 1: 5.4%; 5.2% at 4× the spp). So when the median σ_s·r over the
+/// map's photons exceeds kDenseBallScatterings, every final-gather path goes on for
+/// kDenseGatherBounces more phase-sampled vertices (direct light at each, as the glossy rule
+/// above) before it reads the map, or escapes on the way (then it is exact). Every path, not
+/// just those whose x' has a wide ball: reading the map only where σ_s·r is small reads it
+/// preferentially in the thin face ramp, where it is biased (that rule, threshold 1: mean 1.077).
+/// Measured, τ 100 as above, seeds 0–3 (mean; rms of pixel − 1; pass 2 wall s, seed 0):
+///   0 vertices more: 1.029 … 1.052; 5.4 … 7.2%; 0.27
+///   4:  1.001 … 1.019; 3.8 … 4.9%; 0.36      8: 0.990 … 1.012; 3.5 … 4.8%; 0.44
+///   16: 0.991 … 1.013; 4.1 … 4.6%; 0.69      64 (seed 0): 0.993; 4.5% (2.6% at 512 spp, the
+///   camera's noise by then); 1.1
+/// τ 1000 (40k photons, 32 spp): 0 more: mean 0.998 … 1.04, rms 27 … 31%; 8: 0.996 … 1.082,
+/// 18 … 24%. The threshold: the median σ_s·r is 2.03 in that τ-100 test, ~25 at τ 1000, ≤ 0.25 at
+/// τ ≤ 10, 0.15 / 0.45 on the cloud sample (500k / 20k photons, k 16); on the Blender smoke
+/// (k 32) 1.55 at 20k photons, 1.09 at 50k, 0.66 at 200k. There (320×240, 2 spp, against the
+/// path reference) 16 vertices more took the mean from 1.036 to 0.998 (20k) and 1.019 to 0.995
+/// (50k), but doubled the CPU time and raised the relMSE (6.9e-3 → 7.5e-3; 4.4e-3 → 7.3e-3):
+/// relMSE × CPU time 2.3–3.3× worse at those few samples. So 1.75: on for the dense furnaces,
+/// off for the benchmark scenes at the photon counts they run.
+constexpr double kDenseBallScatterings = 1.75;
+constexpr int kDenseGatherBounces = 8;
+constexpr size_t kDenseProbePhotons = 256;
+
+/// Median σ_s·r at photons spread through the map (in Morton order), r the radius of the
+/// gather ball there (capped at maxRadius), σ_s averaged over channels; 0 without photons.
+double probeBallScatterings(const PhotonMap &map, const Media &media, int k, double maxRadius) {
+    if (k < 1 || map.size() <= size_t(k)) return 0;
+    PhotonMap::Scratch scratch(k);
+    Media::Accessor acc = media.accessor();
+    std::vector<double> v;
+    const size_t n = map.size(), samples = std::min(n, kDenseProbePhotons);
+    for (size_t s = 0; s < samples; ++s) {
+        const Vec3 x = map.photons()[(2 * s + 1) * n / (2 * samples)].position() + map.origin();
+        const PhotonNeighbour *found = nullptr;
+        if (map.nearest(x, k, scratch, found) < 2) continue;
+        double r = std::sqrt(double(found[0].dist2));
+        if (maxRadius > 0) r = std::min(r, maxRadius);
+        v.push_back(media.sample(x, acc, false).sigmaS.average() * r);
+    }
+    if (v.empty()) return 0;
+    std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
+    return v[v.size() / 2];
+}
 
 double roulette(const RGB &T, const RGB &sigmaT, double len) {
     double w = 0;
@@ -67,6 +121,11 @@ PhotonIntegrator::PhotonIntegrator(const SceneView &scene) : Integrator(scene) {
     // Resolved once: it is asked at every march step and final gather.
     envByPhotons_ = st.environmentByPhotonsOn(hasNonEnvironmentLight(scene_.lights)) &&
                     scene_.photons && scene_.photons->size();
+    if (scene_.photons && useFinalGather()) {
+        medianBallScatterings_ = probeBallScatterings(*scene_.photons, scene_.media, st.gatherK,
+                                                      st.maxGatherRadius);
+        if (medianBallScatterings_ > kDenseBallScatterings) denseBounces_ = kDenseGatherBounces;
+    }
     if (!scene_.photons || scene_.photons->size() == 0 || !wantsRadianceCache(st, scene_.media)) return;
     RadianceCache::Params p;
     p.k = st.gatherK;
@@ -87,7 +146,16 @@ PhotonIntegrator::PhotonIntegrator(const SceneView &scene) : Integrator(scene) {
 }
 
 std::string PhotonIntegrator::statsLine() const {
-    const std::string shadows = shadowCacheLine();
+    std::string shadows = shadowCacheLine();
+    if (medianBallScatterings_ > 0) {
+        std::ostringstream os;
+        if (!shadows.empty()) os << shadows << "\n";
+        os << "final gather: the map's gather balls span a median " << medianBallScatterings_
+           << " scattering lengths; ";
+        if (denseBounces_ > 0) os << denseBounces_ << " more vertices before the map is read (dense medium)";
+        else os << "the map is read at the first vertex";
+        shadows = os.str();
+    }
     if (!cache_) return shadows;
     std::ostringstream os;
     if (!shadows.empty()) os << shadows << "\n";
@@ -236,9 +304,10 @@ RGB PhotonIntegrator::finalGather(March &m, const Vec3 &x, const PhaseMix &phase
         }
         if (!rc.scattered || beta.isBlack()) return F;
         memory *= std::abs(rc.phase.meanCosine());
-        if (memory > kGlossyMemory && bounce < kMaxGlossyBounces) {
-            // A vertex of a path that still remembers its direction: its direct light (one
-            // shadow ray), then one more phase-sampled flight instead of the photon estimate.
+        if ((memory > kGlossyMemory && bounce < kMaxGlossyBounces) || bounce < denseBounces_) {
+            // A vertex of a path that still remembers its direction, or in a medium too dense
+            // for the map (kDenseGatherBounces): its direct light (one shadow ray), then one
+            // more phase-sampled flight instead of the photon estimate.
             F += beta * directLightOne(rc.position, d, rc.phase, m.rng, m.ts.acc, environmentByPhotons());
             const double v1 = m.rng.uniform(), v2 = m.rng.uniform();
             const Vec3 dNext = rc.phase.sample(d, v1, v2);

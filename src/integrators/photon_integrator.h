@@ -88,6 +88,12 @@ public:
     /// |g| ≤ 0.5 (the cache band-limits the phase function to order 2 unless
     /// gather_phase_order says otherwise; at g = 0.5 the first band left out weighs 0.125).
     static bool wantsRadianceCache(const RenderSettings &st, const Media &media);
+    /// Final gather: phase-sampled vertices traced on before the map is read, as resolved for
+    /// this scene (kDenseGatherBounces where the map's gather balls are wide, else 0).
+    int denseGatherBounces() const { return denseBounces_; }
+    /// The median over the map's photons of σ_s·r (r their gather radius): how many scattering
+    /// lengths a gather ball spans. 0 when not measured (no map, or no final gather).
+    double medianBallScatterings() const { return medianBallScatterings_; }
 
 private:
     /// Mirror and glass bounces a camera ray follows at most.
@@ -124,6 +130,10 @@ private:
 
     std::unique_ptr<RadianceCache> cache_;
     bool envByPhotons_ = false;
+    /// Phase-sampled vertices the final gather traces on before it reads the map in a medium
+    /// too dense for the map's gather balls (see denseGatherBounces in the .cpp); 0 elsewhere.
+    int denseBounces_ = 0;
+    double medianBallScatterings_ = 0;  ///< median σ_s·r at the map's photons (0: not measured)
 };
 
 }  // namespace vdbp

@@ -67,6 +67,7 @@
 // pattern that moves with the photon seed. (photon_integrator.patch on wip-furnace: the gather
 // path continued through vertices while Π|ḡ| > 0.5 removes the map part and 90% of the photon
 // queries, but raises the camera part.)
+#include "integrators/photon_integrator.h"
 #include "io/read_sandbox.h"
 #include "support/furnace.h"
 
@@ -139,6 +140,11 @@ TEST_P(Furnace, PhotonIntegratorEveryPixelIsOne) {
     if (c.tau >= 1) {
         ASSERT_NE(r.photonMap(), nullptr);
         EXPECT_GT(r.photonMap()->size(), size_t(d.render.photons / 20));
+    }
+    // Up to depth 4 the gather balls span well under a scattering length: the final gather reads
+    // the map at its first vertex (kDenseGatherBounces is for the dense cases below).
+    if (const auto *photon = dynamic_cast<const PhotonIntegrator *>(&r.integrator())) {
+        EXPECT_EQ(photon->denseGatherBounces(), 0) << "balls span " << photon->medianBallScatterings();
     }
     const Image img = binPixels(r.render(), kBin);
     const ImageStats s = imageStats(img);
@@ -251,6 +257,8 @@ struct DenseRun {
     ImageStats stats;
     size_t stored = 0;
     bool finite = true;
+    int denseBounces = -1;        ///< PhotonIntegrator::denseGatherBounces (−1: not a photon integrator)
+    double ballScatterings = 0;   ///< PhotonIntegrator::medianBallScatterings
 };
 DenseRun renderDense(double tau, long long photons, int spp) {
     SceneDesc d = furnaceScene(0.0, tau, RenderSettings::Integrator::Photon, 20.0, 8);
@@ -261,11 +269,18 @@ DenseRun renderDense(double tau, long long photons, int spp) {
     TestRenderer r(d);
     DenseRun run;
     run.stored = r.photonMap() ? r.photonMap()->size() : 0;
+    const auto *photon = dynamic_cast<const PhotonIntegrator *>(&r.integrator());
+    if (photon) {
+        run.denseBounces = photon->denseGatherBounces();
+        run.ballScatterings = photon->medianBallScatterings();
+    }
     const Image img = r.render();
     run.stats = imageStats(img);
     for (float v : img.rgba) run.finite = run.finite && std::isfinite(v);
     std::cout << "[ furnace  ] photon g=0 tau=" << tau << ": mean " << run.stats.mean << " min " << run.stats.min
-              << " max " << run.stats.max << " (" << run.stored << " stored of " << photons << ")" << std::endl;
+              << " max " << run.stats.max << " (" << run.stored << " stored of " << photons << "; balls span a median "
+              << run.ballScatterings << " scattering lengths, " << run.denseBounces << " final-gather vertices more)"
+              << std::endl;
     return run;
 }
 
@@ -279,10 +294,13 @@ TEST(FurnaceDense, PhotonIntegratorAtDepth100) {
     EXPECT_LT(run.stored, size_t(12 * photons));
     EXPECT_GT(run.stored, size_t(5 * photons));
     EXPECT_TRUE(run.finite);
-    EXPECT_NEAR(run.stats.mean, 1.0, full ? 0.08 : 0.15);
+    // The gather balls span ~2 scattering lengths: the final gather traces on before it reads
+    // the map (photon_integrator.cpp, kDenseGatherBounces).
+    EXPECT_GT(run.denseBounces, 0);
+    EXPECT_NEAR(run.stats.mean, 1.0, full ? 0.03 : 0.15);
     if (!full) return;
     EXPECT_GT(run.stats.min, 0.85);
-    EXPECT_LT(run.stats.max, 1.3);
+    EXPECT_LT(run.stats.max, 1.2);
 }
 
 TEST(FurnaceDense, PhotonIntegratorAtDepth1000) {
@@ -291,12 +309,13 @@ TEST(FurnaceDense, PhotonIntegratorAtDepth1000) {
     const DenseRun run = renderDense(1000.0, photons, full ? 32 : 4);
     EXPECT_GT(run.stored, size_t(photons));
     EXPECT_TRUE(run.finite);
+    EXPECT_GT(run.denseBounces, 0);
     if (!full) return;
     EXPECT_LT(run.stored, size_t(16 * photons));
     EXPECT_GT(run.stats.mean, 0.9);
-    EXPECT_LT(run.stats.mean, 1.3);
-    EXPECT_GT(run.stats.min, 0.4);
-    EXPECT_LT(run.stats.max, 3.0);
+    EXPECT_LT(run.stats.mean, 1.15);
+    EXPECT_GT(run.stats.min, 0.45);
+    EXPECT_LT(run.stats.max, 2.5);
 }
 
 // The one-off measurements above and in docs/accuracy.md (not run by CI): the dense furnace with
