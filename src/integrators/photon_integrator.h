@@ -45,6 +45,10 @@
 // final gather except in emitting media: there the back ray gathers the emission along it by
 // spectral tracking's collision estimate, which is far noisier than the emitted photons the
 // plain estimate reads (fireball sample, 200k photons, 2 spp: relMSE 1.0e-2 against 1.5e-3).
+// The gather path goes on past x' (direct light at each vertex) in strongly anisotropic media
+// (kGlossyMemory) and, for 8 vertices, in media too dense for the map's balls: when the median
+// gather ball spans more than 1.75 scattering lengths, where a ball at the face reads the
+// brighter inside (kDenseGatherBounces; `-v` prints the median).
 // Shadow rays and gathers are Russian-rouletted by the share w = T·(1 − e^{−σ_t Δ}) of the ray's
 // radiance a step can add: taken with probability min(1, w/0.01), weighted by 1/p. Unbiased;
 // since Σw ≤ 1 a ray makes about 100 such evaluations at most however fine the steps (measured

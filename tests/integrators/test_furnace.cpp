@@ -247,8 +247,16 @@ TEST(FurnaceDirect, MarchedSingleScatteringMatchesThePathTracerInADenseCube) {
 //           1.056 / 1.046), pixels 0.902 … 1.179 (0.907 … 1.219), rms 0.051 … 0.067 (0.066 … 0.080)
 //   τ 1000, 40k photons, 32 spp (the test): mean 0.959 / 1.040 / 1.115 / 0.993 (1.128 / 1.082 /
 //           1.155 / 1.183), pixels 0.486 … 2.372 (0.553 … 2.319), rms 0.22 … 0.33 (0.29 … 0.40)
-// Checked: finite, the mean and every pixel within bounds that hold for all four seeds of both
-// samplers with a margin (τ 1000's lower bound on the mean was 0.95 before the sequence).
+// Since session 12 the final gather traces 8 more vertices before it reads the map when the
+// median gather ball spans > 1.75 scattering lengths (photon_integrator.cpp, kDenseGatherBounces;
+// here 2.03 at τ 100, ~25 at τ 1000), which removes the face bias above and the map's frozen
+// noise; what is left is camera noise. Seeds 0–3:
+//   τ 100, 240k photons, 128 spp (the test): mean 0.990 / 0.999 / 1.012 / 1.009, pixels
+//           0.898 … 1.108, rms 0.035 … 0.048
+//   τ 1000, 40k photons, 32 spp (the test): mean 0.996 / 0.999 / 1.082 / 0.996, pixels
+//           0.598 … 1.901, rms 0.18 … 0.24
+// Checked: finite, the dense rule on, the mean and every pixel within bounds that hold for all
+// four seeds with a margin (τ 1000's lower bound on the mean was 0.95 before the sequence).
 // The 2% of the issue is not met at these depths (docs/accuracy.md, "What is not met").
 namespace {
 
