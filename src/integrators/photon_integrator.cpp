@@ -146,19 +146,19 @@ PhotonIntegrator::PhotonIntegrator(const SceneView &scene) : Integrator(scene) {
 }
 
 std::string PhotonIntegrator::statsLine() const {
-    std::string shadows = shadowCacheLine();
+    std::string head = shadowCacheLine();
     if (medianBallScatterings_ > 0) {
         std::ostringstream os;
-        if (!shadows.empty()) os << shadows << "\n";
+        if (!head.empty()) os << head << "\n";
         os << "final gather: the map's gather balls span a median " << medianBallScatterings_
            << " scattering lengths; ";
         if (denseBounces_ > 0) os << denseBounces_ << " more vertices before the map is read (dense medium)";
         else os << "the map is read at the first vertex";
-        shadows = os.str();
+        head = os.str();
     }
-    if (!cache_) return shadows;
+    if (!cache_) return head;
     std::ostringstream os;
-    if (!shadows.empty()) os << shadows << "\n";
+    if (!head.empty()) os << head << "\n";
     os << "radiance cache: spacing " << cache_->spacing() << " (order " << cache_->order() << "), "
        << cache_->filledPoints() << " of " << cache_->capacityPoints() << " points filled, "
        << formatBytes(cache_->filledPoints() * cache_->capacityBytes() / std::max<size_t>(1, cache_->capacityPoints()))
