@@ -62,7 +62,8 @@ constexpr int kMaxGlossyBounces = 8;
 /// path reference) 16 vertices more took the mean from 1.036 to 0.998 (20k) and 1.019 to 0.995
 /// (50k), but doubled the CPU time and raised the relMSE (6.9e-3 → 7.5e-3; 4.4e-3 → 7.3e-3):
 /// relMSE × CPU time 2.3–3.3× worse at those few samples. So 1.75: on for the dense furnaces,
-/// off for the benchmark scenes at the photon counts they run.
+/// off for the benchmark scenes at the photon counts they run. render.final_gather_bounces
+/// sets the count for any scene (at many samples a bias matters more than noise).
 constexpr double kDenseBallScatterings = 1.75;
 constexpr int kDenseGatherBounces = 8;
 constexpr size_t kDenseProbePhotons = 256;
@@ -124,7 +125,8 @@ PhotonIntegrator::PhotonIntegrator(const SceneView &scene) : Integrator(scene) {
     if (scene_.photons && useFinalGather()) {
         medianBallScatterings_ = probeBallScatterings(*scene_.photons, scene_.media, st.gatherK,
                                                       st.maxGatherRadius);
-        if (medianBallScatterings_ > kDenseBallScatterings) denseBounces_ = kDenseGatherBounces;
+        gatherBounces_ = st.finalGatherBounces.value_or(
+            medianBallScatterings_ > kDenseBallScatterings ? kDenseGatherBounces : 0);
     }
     if (!scene_.photons || scene_.photons->size() == 0 || !wantsRadianceCache(st, scene_.media)) return;
     RadianceCache::Params p;
@@ -152,8 +154,11 @@ std::string PhotonIntegrator::statsLine() const {
         if (!head.empty()) os << head << "\n";
         os << "final gather: the map's gather balls span a median " << medianBallScatterings_
            << " scattering lengths; ";
-        if (denseBounces_ > 0) os << denseBounces_ << " more vertices before the map is read (dense medium)";
+        if (gatherBounces_ > 0) os << gatherBounces_ << " more vertices before the map is read";
         else os << "the map is read at the first vertex";
+        if (!scene_.settings.finalGatherBounces)
+            os << " (final_gather_bounces \"auto\": " << kDenseGatherBounces << " above " << kDenseBallScatterings
+               << ")";
         head = os.str();
     }
     if (!cache_) return head;
@@ -304,7 +309,7 @@ RGB PhotonIntegrator::finalGather(March &m, const Vec3 &x, const PhaseMix &phase
         }
         if (!rc.scattered || beta.isBlack()) return F;
         memory *= std::abs(rc.phase.meanCosine());
-        if ((memory > kGlossyMemory && bounce < kMaxGlossyBounces) || bounce < denseBounces_) {
+        if ((memory > kGlossyMemory && bounce < kMaxGlossyBounces) || bounce < gatherBounces_) {
             // A vertex of a path that still remembers its direction, or in a medium too dense
             // for the map (kDenseGatherBounces): its direct light (one shadow ray), then one
             // more phase-sampled flight instead of the photon estimate.

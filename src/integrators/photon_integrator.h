@@ -15,6 +15,7 @@
 // | radiance_cache     | bool / "auto" | "auto" | photon estimates from a lattice (photons/radiance_cache.h); auto: every volume |g| ≤ 0.5 |
 // | radiance_cache_spacing | double | 0    | its spacing in median gather radii; 0: 2 final gather, 1 plain |
 // | final_gather_direct | string | shadow_rays | or "photons": the far end's light all from the map |
+// | final_gather_bounces | int / "auto" | "auto" | vertices traced on before the map is read, 0..64; auto: 8 in dense media, else 0 |
 //
 // Along each camera ray, inside the media bounds and skipping empty majorant cells, a step of
 // length Δ gets its optical depth from two antithetic samples of σ_t (at a + uΔ and a + (1−u)Δ:
@@ -48,7 +49,7 @@
 // The gather path goes on past x' (direct light at each vertex) in strongly anisotropic media
 // (kGlossyMemory) and, for 8 vertices, in media too dense for the map's balls: when the median
 // gather ball spans more than 1.75 scattering lengths, where a ball at the face reads the
-// brighter inside (kDenseGatherBounces; `-v` prints the median).
+// brighter inside (kDenseGatherBounces; `-v` prints the median; final_gather_bounces sets it).
 // Shadow rays and gathers are Russian-rouletted by the share w = T·(1 − e^{−σ_t Δ}) of the ray's
 // radiance a step can add: taken with probability min(1, w/0.01), weighted by 1/p. Unbiased;
 // since Σw ≤ 1 a ray makes about 100 such evaluations at most however fine the steps (measured
@@ -93,8 +94,9 @@ public:
     /// gather_phase_order says otherwise; at g = 0.5 the first band left out weighs 0.125).
     static bool wantsRadianceCache(const RenderSettings &st, const Media &media);
     /// Final gather: phase-sampled vertices traced on before the map is read, as resolved for
-    /// this scene (kDenseGatherBounces where the map's gather balls are wide, else 0).
-    int denseGatherBounces() const { return denseBounces_; }
+    /// this scene: render.final_gather_bounces, or for "auto" kDenseGatherBounces where the
+    /// map's gather balls are wide, else 0.
+    int finalGatherBounces() const { return gatherBounces_; }
     /// The median over the map's photons of σ_s·r (r their gather radius): how many scattering
     /// lengths a gather ball spans. 0 when not measured (no map, or no final gather).
     double medianBallScatterings() const { return medianBallScatterings_; }
@@ -135,8 +137,8 @@ private:
     std::unique_ptr<RadianceCache> cache_;
     bool envByPhotons_ = false;
     /// Phase-sampled vertices the final gather traces on before it reads the map in a medium
-    /// too dense for the map's gather balls (see denseGatherBounces in the .cpp); 0 elsewhere.
-    int denseBounces_ = 0;
+    /// too dense for the map's gather balls (kDenseGatherBounces in the .cpp), or as set; else 0.
+    int gatherBounces_ = 0;
     double medianBallScatterings_ = 0;  ///< median σ_s·r at the map's photons (0: not measured)
 };
 

@@ -318,6 +318,16 @@ std::optional<double> ParamDict::getDoubleOrAuto(const std::string &key, std::op
     throw error(key, "must be a number " + r.describe() + " or \"auto\", got " + v->dump());
 }
 
+std::optional<int> ParamDict::getIntOrAuto(const std::string &key, std::optional<int> def,
+                                           const ParamRange &r) const {
+    const json *v = lookup(key, false);
+    if (!v) return def;
+    if (!v->is_string())
+        return int(toInt(*v, key, r, std::numeric_limits<int>::min(), std::numeric_limits<int>::max()));
+    if (v->get<std::string>() == "auto") return std::nullopt;
+    throw error(key, "must be an integer " + r.describe() + " or \"auto\", got " + v->dump());
+}
+
 std::string ParamDict::getString(const std::string &key, const std::string &def) const {
     const json *v = lookup(key, false);
     if (!v) return def;

@@ -85,6 +85,8 @@ public:
     /// A number in `r`, or the string "auto" (nullopt).
     std::optional<double> getDoubleOrAuto(const std::string &key, std::optional<double> def,
                                           const ParamRange &r) const;
+    /// An integer in `r`, or the string "auto" (nullopt).
+    std::optional<int> getIntOrAuto(const std::string &key, std::optional<int> def, const ParamRange &r) const;
     std::string getString(const std::string &key, const std::string &def) const;
     std::string requireString(const std::string &key) const;
     /// A string that must be one of `allowed`; the error lists them.

@@ -123,6 +123,11 @@ struct RenderSettings {
     /// then also holds every light's first scattering) instead of a shadow ray per light plus
     /// the map's indirect part. render.final_gather_direct: "shadow_rays" (default) or "photons".
     bool finalGatherDirectByPhotons = false;
+    /// Final gather: phase-sampled vertices each gather ray traces on (a shadow ray at each)
+    /// before it reads the map. nullopt ("auto"): 8 where the map's gather balls span a median of
+    /// more than 1.75 scattering lengths (a dense medium, whose faces the balls would blur), else
+    /// 0 (photon_integrator.cpp, kDenseGatherBounces). render.final_gather_bounces, 0..64.
+    std::optional<int> finalGatherBounces;
     /// render.final_gather with "auto" resolved: on unless the media emit; never with surfaces.
     bool finalGatherOn(bool mediaEmit, bool hasSurfaces) const {
         return !hasSurfaces && finalGather.value_or(!mediaEmit);

@@ -152,6 +152,8 @@ std::string imageHash(const SceneDesc &desc, const std::string &photonHash, cons
         d.key("shadow_cache") << r.shadowCacheSpacing;
     d.key("gather_mode") << autoBool(r.finalGather) << ',' << autoBool(r.radianceCache) << ','
                          << r.radianceCacheSpacing << ',' << (long long)r.finalGatherDirectByPhotons;
+    // Only when set, so that "auto" images keep the hashes they had before the key existed.
+    if (r.finalGatherBounces) d.key("final_gather_bounces") << (long long)*r.finalGatherBounces;
     d.key("aovs");
     for (const std::string &a : r.aovs) d << a << ',';
     d.key("extra") << extra;

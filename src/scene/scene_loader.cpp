@@ -29,6 +29,7 @@
 //            min_transmittance 1e-4 [0,1)  max_bounces 100000 (>= 0)  threads 0 (>= 0)  aovs []
 //            photon_store_probability "auto" | (0,1]  photon_sampler "sobol"|"independent"
 //            shadow_cache true  shadow_cache_spacing 1 [0.05,64] (voxels)
+//            final_gather_bounces "auto" | [0,64]
 #include "scene/scene_loader.h"
 
 #include "core/error.h"
@@ -433,6 +434,7 @@ RenderSettings parseRender(ParamDict d) {
     r.finalGather = d.getBoolOrAuto("final_gather", r.finalGather);
     r.finalGatherDirectByPhotons =
         d.getEnum("final_gather_direct", "shadow_rays", {"shadow_rays", "photons"}) == "photons";
+    r.finalGatherBounces = d.getIntOrAuto("final_gather_bounces", r.finalGatherBounces, R::closed(0, 64));
     r.radianceCache = d.getBoolOrAuto("radiance_cache", r.radianceCache);
     r.radianceCacheSpacing = d.getDouble("radiance_cache_spacing", r.radianceCacheSpacing, R::closed(0, 8));
     if (r.radianceCacheSpacing > 0 && r.radianceCacheSpacing < 0.05)

@@ -69,6 +69,7 @@
 // queries, but raises the camera part.)
 #include "integrators/photon_integrator.h"
 #include "io/read_sandbox.h"
+#include "scene/scene_hash.h"
 #include "support/furnace.h"
 
 #include <gtest/gtest.h>
@@ -79,6 +80,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <iostream>
+#include <optional>
 #include <sstream>
 
 using namespace vdbp;
@@ -144,7 +146,7 @@ TEST_P(Furnace, PhotonIntegratorEveryPixelIsOne) {
     // Up to depth 4 the gather balls span well under a scattering length: the final gather reads
     // the map at its first vertex (kDenseGatherBounces is for the dense cases below).
     if (const auto *photon = dynamic_cast<const PhotonIntegrator *>(&r.integrator())) {
-        EXPECT_EQ(photon->denseGatherBounces(), 0) << "balls span " << photon->medianBallScatterings();
+        EXPECT_EQ(photon->finalGatherBounces(), 0) << "balls span " << photon->medianBallScatterings();
     }
     const Image img = binPixels(r.render(), kBin);
     const ImageStats s = imageStats(img);
@@ -265,7 +267,7 @@ struct DenseRun {
     ImageStats stats;
     size_t stored = 0;
     bool finite = true;
-    int denseBounces = -1;        ///< PhotonIntegrator::denseGatherBounces (−1: not a photon integrator)
+    int denseBounces = -1;        ///< PhotonIntegrator::finalGatherBounces (−1: not a photon integrator)
     double ballScatterings = 0;   ///< PhotonIntegrator::medianBallScatterings
 };
 DenseRun renderDense(double tau, long long photons, int spp) {
@@ -279,7 +281,7 @@ DenseRun renderDense(double tau, long long photons, int spp) {
     run.stored = r.photonMap() ? r.photonMap()->size() : 0;
     const auto *photon = dynamic_cast<const PhotonIntegrator *>(&r.integrator());
     if (photon) {
-        run.denseBounces = photon->denseGatherBounces();
+        run.denseBounces = photon->finalGatherBounces();
         run.ballScatterings = photon->medianBallScatterings();
     }
     const Image img = r.render();
@@ -326,6 +328,39 @@ TEST(FurnaceDense, PhotonIntegratorAtDepth1000) {
     EXPECT_LT(run.stats.max, 2.5);
 }
 
+// render.final_gather_bounces: "auto" resolves from how many scattering lengths the map's gather
+// balls span (here ~2 at τ 100 with 240k photons, ≤ 0.25 at τ ≤ 10); a number is taken as it is;
+// the image hash covers a set value and leaves "auto" as it was.
+TEST(FurnaceDense, FinalGatherBouncesResolveFromTheBallsOrAsSet) {
+    auto resolved = [](double tau, long long photons, std::optional<int> bounces, double *median = nullptr) {
+        SceneDesc d = furnaceScene(0.0, tau, RenderSettings::Integrator::Photon, 20.0, 8);
+        d.render.photons = photons;
+        d.render.gatherK = 64;
+        d.render.finalGatherBounces = bounces;
+        const TestRenderer r(d);
+        const auto &photon = dynamic_cast<const PhotonIntegrator &>(r.integrator());
+        if (median) *median = photon.medianBallScatterings();
+        return photon.finalGatherBounces();
+    };
+    double thin = 0, dense = 0;
+    EXPECT_EQ(resolved(4.0, 100000, std::nullopt, &thin), 0);
+    EXPECT_EQ(resolved(300.0, 20000, std::nullopt, &dense), 8);
+    std::cout << "[ furnace  ] balls span a median " << thin << " (tau 4) and " << dense << " (tau 300) scattering lengths"
+              << std::endl;
+    EXPECT_GT(thin, 0.0);
+    EXPECT_LT(thin, 1.0);
+    EXPECT_GT(dense, 1.75);
+    EXPECT_EQ(resolved(4.0, 100000, 3), 3);
+    EXPECT_EQ(resolved(300.0, 20000, 0), 0);
+    SceneDesc d = furnaceScene(0.0, 4.0, RenderSettings::Integrator::Photon, 20.0, 8);
+    const std::string autoHash = imageHash(d, "p", "");
+    d.render.finalGatherBounces = 0;
+    const std::string zeroHash = imageHash(d, "p", "");
+    d.render.finalGatherBounces = 8;
+    EXPECT_NE(zeroHash, autoHash);
+    EXPECT_NE(imageHash(d, "p", ""), zeroHash);
+}
+
 // The one-off measurements above and in docs/accuracy.md (not run by CI): the dense furnace with
 // its settings from the environment, e.g.
 //   VDBP_FURNACE_PHOTONS=2560000 VDBP_FURNACE_SPP=128 build/tests/vdb_photon_tests
@@ -333,7 +368,8 @@ TEST(FurnaceDense, PhotonIntegratorAtDepth1000) {
 // VDBP_FURNACE_{TAU 100, G 0, PHOTONS 20000, Q auto (a number in (0, 1] fixes it), SEED 0,
 // SPP 32, RES 8, BIN 1 (render RES·BIN at SPP and bin), K 64, SHADOW_RAYS 4, CACHE (0 or 1:
 // radiance_cache; unset: "auto"), SPACING (radiance_cache_spacing; unset: auto), SOBOL (1: photon_sampler
-// "sobol", the default; 0: "independent"), PRINT (1: print the pixels)}.
+// "sobol", the default; 0: "independent"), BOUNCES (final_gather_bounces; unset: "auto"), PRINT (1: print
+// the pixels)}.
 TEST(FurnaceDense, DISABLED_Measure) {
     auto env = [](const char *name, double def) {
         const char *v = std::getenv((std::string("VDBP_FURNACE_") + name).c_str());
@@ -351,6 +387,7 @@ TEST(FurnaceDense, DISABLED_Measure) {
     if (env("CACHE", -1) >= 0) d.render.radianceCache = env("CACHE", -1) > 0;
     if (env("SPACING", 0) > 0) d.render.radianceCacheSpacing = env("SPACING", 0);
     d.render.photonSobol = env("SOBOL", 1) > 0;
+    if (env("BOUNCES", -1) >= 0) d.render.finalGatherBounces = int(env("BOUNCES", -1));
     const auto t0 = std::chrono::steady_clock::now();
     TestRenderer r(d);
     const auto t1 = std::chrono::steady_clock::now();
