@@ -24,7 +24,7 @@ Integrator::Integrator(const SceneView &scene) : scene_(scene) {
         lightPick_.push_back(std::isfinite(total) && total > 0 ? 0.8 * power(*l) / total + 0.2 / n : 1.0 / n);
     shadowCaches_.resize(scene_.lights.size());
     const RenderSettings &st = scene_.settings;
-    if (st.shadowCache && st.integrator != RenderSettings::Integrator::Path && !scene_.media.empty()) {
+    if (st.shadowCacheInEffect() && !scene_.media.empty()) {
         // 1/16 of the memory the render may use, for all of them; a table coarser than twice
         // the spacing asked for is not made (its shadows would blur more than the setting says).
         const uint64_t limit = memoryLimitBytes();

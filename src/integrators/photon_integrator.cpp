@@ -72,18 +72,11 @@ constexpr size_t kDenseProbePhotons = 256;
 /// gather ball there (capped at maxRadius), σ_s averaged over channels; 0 without photons.
 double probeBallScatterings(const PhotonMap &map, const Media &media, int k, double maxRadius) {
     if (k < 1 || map.size() <= size_t(k)) return 0;
-    PhotonMap::Scratch scratch(k);
     Media::Accessor acc = media.accessor();
     std::vector<double> v;
-    const size_t n = map.size(), samples = std::min(n, kDenseProbePhotons);
-    for (size_t s = 0; s < samples; ++s) {
-        const Vec3 x = map.photons()[(2 * s + 1) * n / (2 * samples)].position() + map.origin();
-        const PhotonNeighbour *found = nullptr;
-        if (map.nearest(x, k, scratch, found) < 2) continue;
-        double r = std::sqrt(double(found[0].dist2));
-        if (maxRadius > 0) r = std::min(r, maxRadius);
+    map.forSpreadPhotons(kDenseProbePhotons, k, maxRadius, [&](const Vec3 &x, double r) {
         v.push_back(media.sample(x, acc, false).sigmaS.average() * r);
-    }
+    });
     if (v.empty()) return 0;
     std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
     return v[v.size() / 2];

@@ -86,6 +86,7 @@ std::unique_ptr<ShadowCache> ShadowCache::build(const Media &media, const Vec3 &
     // rule over the interval between them, σ_t looked up only where a majorant cell is not empty.
     std::atomic<uint64_t> lookups{0};
     const int n0 = n[0], n2 = n[2];
+    const size_t plane = c->node(0, 0, 1);  // floats from one plane to the next
     tbb::parallel_for(tbb::blocked_range<int>(0, n[1]), [&](const tbb::blocked_range<int> &rows) {
         Media::Accessor acc = media.accessor();
         std::vector<std::pair<double, double>> cells;
@@ -105,7 +106,6 @@ std::unique_ptr<ShadowCache> ShadowCache::build(const Media &media, const Vec3 &
                         cells.emplace_back(t0, t1);
                 }
                 if (cells.empty()) continue;  // no media in this column: τ = 0 all along
-                const size_t plane = c->node(0, 0, 1);  // floats from one plane to the next
                 float *col = &c->tau_[c->node(i, j, 0)];
                 RGB tau(0.0), fa(0.0);
                 bool haveA = false;

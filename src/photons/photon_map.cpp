@@ -5,6 +5,7 @@
 #include "photons/photon_knn.h"
 
 #include <algorithm>
+#include <cmath>
 #include <string>
 
 namespace vdbp {
@@ -95,6 +96,22 @@ RGB PhotonMap::estimate(const Vec3 &x, const Vec3 &dOut, const PhaseMix &phase, 
     if (radius) *radius = std::sqrt(r2);
     const double volume = (4.0 / 3.0) * kPi * r2 * std::sqrt(r2);
     return sum / volume;
+}
+
+void PhotonMap::forSpreadPhotons(size_t samples, int k, double maxRadius,
+                                 const std::function<void(const Vec3 &, double)> &fn) const {
+    const size_t n = size();
+    if (k < 1 || n == 0) return;
+    samples = std::min(n, samples);
+    Scratch scratch(k);
+    for (size_t s = 0; s < samples; ++s) {
+        const Vec3 x = photons_[(2 * s + 1) * n / (2 * samples)].position() + origin_;
+        const PhotonNeighbour *found = nullptr;
+        if (nearest(x, k, scratch, found) < 2) continue;
+        double r = std::sqrt(double(found[0].dist2));
+        if (maxRadius > 0) r = std::min(r, maxRadius);
+        fn(x, r);
+    }
 }
 
 size_t PhotonMap::nearest(const Vec3 &x, int k, Scratch &scratch, const PhotonNeighbour *&found) const {

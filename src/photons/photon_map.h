@@ -16,6 +16,7 @@
 #include "photons/photon.h"
 
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <vector>
 
@@ -75,6 +76,14 @@ public:
     /// one FLANN's sorted KNNResultSet would put last), the others in no particular order.
     /// Returns how many. The estimates need no more (photons/photon_knn.h).
     size_t nearest(const Vec3 &x, int k, Scratch &scratch, const PhotonNeighbour *&found) const;
+
+    /// For up to `samples` photons spread evenly through the map (it is in Morton order, so
+    /// through space too): fn(position, r), r the radius of the k-nearest ball there (the
+    /// farthest photon's distance, capped at maxRadius when > 0). Photons with fewer than two
+    /// neighbours are skipped. The gather radii the radiance cache and the integrator size
+    /// themselves by.
+    void forSpreadPhotons(size_t samples, int k, double maxRadius,
+                          const std::function<void(const Vec3 &, double)> &fn) const;
 
 private:
     struct Index;

@@ -70,18 +70,11 @@ RadianceCache::RadianceCache(const PhotonMap &map, const Media &media, const Par
     order_ = std::clamp(params.order, 0, kMaxOrder);
     coeffs_ = (order_ + 1) * (order_ + 1);
     if (media.empty() || params.k < 1 || map.size() <= size_t(params.k)) return;
-    // The median gather radius over photons spread through the map (it is in Morton order).
-    PhotonMap::Scratch scratch(params.k);
+    // The median gather radius over photons spread through the map.
     std::vector<double> radii;
-    const size_t n = map.size(), samples = std::min(n, kRadiusSamples);
-    for (size_t s = 0; s < samples; ++s) {
-        const Photon &p = map.photons()[(2 * s + 1) * n / (2 * samples)];
-        const PhotonNeighbour *found = nullptr;
-        if (map.nearest(p.position() + map.origin(), params.k, scratch, found) < 2) continue;
-        double r = std::sqrt(double(found[0].dist2));
-        if (params.maxRadius > 0) r = std::min(r, params.maxRadius);
+    map.forSpreadPhotons(kRadiusSamples, params.k, params.maxRadius, [&](const Vec3 &, double r) {
         if (r > 0) radii.push_back(r);
-    }
+    });
     if (radii.empty()) return;
     std::nth_element(radii.begin(), radii.begin() + radii.size() / 2, radii.end());
     double h = std::max(params.spacingRadii * radii[radii.size() / 2], 0.5 * media.finestVoxel());

@@ -144,6 +144,8 @@ struct RenderSettings {
     /// scattering; false gives ratio-tracked shadow rays), its nodes this many voxels apart.
     bool shadowCache = true;
     double shadowCacheSpacing = 1.0;
+    /// The shadow cache takes effect: on, and not the path tracer (which never reads it).
+    bool shadowCacheInEffect() const { return shadowCache && integrator != Integrator::Path; }
     int spp = 16;                ///< camera samples per pixel
     uint64_t seed = 0;
     double step = 1.0;           ///< ray-march step, in voxels of the finest volume

@@ -146,9 +146,9 @@ std::string imageHash(const SceneDesc &desc, const std::string &photonHash, cons
                       << (long long)r.shadowRays << ',' << (long long)r.spp << ',' << r.step << ','
                       << r.adaptiveThreshold << ',' << (long long)r.maxSubdivisions << ','
                       << r.minTransmittance;
-    // Only when it takes effect (on, and not the path tracer, which never reads it), so that
-    // images rendered without it keep the hashes they had before it.
-    if (r.shadowCache && r.integrator != RenderSettings::Integrator::Path)
+    // Only when it takes effect, so that images rendered without it keep the hashes they had
+    // before it.
+    if (r.shadowCacheInEffect())
         d.key("shadow_cache") << r.shadowCacheSpacing;
     d.key("gather_mode") << autoBool(r.finalGather) << ',' << autoBool(r.radianceCache) << ','
                          << r.radianceCacheSpacing << ',' << (long long)r.finalGatherDirectByPhotons;
