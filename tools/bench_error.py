@@ -155,6 +155,13 @@ def photon_sweep(config):
                   {"photons": 200000, "step": 2.0, "spp": 1}, {"photons": 500000, "spp": 4},
                   {"photons": 2000000, "spp": 8}):
         runs.append(dict(PHOTON_BASE, env_by_photons=True, shadow_cache=False, **extra))
+    # The sky by the final gather's escaped rays (render.environment_direct "final_gather", what
+    # "auto" picks below 1e5 photons with a sun, and for sky-only scenes; session 13: 7-33% less
+    # relMSE at 5-30% less CPU than the sky's shadow rays on these scenes at 20k-50k photons),
+    # and at a few points where "photons" is the default, for comparison.
+    for extra in ({"photons": 20000}, {"photons": 50000, "spp": 4}, {"photons": 50000, "gather_k": 16,
+                  "step": 2.0, "spp": 1}, {}, {"spp": 4}, {"photons": 500000, "spp": 4}):
+        runs.append(dict(PHOTON_BASE, env_final_gather=True, **extra))
     return runs
 
 
@@ -328,11 +335,15 @@ def measure_ours(tools, work, name, scene, res, ref, method, params, repeat=1):
         if params.get("direct_by_photons"):
             cmd += ["--set", 'render.final_gather_direct="photons"']
             label += " fg-direct=photons"
-        # Both ways explicitly (the default "auto" resolves by the scene and the photon count):
-        # rows without env=photons are the sky's shadow rays, as before session 8.
+        # Each way explicitly (the default "auto" resolves by the scene and the photon count):
+        # rows without env=photons or env=final_gather are the sky's shadow rays, as before
+        # session 8.
         if params.get("env_by_photons"):
             cmd += ["--set", 'render.environment_direct="photons"']
             label += " env=photons"
+        elif params.get("env_final_gather"):
+            cmd += ["--set", 'render.environment_direct="final_gather"']
+            label += " env=final_gather"
         else:
             cmd += ["--set", 'render.environment_direct="shadow_rays"']
         if "max_subdivisions" in params:

@@ -64,8 +64,18 @@ constexpr int kMaxGlossyBounces = 8;
 /// relMSE × CPU time 2.3–3.3× worse at those few samples. So 1.75: on for the dense furnaces,
 /// off for the benchmark scenes at the photon counts they run. render.final_gather_bounces
 /// sets the count for any scene (at many samples a bias matters more than noise).
+///
+/// When the sky is the only light and its direct light comes by the final gather (render.
+/// environment_direct "final_gather", the "auto" of sky-only scenes since session 13), a vertex
+/// costs one free flight and no shadow ray, and every path that escapes is exact, so the paths
+/// go on for kDenseGatherBouncesSkyOnly: what is left of the map's error weighs in by the share
+/// of paths still inside after N vertices, ~1/√N. White furnace at τ 100 (240k photons, 128 spp,
+/// seeds 0, 1; rms of pixel − 1; pass 2 wall s): 8: 2.0 / 2.4%, 0.34 s; 32: 1.0 / 1.2%, 0.58 s;
+/// 64: 0.58 / 0.79%, 0.88 s; 128: 0.38 / 0.54% (pixels 0.986 … 1.012), 1.3 s; 960k photons at 32
+/// vertices: 0.83 / 0.87% (the map's error, not its photon count, is what the vertices remove).
 constexpr double kDenseBallScatterings = 1.75;
 constexpr int kDenseGatherBounces = 8;
+constexpr int kDenseGatherBouncesSkyOnly = 128;
 constexpr size_t kDenseProbePhotons = 256;
 
 /// Median σ_s·r at photons spread through the map (in Morton order), r the radius of the
@@ -113,13 +123,16 @@ struct PhotonIntegrator::March {
 PhotonIntegrator::PhotonIntegrator(const SceneView &scene) : Integrator(scene) {
     const RenderSettings &st = scene_.settings;
     // Resolved once: it is asked at every march step and final gather.
-    envByPhotons_ = st.environmentByPhotonsOn(hasNonEnvironmentLight(scene_.lights)) &&
-                    scene_.photons && scene_.photons->size();
+    const bool otherLight = hasNonEnvironmentLight(scene_.lights);
+    const bool haveMap = scene_.photons && scene_.photons->size();
+    envByPhotons_ = st.environmentByPhotonsOn(otherLight) && haveMap;
+    envByGather_ = envByPhotons_ || (haveMap && st.environmentByFinalGatherOn(otherLight, useFinalGather()));
     if (scene_.photons && useFinalGather()) {
         medianBallScatterings_ = probeBallScatterings(*scene_.photons, scene_.media, st.gatherK,
                                                       st.maxGatherRadius);
-        gatherBounces_ = st.finalGatherBounces.value_or(
-            medianBallScatterings_ > kDenseBallScatterings ? kDenseGatherBounces : 0);
+        gatherBounces_ = st.finalGatherBounces.value_or(medianBallScatterings_ > kDenseBallScatterings
+                                                            ? autoDenseBounces()
+                                                            : 0);
     }
     if (!scene_.photons || scene_.photons->size() == 0 || !wantsRadianceCache(st, scene_.media)) return;
     RadianceCache::Params p;
@@ -142,6 +155,11 @@ PhotonIntegrator::PhotonIntegrator(const SceneView &scene) : Integrator(scene) {
 
 std::string PhotonIntegrator::statsLine() const {
     std::string head = shadowCacheLine();
+    const bool sky = std::any_of(scene_.lights.begin(), scene_.lights.end(),
+                                 [](const auto &l) { return l->isEnvironment(); });
+    if (sky && scene_.photons)
+        head += std::string(head.empty() ? "" : "\n") + "environment_direct: " + environmentDirectName() +
+                (scene_.settings.environmentDirect == RenderSettings::EnvironmentDirect::Auto ? " (\"auto\")" : "");
     if (medianBallScatterings_ > 0) {
         std::ostringstream os;
         if (!head.empty()) os << head << "\n";
@@ -150,7 +168,7 @@ std::string PhotonIntegrator::statsLine() const {
         if (gatherBounces_ > 0) os << gatherBounces_ << " more vertices before the map is read";
         else os << "the map is read at the first vertex";
         if (!scene_.settings.finalGatherBounces)
-            os << " (final_gather_bounces \"auto\": " << kDenseGatherBounces << " above " << kDenseBallScatterings
+            os << " (final_gather_bounces \"auto\": " << autoDenseBounces() << " above " << kDenseBallScatterings
                << ")";
         head = os.str();
     }
@@ -169,6 +187,14 @@ bool PhotonIntegrator::wantsRadianceCache(const RenderSettings &st, const Media 
     for (const auto &v : media.volumes())
         if (std::abs(v->phaseG()) > 0.5) return false;
     return true;
+}
+
+int PhotonIntegrator::autoDenseBounces() const {
+    return envByGather_ && !hasNonEnvironmentLight(scene_.lights) ? kDenseGatherBouncesSkyOnly : kDenseGatherBounces;
+}
+
+const char *PhotonIntegrator::environmentDirectName() const {
+    return envByPhotons_ ? "photons" : envByGather_ ? "final_gather" : "shadow_rays";
 }
 
 bool PhotonIntegrator::useFinalGather() const {
@@ -294,8 +320,10 @@ RGB PhotonIntegrator::finalGather(March &m, const Vec3 &x, const PhaseMix &phase
             });
         if (rc.escaped) {
             // Light straight from the environment is direct light, which the shadow rays at the
-            // vertex the ray left take unless the environment is left to the photons.
-            if (environmentByPhotons())
+            // vertex the ray left take, unless the environment is left to the photons or to the
+            // gather's escaped rays (render.environment_direct): then it is taken here, and the
+            // march's and the vertices' shadow rays leave it out.
+            if (envByGather_)
                 for (const auto &light : scene_.lights)
                     if (light->isEnvironment()) F += beta * light->escapedRadiance(back.dir);
             return F;
@@ -304,16 +332,18 @@ RGB PhotonIntegrator::finalGather(March &m, const Vec3 &x, const PhaseMix &phase
         memory *= std::abs(rc.phase.meanCosine());
         if ((memory > kGlossyMemory && bounce < kMaxGlossyBounces) || bounce < gatherBounces_) {
             // A vertex of a path that still remembers its direction, or in a medium too dense
-            // for the map (kDenseGatherBounces): its direct light (one shadow ray), then one
-            // more phase-sampled flight instead of the photon estimate.
-            F += beta * directLightOne(rc.position, d, rc.phase, m.rng, m.ts.acc, environmentByPhotons());
+            // for the map (kDenseGatherBounces): its direct light (one shadow ray; none for the
+            // sky when the escaped rays bring it), then one more phase-sampled flight instead of
+            // the photon estimate.
+            F += beta * directLightOne(rc.position, d, rc.phase, m.rng, m.ts.acc, envByGather_);
             const double v1 = m.rng.uniform(), v2 = m.rng.uniform();
             const Vec3 dNext = rc.phase.sample(d, v1, v2);
             back = {rc.position, -dNext};
             d = dNext;
             continue;
         }
-        // At the last vertex x': the direct light and the photon estimate of the indirect
+        // At the last vertex x': the direct light (the sky's too, unless the map holds its
+        // first scatterings: environment_direct "photons") and the photon estimate of the indirect
         // light, both as ∫p·L towards the previous vertex (the photon estimate is σ_s·∫p·L:
         // divided by σ_s(x')). With final_gather_direct "photons" the map holds the first
         // scatterings too and gives all of it. (One shadow ray: more did not lower the noise of
@@ -458,7 +488,7 @@ void PhotonIntegrator::marchStep(March &m, double a, double len, int depth) cons
             }
             const int n = std::max(1, st.shadowRays);
             for (int i = 0; i < n; ++i)
-                direct += directLight(xs, -m.ray.dir, phase, m.rng, m.ts.acc, environmentByPhotons());
+                direct += directLight(xs, -m.ray.dir, phase, m.rng, m.ts.acc, envByGather_);
             direct *= albedo * sigmaT / (p * n);
         }
     }

@@ -10,12 +10,12 @@
 // | max_gather_radius  | double | 0       | world units, 0 = no limit                        |
 // | density_normalized_gather | bool | true | estimate × σ_s(x) / mean σ_s over the gather ball |
 // | gather_phase_order | int    | -1      | −1 exact HG in the gather; 0..3 band-limited       |
-// | environment_direct | string | auto       | "photons": the sky through the photon map; "auto": that with another light and >= 1e5 photons, else shadow rays |
+// | environment_direct | string | auto       | "photons": the sky through the photon map; "final_gather": by the gather rays that escape; "shadow_rays"; "auto": photons with another light and >= 1e5 photons, else final_gather (with the final gather), else shadow rays |
 // | shadow_rays        | int    | 1       | shadow rays per light at each step               |
 // | radiance_cache     | bool / "auto" | "auto" | photon estimates from a lattice (photons/radiance_cache.h); auto: every volume |g| ≤ 0.5 |
 // | radiance_cache_spacing | double | 0    | its spacing in median gather radii; 0: 2 final gather, 1 plain |
 // | final_gather_direct | string | shadow_rays | or "photons": the far end's light all from the map |
-// | final_gather_bounces | int / "auto" | "auto" | vertices traced on before the map is read, 0..64; auto: 8 in dense media, else 0 |
+// | final_gather_bounces | int / "auto" | "auto" | vertices traced on before the map is read, 0..4096; auto: in dense media 128 (sky only, by the gather) or 8, else 0 |
 //
 // Along each camera ray, inside the media bounds and skipping empty majorant cells, a step of
 // length Δ gets its optical depth from two antithetic samples of σ_t (at a + uΔ and a + (1−u)Δ:
@@ -94,12 +94,18 @@ public:
     /// gather_phase_order says otherwise; at g = 0.5 the first band left out weighs 0.125).
     static bool wantsRadianceCache(const RenderSettings &st, const Media &media);
     /// Final gather: phase-sampled vertices traced on before the map is read, as resolved for
-    /// this scene: render.final_gather_bounces, or for "auto" kDenseGatherBounces where the
+    /// this scene: render.final_gather_bounces, or for "auto" autoDenseBounces() where the
     /// map's gather balls are wide, else 0.
     int finalGatherBounces() const { return gatherBounces_; }
     /// The median over the map's photons of σ_s·r (r their gather radius): how many scattering
     /// lengths a gather ball spans. 0 when not measured (no map, or no final gather).
     double medianBallScatterings() const { return medianBallScatterings_; }
+    /// The sky's direct light from the final gather's escaped rays, the march and the gather
+    /// vertices taking no shadow ray towards it: environment_direct "photons" or "final_gather"
+    /// as resolved (RenderSettings::environmentByFinalGatherOn).
+    bool environmentByGather() const { return envByGather_; }
+    /// environment_direct as resolved for this scene: "photons", "final_gather" or "shadow_rays".
+    const char *environmentDirectName() const;
 
 private:
     /// Mirror and glass bounces a camera ray follows at most.
@@ -136,8 +142,11 @@ private:
 
     std::unique_ptr<RadianceCache> cache_;
     bool envByPhotons_ = false;
+    bool envByGather_ = false;  ///< environmentByGather()
     /// Phase-sampled vertices the final gather traces on before it reads the map in a medium
     /// too dense for the map's gather balls (kDenseGatherBounces in the .cpp), or as set; else 0.
+    /// autoDenseBounces: that count for "auto" (more when a vertex costs only a flight).
+    int autoDenseBounces() const;
     int gatherBounces_ = 0;
     double medianBallScatterings_ = 0;  ///< median σ_s·r at the map's photons (0: not measured)
 };

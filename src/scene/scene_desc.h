@@ -98,20 +98,37 @@ struct RenderSettings {
     int gatherK = 32;            ///< k nearest photons in the radiance estimate
     double maxGatherRadius = 0;  ///< world units; 0 = unlimited
     bool densityNormalizedGather = true; ///< scale estimates by σ_s(x)/mean σ_s over the ball
-    /// Photon integrator: environment light through the photon map (its photons stored from
-    /// the first scattering) instead of a shadow ray per step. render.environment_direct.
-    /// nullopt ("auto"): see environmentByPhotonsOn().
-    std::optional<bool> environmentByPhotons;
+    /// Photon integrator: how the environment light's direct light is taken.
+    /// render.environment_direct: "auto", "shadow_rays" (a phase-sampled shadow ray per step
+    /// and per final-gather vertex), "photons" (through the photon map, its photons stored from
+    /// the first scattering), "final_gather" (by the final-gather rays that escape: the march's
+    /// and the gather vertices' shadow rays leave the sky out, and a gather ray that leaves the
+    /// medium brings the sky's radiance back; only with the final gather in use, else shadow
+    /// rays).
+    enum class EnvironmentDirect { Auto, ShadowRays, Photons, FinalGather };
+    EnvironmentDirect environmentDirect = EnvironmentDirect::Auto;
     /// "auto" takes the environment through the map when another light is there (the sky is
     /// fill light) and at least this many photons are emitted; measured 2-3x less relMSE x
-    /// time on the sun-and-sky lit cloud and Blender smoke at 2e5-2e6 photons. A sky-only
-    /// albedo-1 medium (the white furnace at optical depth 4: per-pixel spread 0.979-1.020
-    /// against 0.985-1.014) and 1e4 photons (mean +1.8%) are better with shadow rays
-    /// (docs/performance.md, session 8).
+    /// time on the sun-and-sky lit cloud and Blender smoke at 2e5-2e6 photons (docs/
+    /// performance.md, session 8). Otherwise "auto" is "final_gather" wherever the final gather
+    /// is in use (environmentByFinalGatherOn).
     static constexpr long long kEnvironmentByPhotonsMinPhotons = 100000;
     bool environmentByPhotonsOn(bool hasOtherLight) const {
-        return environmentByPhotons.value_or(hasOtherLight &&
-                                             photons >= kEnvironmentByPhotonsMinPhotons);
+        if (environmentDirect == EnvironmentDirect::Auto)
+            return hasOtherLight && photons >= kEnvironmentByPhotonsMinPhotons;
+        return environmentDirect == EnvironmentDirect::Photons;
+    }
+    /// The sky's direct light from the final gather's escaped rays: "final_gather", or "auto"
+    /// where it does not resolve to "photons", and only with the final gather in use. Measured
+    /// (session 13, docs/accuracy.md): the white-furnace cube's noise per camera sample at
+    /// optical depth 1 / 4 / 100, 0.080 / 0.128 / 0.41 with shadow rays, 0.033 / 0.070 / 0.057,
+    /// in less time (the gather's one flight stands for both the direct and the indirect light,
+    /// and in an albedo-1 medium the two add up to the sky's radiance whichever it finds); on
+    /// the sun-and-sky lit Blender smoke and cloud below 1e5 photons 7–33% less relMSE at 5–30%
+    /// less CPU time.
+    bool environmentByFinalGatherOn(bool hasOtherLight, bool finalGatherInUse) const {
+        if (!finalGatherInUse || environmentByPhotonsOn(hasOtherLight)) return false;
+        return environmentDirect == EnvironmentDirect::Auto || environmentDirect == EnvironmentDirect::FinalGather;
     }
     int surfaceGatherK = 64;     ///< photons per estimate of the surface global photon map
     int causticGatherK = 32;     ///< photons per estimate of the surface caustic photon map
@@ -124,9 +141,12 @@ struct RenderSettings {
     /// the map's indirect part. render.final_gather_direct: "shadow_rays" (default) or "photons".
     bool finalGatherDirectByPhotons = false;
     /// Final gather: phase-sampled vertices each gather ray traces on (a shadow ray at each)
-    /// before it reads the map. nullopt ("auto"): 8 where the map's gather balls span a median of
-    /// more than 1.75 scattering lengths (a dense medium, whose faces the balls would blur), else
-    /// 0 (photon_integrator.cpp, kDenseGatherBounces). render.final_gather_bounces, 0..64.
+    /// before it reads the map. nullopt ("auto"): where the map's gather balls span a median of
+    /// more than 1.75 scattering lengths (a dense medium, whose faces the balls would blur), 128
+    /// when the sky is the only light and comes by the final gather (a vertex then costs one free
+    /// flight), else 8; 0 in thinner media (photon_integrator.cpp, kDenseGatherBounces).
+    /// render.final_gather_bounces, 0..kMaxFinalGatherBounces.
+    static constexpr int kMaxFinalGatherBounces = 4096;
     std::optional<int> finalGatherBounces;
     /// render.final_gather with "auto" resolved: on unless the media emit; never with surfaces.
     bool finalGatherOn(bool mediaEmit, bool hasSurfaces) const {

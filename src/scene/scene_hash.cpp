@@ -154,6 +154,10 @@ std::string imageHash(const SceneDesc &desc, const std::string &photonHash, cons
                          << r.radianceCacheSpacing << ',' << (long long)r.finalGatherDirectByPhotons;
     // Only when set, so that "auto" images keep the hashes they had before the key existed.
     if (r.finalGatherBounces) d.key("final_gather_bounces") << (long long)*r.finalGatherBounces;
+    // The photon-scene hash has whether the map holds the sky; "shadow_rays" and "final_gather"
+    // share that map but not the image (only when set, as above).
+    if (r.environmentDirect != RenderSettings::EnvironmentDirect::Auto)
+        d.key("environment_direct") << (long long)r.environmentDirect;
     d.key("aovs");
     for (const std::string &a : r.aovs) d << a << ',';
     d.key("extra") << extra;

@@ -29,7 +29,7 @@
 //            min_transmittance 1e-4 [0,1)  max_bounces 100000 (>= 0)  threads 0 (>= 0)  aovs []
 //            photon_store_probability "auto" | (0,1]  photon_sampler "sobol"|"independent"
 //            shadow_cache true  shadow_cache_spacing 1 [0.05,64] (voxels)
-//            final_gather_bounces "auto" | [0,64]
+//            final_gather_bounces "auto" | [0,4096]
 #include "scene/scene_loader.h"
 
 #include "core/error.h"
@@ -423,8 +423,12 @@ RenderSettings parseRender(ParamDict d) {
     r.maxGatherRadius = d.getDouble("max_gather_radius", r.maxGatherRadius, R::atLeast(0));
     r.densityNormalizedGather = d.getBool("density_normalized_gather", r.densityNormalizedGather);
     const std::string envDirect =
-        d.getEnum("environment_direct", "auto", {"auto", "shadow_rays", "photons"});
-    if (envDirect != "auto") r.environmentByPhotons = envDirect == "photons";
+        d.getEnum("environment_direct", "auto", {"auto", "shadow_rays", "photons", "final_gather"});
+    using Env = RenderSettings::EnvironmentDirect;
+    r.environmentDirect = envDirect == "shadow_rays" ? Env::ShadowRays
+                          : envDirect == "photons"   ? Env::Photons
+                          : envDirect == "final_gather" ? Env::FinalGather
+                                                        : Env::Auto;
     r.surfaceGatherK = d.getInt("surface_gather_k", r.surfaceGatherK, R::atLeast(1));
     r.causticGatherK = d.getInt("caustic_gather_k", r.causticGatherK, R::atLeast(1));
     r.gatherPhaseOrder = d.getInt("gather_phase_order", r.gatherPhaseOrder, ParamRange::closed(-1, 3));
@@ -434,7 +438,8 @@ RenderSettings parseRender(ParamDict d) {
     r.finalGather = d.getBoolOrAuto("final_gather", r.finalGather);
     r.finalGatherDirectByPhotons =
         d.getEnum("final_gather_direct", "shadow_rays", {"shadow_rays", "photons"}) == "photons";
-    r.finalGatherBounces = d.getIntOrAuto("final_gather_bounces", r.finalGatherBounces, R::closed(0, 64));
+    r.finalGatherBounces = d.getIntOrAuto("final_gather_bounces", r.finalGatherBounces,
+                                          R::closed(0, RenderSettings::kMaxFinalGatherBounces));
     r.radianceCache = d.getBoolOrAuto("radiance_cache", r.radianceCache);
     r.radianceCacheSpacing = d.getDouble("radiance_cache_spacing", r.radianceCacheSpacing, R::closed(0, 8));
     if (r.radianceCacheSpacing > 0 && r.radianceCacheSpacing < 0.05)

@@ -39,6 +39,9 @@
 // (measured with three photon-stream realisations, final against plain: 0.00052 / 0.0041,
 // 0.00063 / 0.0023, 0.00064 / 0.0019 — the plain gather's frozen error varies, the final
 // gather's does not).
+// Since environment_direct "auto" → "final_gather" below 1e5 photons (session 13: the sky's direct
+// light by the final gather's escaped rays), the final gather at 1e4 photons reads 0.00050 (mean
+// ratio 1.0047); the plain gather keeps the sky's shadow rays and its figures.
 // Since render.photon_sampler "sobol" (session 9; photons/emission_sequence.h): relMSE (raw)
 // 0.00413, 0.00231, 0.00114, 0.00063; mean 1.022, 1.019, 1.012, 1.006; slope −0.251, flatter
 // because the smallest size gained most. Over seeds 0–5 (mean of e, this test's plain gather):

@@ -1,14 +1,20 @@
-// render.environment_direct (scene_desc.h, RenderSettings::environmentByPhotonsOn): "auto" takes
-// the sky through the photon map when another light is there and at least 1e5 photons are
-// emitted, else a shadow ray towards it per step. Checked here: the rule; the loader's three
-// values; and that an "auto" render is, bit for bit, the render of the value it resolves to (so
-// the photon pass and the integrator both follow it), and differs from the other one.
+// render.environment_direct (scene_desc.h, RenderSettings::environmentByPhotonsOn and
+// environmentByFinalGatherOn): "auto" takes the sky through the photon map when another light is
+// there and at least 1e5 photons are emitted, else by the final gather's escaped rays where the
+// final gather is in use, else a shadow ray towards it per step. Checked here: the rule; the
+// loader's four values; that an "auto" render is, bit for bit, the render of the value it
+// resolves to (so the photon pass and the integrator both follow it), and differs from the
+// others; and that the image hash tells the explicit values apart.
 #include "core/error.h"
+#include "scene/scene_hash.h"
 #include "scene/scene_loader.h"
 #include "support/test_scenes.h"
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
+
+#include <set>
+#include <string>
 
 using namespace vdbp;
 using namespace vdbp::test;
@@ -31,8 +37,10 @@ SceneDesc sunAndSky(const std::string &vdb, long long photons) {
 
 bool sameImage(const Image &a, const Image &b) { return a.rgba == b.rgba; }
 
-Image renderWith(SceneDesc d, std::optional<bool> envByPhotons) {
-    d.render.environmentByPhotons = envByPhotons;
+using Env = RenderSettings::EnvironmentDirect;
+
+Image renderWith(SceneDesc d, Env env) {
+    d.render.environmentDirect = env;
     return TestRenderer(d).render();
 }
 
@@ -45,24 +53,36 @@ TEST(EnvironmentDirect, AutoRule) {
     EXPECT_FALSE(r.environmentByPhotonsOn(false)) << "a sky-only scene keeps its shadow rays";
     r.photons = RenderSettings::kEnvironmentByPhotonsMinPhotons - 1;
     EXPECT_FALSE(r.environmentByPhotonsOn(true)) << "too few photons to carry the sky";
-    r.environmentByPhotons = true;
+    EXPECT_TRUE(r.environmentByFinalGatherOn(true, /*finalGatherInUse=*/true)) << "then the gather's escaped rays";
+    EXPECT_FALSE(r.environmentByFinalGatherOn(true, false)) << "no final gather: shadow rays";
+    r.photons = RenderSettings::kEnvironmentByPhotonsMinPhotons;
+    EXPECT_TRUE(r.environmentByFinalGatherOn(false, true)) << "a sky-only scene: the gather's escaped rays";
+    EXPECT_FALSE(r.environmentByFinalGatherOn(true, true)) << "it resolves to the photons";
+    r.environmentDirect = Env::Photons;
     EXPECT_TRUE(r.environmentByPhotonsOn(false));
-    r.environmentByPhotons = false;
+    EXPECT_FALSE(r.environmentByFinalGatherOn(false, true));
+    r.environmentDirect = Env::ShadowRays;
     r.photons = 10 * RenderSettings::kEnvironmentByPhotonsMinPhotons;
     EXPECT_FALSE(r.environmentByPhotonsOn(true));
+    EXPECT_FALSE(r.environmentByFinalGatherOn(false, true));
+    r.environmentDirect = Env::FinalGather;
+    EXPECT_FALSE(r.environmentByPhotonsOn(true));
+    EXPECT_TRUE(r.environmentByFinalGatherOn(true, true));
+    EXPECT_FALSE(r.environmentByFinalGatherOn(true, false)) << "needs the final gather";
 }
 
-TEST(EnvironmentDirect, LoaderReadsAutoShadowRaysAndPhotons) {
+TEST(EnvironmentDirect, LoaderReadsItsFourValues) {
     const auto load = [](const std::string &value) {
         nlohmann::json j = nlohmann::json::parse(R"({"camera": {"position": [0, 0, 3],
             "look_at": [0, 0, 0]}, "volumes": [{"file": "x.vdb"}], "render": {}})");
         if (!value.empty()) j["render"]["environment_direct"] = value;
-        return parseScene(j, "", "scene.json", 1).render.environmentByPhotons;
+        return parseScene(j, "", "scene.json", 1).render.environmentDirect;
     };
-    EXPECT_FALSE(load("").has_value()) << "the default is auto";
-    EXPECT_FALSE(load("auto").has_value());
-    EXPECT_EQ(load("photons"), std::optional<bool>(true));
-    EXPECT_EQ(load("shadow_rays"), std::optional<bool>(false));
+    EXPECT_EQ(load(""), Env::Auto) << "the default is auto";
+    EXPECT_EQ(load("auto"), Env::Auto);
+    EXPECT_EQ(load("photons"), Env::Photons);
+    EXPECT_EQ(load("shadow_rays"), Env::ShadowRays);
+    EXPECT_EQ(load("final_gather"), Env::FinalGather);
     EXPECT_THROW(load("sky"), Error);
 }
 
@@ -74,16 +94,36 @@ TEST(EnvironmentDirect, AutoRendersWhatItResolvesTo) {
 
     // Sun and sky, enough photons: auto is the photon map's sky.
     const SceneDesc both = sunAndSky(vdb, enough);
-    const Image autoImg = renderWith(both, std::nullopt);
-    EXPECT_TRUE(sameImage(autoImg, renderWith(both, true)));
-    EXPECT_FALSE(sameImage(autoImg, renderWith(both, false)));
+    const Image autoImg = renderWith(both, Env::Auto);
+    EXPECT_TRUE(sameImage(autoImg, renderWith(both, Env::Photons)));
+    EXPECT_FALSE(sameImage(autoImg, renderWith(both, Env::ShadowRays)));
+    EXPECT_FALSE(sameImage(autoImg, renderWith(both, Env::FinalGather)));
 
-    // Too few photons, or the sky alone: auto is the shadow rays.
+    // Too few photons, or the sky alone: auto is the final gather's escaped rays.
     const SceneDesc few = sunAndSky(vdb, enough - 1);
-    EXPECT_TRUE(sameImage(renderWith(few, std::nullopt), renderWith(few, false)));
+    const Image fewAuto = renderWith(few, Env::Auto);
+    EXPECT_TRUE(sameImage(fewAuto, renderWith(few, Env::FinalGather)));
+    EXPECT_FALSE(sameImage(fewAuto, renderWith(few, Env::ShadowRays)));
     SceneDesc skyOnly = sunAndSky(vdb, enough);
     skyOnly.lights.erase(skyOnly.lights.begin());
-    const Image skyAuto = renderWith(skyOnly, std::nullopt);
-    EXPECT_TRUE(sameImage(skyAuto, renderWith(skyOnly, false)));
-    EXPECT_FALSE(sameImage(skyAuto, renderWith(skyOnly, true)));
+    const Image skyAuto = renderWith(skyOnly, Env::Auto);
+    EXPECT_TRUE(sameImage(skyAuto, renderWith(skyOnly, Env::FinalGather)));
+    EXPECT_FALSE(sameImage(skyAuto, renderWith(skyOnly, Env::ShadowRays)));
+    EXPECT_FALSE(sameImage(skyAuto, renderWith(skyOnly, Env::Photons)));
+
+    // Without the final gather (the plain estimate) "final_gather" is the shadow rays.
+    SceneDesc plain = few;
+    plain.render.finalGather = false;
+    EXPECT_TRUE(sameImage(renderWith(plain, Env::FinalGather), renderWith(plain, Env::ShadowRays)));
+    EXPECT_TRUE(sameImage(renderWith(plain, Env::Auto), renderWith(plain, Env::ShadowRays)));
+}
+
+TEST(EnvironmentDirect, ImageHashTellsTheSetValuesApart) {
+    SceneDesc d = sunAndSky("cube.vdb", 1000);
+    std::set<std::string> hashes;
+    for (Env e : {Env::Auto, Env::ShadowRays, Env::Photons, Env::FinalGather}) {
+        d.render.environmentDirect = e;
+        hashes.insert(imageHash(d, "p", ""));
+    }
+    EXPECT_EQ(hashes.size(), 4u);
 }

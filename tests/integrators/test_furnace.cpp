@@ -34,6 +34,16 @@
 // 0.978 … 1.025 (independent photon streams: 0.978 … 1.021) — camera noise at the extremes of
 // 64 pixels; at 2048 spp, seeds 0–3: 0.990 … 1.010, 0.993 … 1.013, 0.990 … 1.010, 0.983 …
 // 1.012 (7–10 s each). So the case now runs at 2048 spp and is held to the issue's 2%.
+// Session 13: the sky by the final gather's escaped rays (environment_direct "auto" →
+// "final_gather" here; the march and the gather vertices take no shadow ray towards the sky, a
+// gather ray that leaves the cube brings it back, so direct and multiply scattered light add up
+// to 1 whichever the ray finds). Seed 0: g 0 τ 0.01 0.998 … 1.003; τ 1 0.993 … 1.007 (was
+// 0.987 … 1.013); g −0.9 / 0.9 at τ 1 0.9994 … 1.0006 / 0.9997 … 1.0002; g 0.9 at τ 4, 512 spp,
+// seeds 0–3: 0.990 … 1.007 (it ran at 2048 spp for 0.983 … 1.013 with shadow rays), so 512.
+// τ 10 and 30 (the gap between these and the dense cases, where "auto" still reads the map at
+// the first vertex and its frozen error left 0.981 … 1.031 at τ 10 and 0.967 … 1.059 at τ 30,
+// 1e6 photons, 512 spp) with final_gather_bounces 128 set: 200k photons, 256 spp, seeds 0–3,
+// τ 10 0.9977 … 1.0025, τ 30 0.9966 … 1.0063.
 // What made g = 0 fit (it was 0.965 … 1.068 at depth 4 with 1e6 photons): per camera sample the
 // noise was mostly (1) the camera transmittance behind the cube's one-voxel density ramp, from a
 // single jittered σ_t sample per step — now two antithetic samples, unbiased and exact for a
@@ -95,6 +105,7 @@ struct FurnaceCase {
     double perPixel = 0.02;   ///< photon integrator: every pixel within 1 ± this
     long long photons = 4000000;  ///< photon integrator
     int shadowRays = 16;          ///< photon integrator, per light and march step
+    std::optional<int> bounces = std::nullopt;  ///< photon integrator: final_gather_bounces (unset: "auto")
 };
 void PrintTo(const FurnaceCase &c, std::ostream *os) { *os << "g=" << c.g << " tau=" << c.tau; }
 
@@ -138,15 +149,18 @@ TEST_P(Furnace, PhotonIntegratorEveryPixelIsOne) {
     d.render.photons = full ? c.photons : 200000;
     d.render.gatherK = 64;
     d.render.shadowRays = c.shadowRays;
+    d.render.finalGatherBounces = c.bounces;
     TestRenderer r(d);
     if (c.tau >= 1) {
         ASSERT_NE(r.photonMap(), nullptr);
         EXPECT_GT(r.photonMap()->size(), size_t(d.render.photons / 20));
     }
-    // Up to depth 4 the gather balls span well under a scattering length: the final gather reads
-    // the map at its first vertex (kDenseGatherBounces is for the dense cases below).
+    // Up to depth 30 the gather balls span well under a scattering length: "auto" reads the map
+    // at the final gather's first vertex (kDenseGatherBounces is for the dense cases below).
     if (const auto *photon = dynamic_cast<const PhotonIntegrator *>(&r.integrator())) {
-        EXPECT_EQ(photon->finalGatherBounces(), 0) << "balls span " << photon->medianBallScatterings();
+        EXPECT_EQ(photon->finalGatherBounces(), c.bounces.value_or(0))
+            << "balls span " << photon->medianBallScatterings();
+        EXPECT_STREQ(photon->environmentDirectName(), c.finalGather ? "final_gather" : "shadow_rays");
     }
     const Image img = binPixels(r.render(), kBin);
     const ImageStats s = imageStats(img);
@@ -257,9 +271,24 @@ TEST(FurnaceDirect, MarchedSingleScatteringMatchesThePathTracerInADenseCube) {
 //           0.898 … 1.108, rms 0.035 … 0.048
 //   τ 1000, 40k photons, 32 spp (the test): mean 0.996 / 0.999 / 1.082 / 0.996, pixels
 //           0.598 … 1.901, rms 0.18 … 0.24
+// Since session 13 the sky's direct light comes by the final gather's escaped rays
+// (environment_direct "auto" → "final_gather" in a sky-only scene): the march and the gather
+// vertices take no shadow ray towards the sky, and a gather ray that leaves the cube brings the
+// sky's radiance back. In an albedo-1 cube the direct and the multiply scattered light then add
+// up to 1 whichever the ray finds, where before an independent shadow ray and a gather ray that
+// either escaped (0) or not (~1) did not: noise per camera sample along one ray through a face
+// 0.41 → 0.057 (τ 100), 0.81 → 0.23 (τ 1000), in half the time. And with a vertex costing one
+// flight, the dense rule's paths go on for 128 vertices (kDenseGatherBouncesSkyOnly), so only
+// the ~1/√128 of them still inside read the map. Seeds 0–3:
+//   τ 100, 240k photons, 128 spp (the test): mean 0.999 / 0.999 / 1.002 / 1.000, pixels
+//           0.986 … 1.012, rms 0.0038 … 0.0054 (pass 2 0.85–1.26 s wall)
+//   τ 1000, 40k photons, 32 spp (the test): mean 0.999 / 0.994 / 1.022 / 1.001, pixels
+//           0.846 … 1.459, rms 0.068 … 0.091 (one-offs, seed 0 / 1: 128 spp, 512 vertices
+//           0.941 … 1.100; 160k photons, 2048 vertices 0.971 … 1.030, rms 1.0%: the map's
+//           error at the survivors' x', falling slowly with the vertices and the photons)
 // Checked: finite, the dense rule on, the mean and every pixel within bounds that hold for all
-// four seeds with a margin (τ 1000's lower bound on the mean was 0.95 before the sequence).
-// The 2% of the issue is not met at these depths (docs/accuracy.md, "What is not met").
+// four seeds with a margin: at τ 100 the issue's 2% per pixel; at τ 1000 it is not met
+// (docs/accuracy.md, "What is not met").
 namespace {
 
 /// The dense furnace (g 0, k 64, 4 shadow rays, thinning "auto"), rendered and reported.
@@ -307,10 +336,11 @@ TEST(FurnaceDense, PhotonIntegratorAtDepth100) {
     // The gather balls span ~2 scattering lengths: the final gather traces on before it reads
     // the map (photon_integrator.cpp, kDenseGatherBounces).
     EXPECT_GT(run.denseBounces, 0);
-    EXPECT_NEAR(run.stats.mean, 1.0, full ? 0.03 : 0.15);
+    EXPECT_NEAR(run.stats.mean, 1.0, full ? 0.01 : 0.15);
     if (!full) return;
-    EXPECT_GT(run.stats.min, 0.85);
-    EXPECT_LT(run.stats.max, 1.2);
+    // The issue's bound: every pixel within 2%.
+    EXPECT_GT(run.stats.min, 0.98);
+    EXPECT_LT(run.stats.max, 1.02);
 }
 
 TEST(FurnaceDense, PhotonIntegratorAtDepth1000) {
@@ -322,21 +352,24 @@ TEST(FurnaceDense, PhotonIntegratorAtDepth1000) {
     EXPECT_GT(run.denseBounces, 0);
     if (!full) return;
     EXPECT_LT(run.stored, size_t(16 * photons));
-    EXPECT_GT(run.stats.mean, 0.9);
-    EXPECT_LT(run.stats.mean, 1.15);
-    EXPECT_GT(run.stats.min, 0.45);
-    EXPECT_LT(run.stats.max, 2.5);
+    EXPECT_NEAR(run.stats.mean, 1.0, 0.05);
+    EXPECT_GT(run.stats.min, 0.75);
+    EXPECT_LT(run.stats.max, 1.65);
 }
 
 // render.final_gather_bounces: "auto" resolves from how many scattering lengths the map's gather
-// balls span (here ~2 at τ 100 with 240k photons, ≤ 0.25 at τ ≤ 10); a number is taken as it is;
+// balls span (here ~2 at τ 100 with 240k photons, ≤ 0.25 at τ ≤ 10), to 128 vertices when the sky
+// is the only light and comes by the final gather, else 8; a number is taken as it is;
 // the image hash covers a set value and leaves "auto" as it was.
 TEST(FurnaceDense, FinalGatherBouncesResolveFromTheBallsOrAsSet) {
-    auto resolved = [](double tau, long long photons, std::optional<int> bounces, double *median = nullptr) {
+    using Env = RenderSettings::EnvironmentDirect;
+    auto resolved = [](double tau, long long photons, std::optional<int> bounces, double *median = nullptr,
+                       Env env = Env::Auto) {
         SceneDesc d = furnaceScene(0.0, tau, RenderSettings::Integrator::Photon, 20.0, 8);
         d.render.photons = photons;
         d.render.gatherK = 64;
         d.render.finalGatherBounces = bounces;
+        d.render.environmentDirect = env;
         const TestRenderer r(d);
         const auto &photon = dynamic_cast<const PhotonIntegrator &>(r.integrator());
         if (median) *median = photon.medianBallScatterings();
@@ -344,7 +377,10 @@ TEST(FurnaceDense, FinalGatherBouncesResolveFromTheBallsOrAsSet) {
     };
     double thin = 0, dense = 0;
     EXPECT_EQ(resolved(4.0, 100000, std::nullopt, &thin), 0);
-    EXPECT_EQ(resolved(300.0, 20000, std::nullopt, &dense), 8);
+    // The sky alone, by the gather's escaped rays ("auto" here): a vertex is one free flight.
+    EXPECT_EQ(resolved(300.0, 20000, std::nullopt, &dense), 128);
+    // With the sky's shadow rays a vertex also takes a shadow ray: fewer of them.
+    EXPECT_EQ(resolved(300.0, 20000, std::nullopt, nullptr, Env::ShadowRays), 8);
     std::cout << "[ furnace  ] balls span a median " << thin << " (tau 4) and " << dense << " (tau 300) scattering lengths"
               << std::endl;
     EXPECT_GT(thin, 0.0);
@@ -368,8 +404,8 @@ TEST(FurnaceDense, FinalGatherBouncesResolveFromTheBallsOrAsSet) {
 // VDBP_FURNACE_{TAU 100, G 0, PHOTONS 20000, Q auto (a number in (0, 1] fixes it), SEED 0,
 // SPP 32, RES 8, BIN 1 (render RES·BIN at SPP and bin), K 64, SHADOW_RAYS 4, CACHE (0 or 1:
 // radiance_cache; unset: "auto"), SPACING (radiance_cache_spacing; unset: auto), SOBOL (1: photon_sampler
-// "sobol", the default; 0: "independent"), BOUNCES (final_gather_bounces; unset: "auto"), PRINT (1: print
-// the pixels)}.
+// "sobol", the default; 0: "independent"), BOUNCES (final_gather_bounces; unset: "auto"), ENV (environment_direct: 0
+// "auto", 1 "shadow_rays", 2 "photons", 3 "final_gather"), PRINT (1: print the pixels)}.
 TEST(FurnaceDense, DISABLED_Measure) {
     auto env = [](const char *name, double def) {
         const char *v = std::getenv((std::string("VDBP_FURNACE_") + name).c_str());
@@ -388,6 +424,7 @@ TEST(FurnaceDense, DISABLED_Measure) {
     if (env("SPACING", 0) > 0) d.render.radianceCacheSpacing = env("SPACING", 0);
     d.render.photonSobol = env("SOBOL", 1) > 0;
     if (env("BOUNCES", -1) >= 0) d.render.finalGatherBounces = int(env("BOUNCES", -1));
+    d.render.environmentDirect = RenderSettings::EnvironmentDirect(int(env("ENV", 0)));
     const auto t0 = std::chrono::steady_clock::now();
     TestRenderer r(d);
     const auto t1 = std::chrono::steady_clock::now();
@@ -422,5 +459,7 @@ INSTANTIATE_TEST_SUITE_P(AlbedoOne, Furnace,
                                          FurnaceCase{0.0, 4.0, false},
                                          FurnaceCase{-0.9, 1.0, true, 512, 0.02, 1000000},
                                          FurnaceCase{0.9, 1.0, true, 512, 0.02, 1000000},
-                                         FurnaceCase{0.9, 4.0, true, 2048, 0.02, 1000000, 4}),
+                                         FurnaceCase{0.9, 4.0, true, 512, 0.02, 1000000, 4},
+                                         FurnaceCase{0.0, 10.0, true, 256, 0.02, 200000, 4, 128},
+                                         FurnaceCase{0.0, 30.0, true, 256, 0.02, 200000, 4, 128}),
                          caseName);

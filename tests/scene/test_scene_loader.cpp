@@ -330,13 +330,13 @@ TEST(SceneLoader, FinalGatherBounces) {
     EXPECT_FALSE(parse("{}").render.finalGatherBounces) << "\"auto\" by default";
     EXPECT_FALSE(parse(R"({"render": {"final_gather_bounces": "auto"}})").render.finalGatherBounces);
     EXPECT_EQ(parse(R"({"render": {"final_gather_bounces": 0}})").render.finalGatherBounces, 0);
-    EXPECT_EQ(parse(R"({"render": {"final_gather_bounces": 64}})").render.finalGatherBounces, 64);
-    EXPECT_EQ(parseError(R"({"render": {"final_gather_bounces": 65}})"),
-              "scene.json: render.final_gather_bounces: must be in [0, 64], got 65");
+    EXPECT_EQ(parse(R"({"render": {"final_gather_bounces": 4096}})").render.finalGatherBounces, 4096);
+    EXPECT_EQ(parseError(R"({"render": {"final_gather_bounces": 4097}})"),
+              "scene.json: render.final_gather_bounces: must be in [0, 4096], got 4097");
     EXPECT_EQ(parseError(R"({"render": {"final_gather_bounces": -1}})"),
-              "scene.json: render.final_gather_bounces: must be in [0, 64], got -1");
+              "scene.json: render.final_gather_bounces: must be in [0, 4096], got -1");
     EXPECT_EQ(parseError(R"({"render": {"final_gather_bounces": "many"}})"),
-              "scene.json: render.final_gather_bounces: must be an integer in [0, 64] or \"auto\", got \"many\"");
+              "scene.json: render.final_gather_bounces: must be an integer in [0, 4096] or \"auto\", got \"many\"");
     EXPECT_EQ(parseError(R"({"render": {"final_gather_bounces": 2.5}})").rfind("scene.json: render.final_gather_bounces:", 0),
               0u);
 }
