@@ -64,18 +64,27 @@ constexpr int kMaxGlossyBounces = 8;
 /// relMSE × CPU time 2.3–3.3× worse at those few samples. So 1.75: on for the dense furnaces,
 /// off for the benchmark scenes at the photon counts they run. render.final_gather_bounces
 /// sets the count for any scene (at many samples a bias matters more than noise).
-///
-/// When the sky is the only light and its direct light comes by the final gather (render.
-/// environment_direct "final_gather", the "auto" of sky-only scenes since session 13), a vertex
-/// costs one free flight and no shadow ray, and every path that escapes is exact, so the paths
-/// go on for kDenseGatherBouncesSkyOnly: what is left of the map's error weighs in by the share
-/// of paths still inside after N vertices, ~1/√N. White furnace at τ 100 (240k photons, 128 spp,
-/// seeds 0, 1; rms of pixel − 1; pass 2 wall s): 8: 2.0 / 2.4%, 0.34 s; 32: 1.0 / 1.2%, 0.58 s;
-/// 64: 0.58 / 0.79%, 0.88 s; 128: 0.38 / 0.54% (pixels 0.986 … 1.012), 1.3 s; 960k photons at 32
-/// vertices: 0.83 / 0.87% (the map's error, not its photon count, is what the vertices remove).
 constexpr double kDenseBallScatterings = 1.75;
 constexpr int kDenseGatherBounces = 8;
-constexpr int kDenseGatherBouncesSkyOnly = 128;
+/// When the sky is the only light and its direct light comes by the final gather (render.
+/// environment_direct "final_gather", the "auto" of sky-only scenes since session 13), a vertex
+/// costs one free flight and no shadow ray, and a path that escapes brings back exactly the
+/// sky's radiance, so in any medium the paths go on for this many vertices (or until absorbed):
+/// the map's error then weighs in only by the share of paths still inside, ~1/√N in an albedo-1
+/// medium. White furnace at τ 100 (240k photons, 128 spp, seeds 0, 1; rms of pixel − 1; pass 2
+/// wall s): 8: 2.0 / 2.4%, 0.34 s; 32: 1.0 / 1.2%, 0.58 s; 64: 0.58 / 0.79%, 0.88 s; 128: 0.38 /
+/// 0.54% (pixels 0.986 … 1.012), 1.3 s; 960k photons at 32 vertices: 0.83 / 0.87% (the share
+/// inside, not the map's photon count, is what counts). τ 1 and 4 (1e6 photons, 256 spp): rms
+/// 0.17% → 0.014% and 0.54% → 0.083% against reading the map at the first vertex, in half the
+/// pass-2 time (fewer photon queries); τ 10 and 30 (200k photons): every pixel within 0.3 / 0.6%
+/// where the first vertex left 0.98 … 1.03 / 0.97 … 1.06 (1e6 photons, 512 spp). Sky-only
+/// variants of the cloud sample and the Blender smoke at 160×120, 200k photons, against a
+/// 2048-spp path reference (one thread; relMSE, CPU s; first vertex → 128): cloud 4 spp 3.8e-4,
+/// 1.75 → 1.8e-4, 1.88; 16 spp 2.0e-4, 4.4 → 6.6e-5, 6.4; 50k photons, 4 spp 6.2e-4, 1.07 →
+/// 1.8e-4, 2.0; smoke (albedo 0.95) 16 spp 7.3e-4, 4.3 → 3.4e-4, 5.7, but at 4 spp 1.19e-3, 1.26 →
+/// 1.26e-3, 1.89 (the map's bias, mean +0.3 … +1.6%, is what the vertices remove; where noise
+/// dominates they cost more than they bring).
+constexpr int kSkyOnlyGatherBounces = 128;
 constexpr size_t kDenseProbePhotons = 256;
 
 /// Median σ_s·r at photons spread through the map (in Morton order), r the radius of the
@@ -130,9 +139,7 @@ PhotonIntegrator::PhotonIntegrator(const SceneView &scene) : Integrator(scene) {
     if (scene_.photons && useFinalGather()) {
         medianBallScatterings_ = probeBallScatterings(*scene_.photons, scene_.media, st.gatherK,
                                                       st.maxGatherRadius);
-        gatherBounces_ = st.finalGatherBounces.value_or(medianBallScatterings_ > kDenseBallScatterings
-                                                            ? autoDenseBounces()
-                                                            : 0);
+        gatherBounces_ = st.finalGatherBounces.value_or(autoGatherBounces());
     }
     if (!scene_.photons || scene_.photons->size() == 0 || !wantsRadianceCache(st, scene_.media)) return;
     RadianceCache::Params p;
@@ -167,9 +174,14 @@ std::string PhotonIntegrator::statsLine() const {
            << " scattering lengths; ";
         if (gatherBounces_ > 0) os << gatherBounces_ << " more vertices before the map is read";
         else os << "the map is read at the first vertex";
-        if (!scene_.settings.finalGatherBounces)
-            os << " (final_gather_bounces \"auto\": " << autoDenseBounces() << " above " << kDenseBallScatterings
-               << ")";
+        if (!scene_.settings.finalGatherBounces) {
+            if (skyOnlyByGather())
+                os << " (final_gather_bounces \"auto\": " << kSkyOnlyGatherBounces
+                   << " with the sky the only light, by the final gather)";
+            else
+                os << " (final_gather_bounces \"auto\": " << kDenseGatherBounces << " above "
+                   << kDenseBallScatterings << ")";
+        }
         head = os.str();
     }
     if (!cache_) return head;
@@ -189,8 +201,13 @@ bool PhotonIntegrator::wantsRadianceCache(const RenderSettings &st, const Media 
     return true;
 }
 
-int PhotonIntegrator::autoDenseBounces() const {
-    return envByGather_ && !hasNonEnvironmentLight(scene_.lights) ? kDenseGatherBouncesSkyOnly : kDenseGatherBounces;
+bool PhotonIntegrator::skyOnlyByGather() const {
+    return envByGather_ && !hasNonEnvironmentLight(scene_.lights);
+}
+
+int PhotonIntegrator::autoGatherBounces() const {
+    if (skyOnlyByGather()) return kSkyOnlyGatherBounces;
+    return medianBallScatterings_ > kDenseBallScatterings ? kDenseGatherBounces : 0;
 }
 
 const char *PhotonIntegrator::environmentDirectName() const {

@@ -141,10 +141,10 @@ struct RenderSettings {
     /// the map's indirect part. render.final_gather_direct: "shadow_rays" (default) or "photons".
     bool finalGatherDirectByPhotons = false;
     /// Final gather: phase-sampled vertices each gather ray traces on (a shadow ray at each)
-    /// before it reads the map. nullopt ("auto"): where the map's gather balls span a median of
-    /// more than 1.75 scattering lengths (a dense medium, whose faces the balls would blur), 128
-    /// when the sky is the only light and comes by the final gather (a vertex then costs one free
-    /// flight), else 8; 0 in thinner media (photon_integrator.cpp, kDenseGatherBounces).
+    /// before it reads the map. nullopt ("auto"): 128 when the sky is the only light and comes by
+    /// the final gather (a vertex then costs one free flight); else 8 where the map's gather balls
+    /// span a median of more than 1.75 scattering lengths (a dense medium, whose faces the balls
+    /// would blur); else 0 (photon_integrator.cpp, kSkyOnlyGatherBounces, kDenseGatherBounces).
     /// render.final_gather_bounces, 0..kMaxFinalGatherBounces.
     static constexpr int kMaxFinalGatherBounces = 4096;
     std::optional<int> finalGatherBounces;

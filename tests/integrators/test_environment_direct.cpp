@@ -109,7 +109,12 @@ TEST(EnvironmentDirect, AutoRendersWhatItResolvesTo) {
     const Image skyAuto = renderWith(skyOnly, Env::Auto);
     EXPECT_TRUE(sameImage(skyAuto, renderWith(skyOnly, Env::FinalGather)));
     EXPECT_FALSE(sameImage(skyAuto, renderWith(skyOnly, Env::ShadowRays)));
-    EXPECT_FALSE(sameImage(skyAuto, renderWith(skyOnly, Env::Photons)));
+    // "photons" differs from "final_gather" only where a gather path reads the map; with the sky
+    // alone "auto" traces 128 vertices first, and in this thin cube every path escapes before
+    // that, so they differ only when the map is read at the first vertex.
+    SceneDesc skyOnlyFirst = skyOnly;
+    skyOnlyFirst.render.finalGatherBounces = 0;
+    EXPECT_FALSE(sameImage(renderWith(skyOnlyFirst, Env::Auto), renderWith(skyOnlyFirst, Env::Photons)));
 
     // Without the final gather (the plain estimate) "final_gather" is the shadow rays.
     SceneDesc plain = few;

@@ -40,10 +40,12 @@
 // to 1 whichever the ray finds). Seed 0: g 0 τ 0.01 0.998 … 1.003; τ 1 0.993 … 1.007 (was
 // 0.987 … 1.013); g −0.9 / 0.9 at τ 1 0.9994 … 1.0006 / 0.9997 … 1.0002; g 0.9 at τ 4, 512 spp,
 // seeds 0–3: 0.990 … 1.007 (it ran at 2048 spp for 0.983 … 1.013 with shadow rays), so 512.
-// τ 10 and 30 (the gap between these and the dense cases, where "auto" still reads the map at
-// the first vertex and its frozen error left 0.981 … 1.031 at τ 10 and 0.967 … 1.059 at τ 30,
-// 1e6 photons, 512 spp) with final_gather_bounces 128 set: 200k photons, 256 spp, seeds 0–3,
-// τ 10 0.9977 … 1.0025, τ 30 0.9966 … 1.0063.
+// With that, the gather paths trace 128 vertices before they read the map (kSkyOnlyGatherBounces,
+// a vertex being one free flight): τ 1 and 4 (1e6 photons, 256 spp, seed 0) rms of pixel − 1
+// 0.17% → 0.014% and 0.54% → 0.083%. τ 10 and 30 (the gap between these and the dense cases,
+// where the map read at the first vertex left 0.981 … 1.031 at τ 10 and 0.967 … 1.059 at τ 30,
+// 1e6 photons, 512 spp): 200k photons, 256 spp, seeds 0–3, τ 10 0.9977 … 1.0025, τ 30 0.9966 …
+// 1.0063. (The seed-0 figures above for τ ≤ 4 were taken before the 128 vertices.)
 // What made g = 0 fit (it was 0.965 … 1.068 at depth 4 with 1e6 photons): per camera sample the
 // noise was mostly (1) the camera transmittance behind the cube's one-voxel density ramp, from a
 // single jittered σ_t sample per step — now two antithetic samples, unbiased and exact for a
@@ -105,7 +107,6 @@ struct FurnaceCase {
     double perPixel = 0.02;   ///< photon integrator: every pixel within 1 ± this
     long long photons = 4000000;  ///< photon integrator
     int shadowRays = 16;          ///< photon integrator, per light and march step
-    std::optional<int> bounces = std::nullopt;  ///< photon integrator: final_gather_bounces (unset: "auto")
 };
 void PrintTo(const FurnaceCase &c, std::ostream *os) { *os << "g=" << c.g << " tau=" << c.tau; }
 
@@ -149,17 +150,15 @@ TEST_P(Furnace, PhotonIntegratorEveryPixelIsOne) {
     d.render.photons = full ? c.photons : 200000;
     d.render.gatherK = 64;
     d.render.shadowRays = c.shadowRays;
-    d.render.finalGatherBounces = c.bounces;
     TestRenderer r(d);
     if (c.tau >= 1) {
         ASSERT_NE(r.photonMap(), nullptr);
         EXPECT_GT(r.photonMap()->size(), size_t(d.render.photons / 20));
     }
-    // Up to depth 30 the gather balls span well under a scattering length: "auto" reads the map
-    // at the final gather's first vertex (kDenseGatherBounces is for the dense cases below).
+    // The sky is the only light: with the final gather it comes by the gather's escaped rays,
+    // and the gather paths trace 128 vertices before they read the map (kSkyOnlyGatherBounces).
     if (const auto *photon = dynamic_cast<const PhotonIntegrator *>(&r.integrator())) {
-        EXPECT_EQ(photon->finalGatherBounces(), c.bounces.value_or(0))
-            << "balls span " << photon->medianBallScatterings();
+        EXPECT_EQ(photon->finalGatherBounces(), c.finalGather ? 128 : 0);
         EXPECT_STREQ(photon->environmentDirectName(), c.finalGather ? "final_gather" : "shadow_rays");
     }
     const Image img = binPixels(r.render(), kBin);
@@ -278,7 +277,7 @@ TEST(FurnaceDirect, MarchedSingleScatteringMatchesThePathTracerInADenseCube) {
 // up to 1 whichever the ray finds, where before an independent shadow ray and a gather ray that
 // either escaped (0) or not (~1) did not: noise per camera sample along one ray through a face
 // 0.41 → 0.057 (τ 100), 0.81 → 0.23 (τ 1000), in half the time. And with a vertex costing one
-// flight, the dense rule's paths go on for 128 vertices (kDenseGatherBouncesSkyOnly), so only
+// flight, the gather paths go on for 128 vertices (kSkyOnlyGatherBounces), so only
 // the ~1/√128 of them still inside read the map. Seeds 0–3:
 //   τ 100, 240k photons, 128 spp (the test): mean 0.999 / 0.999 / 1.002 / 1.000, pixels
 //           0.986 … 1.012, rms 0.0038 … 0.0054 (pass 2 0.85–1.26 s wall)
@@ -358,8 +357,9 @@ TEST(FurnaceDense, PhotonIntegratorAtDepth1000) {
 }
 
 // render.final_gather_bounces: "auto" resolves from how many scattering lengths the map's gather
-// balls span (here ~2 at τ 100 with 240k photons, ≤ 0.25 at τ ≤ 10), to 128 vertices when the sky
-// is the only light and comes by the final gather, else 8; a number is taken as it is;
+// balls span (here ~2 at τ 100 with 240k photons, ≤ 0.25 at τ ≤ 10): 128 vertices when the sky is
+// the only light and comes by the final gather, whatever the balls; else 8 where they are wide
+// and 0 where they are narrow; a number is taken as it is;
 // the image hash covers a set value and leaves "auto" as it was.
 TEST(FurnaceDense, FinalGatherBouncesResolveFromTheBallsOrAsSet) {
     using Env = RenderSettings::EnvironmentDirect;
@@ -376,10 +376,13 @@ TEST(FurnaceDense, FinalGatherBouncesResolveFromTheBallsOrAsSet) {
         return photon.finalGatherBounces();
     };
     double thin = 0, dense = 0;
-    EXPECT_EQ(resolved(4.0, 100000, std::nullopt, &thin), 0);
-    // The sky alone, by the gather's escaped rays ("auto" here): a vertex is one free flight.
+    // The sky alone, by the gather's escaped rays ("auto" here): a vertex is one free flight,
+    // and the paths go on for 128 whatever the density.
+    EXPECT_EQ(resolved(4.0, 100000, std::nullopt, &thin), 128);
     EXPECT_EQ(resolved(300.0, 20000, std::nullopt, &dense), 128);
-    // With the sky's shadow rays a vertex also takes a shadow ray: fewer of them.
+    // With the sky's shadow rays a vertex also takes a shadow ray: 8 in the dense cube, 0 where
+    // the balls are narrow.
+    EXPECT_EQ(resolved(4.0, 100000, std::nullopt, nullptr, Env::ShadowRays), 0);
     EXPECT_EQ(resolved(300.0, 20000, std::nullopt, nullptr, Env::ShadowRays), 8);
     std::cout << "[ furnace  ] balls span a median " << thin << " (tau 4) and " << dense << " (tau 300) scattering lengths"
               << std::endl;
@@ -460,6 +463,6 @@ INSTANTIATE_TEST_SUITE_P(AlbedoOne, Furnace,
                                          FurnaceCase{-0.9, 1.0, true, 512, 0.02, 1000000},
                                          FurnaceCase{0.9, 1.0, true, 512, 0.02, 1000000},
                                          FurnaceCase{0.9, 4.0, true, 512, 0.02, 1000000, 4},
-                                         FurnaceCase{0.0, 10.0, true, 256, 0.02, 200000, 4, 128},
-                                         FurnaceCase{0.0, 30.0, true, 256, 0.02, 200000, 4, 128}),
+                                         FurnaceCase{0.0, 10.0, true, 256, 0.02, 200000, 4},
+                                         FurnaceCase{0.0, 30.0, true, 256, 0.02, 200000, 4}),
                          caseName);
