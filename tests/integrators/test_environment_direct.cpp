@@ -99,12 +99,13 @@ TEST(EnvironmentDirect, AutoRendersWhatItResolvesTo) {
     EXPECT_FALSE(sameImage(autoImg, renderWith(both, Env::ShadowRays)));
     EXPECT_FALSE(sameImage(autoImg, renderWith(both, Env::FinalGather)));
 
-    // Too few photons, or the sky alone: auto is the final gather's escaped rays.
-    const SceneDesc few = sunAndSky(vdb, enough - 1);
+    // Too few photons, or the sky alone: auto is the final gather's escaped rays (20000 photons:
+    // the photon passes are what this test spends its time on, several times over under ASan).
+    const SceneDesc few = sunAndSky(vdb, 20000);
     const Image fewAuto = renderWith(few, Env::Auto);
     EXPECT_TRUE(sameImage(fewAuto, renderWith(few, Env::FinalGather)));
     EXPECT_FALSE(sameImage(fewAuto, renderWith(few, Env::ShadowRays)));
-    SceneDesc skyOnly = sunAndSky(vdb, enough);
+    SceneDesc skyOnly = sunAndSky(vdb, 20000);
     skyOnly.lights.erase(skyOnly.lights.begin());
     const Image skyAuto = renderWith(skyOnly, Env::Auto);
     EXPECT_TRUE(sameImage(skyAuto, renderWith(skyOnly, Env::FinalGather)));

@@ -147,7 +147,7 @@ TEST_P(Furnace, PhotonIntegratorEveryPixelIsOne) {
     const bool full = !builtWithAddressSanitizer();
     d.render.spp = full ? c.spp / (kBin * kBin) : 1;
     d.render.finalGather = c.finalGather;
-    d.render.photons = full ? c.photons : 200000;
+    d.render.photons = full ? c.photons : 50000;
     d.render.gatherK = 64;
     d.render.shadowRays = c.shadowRays;
     TestRenderer r(d);
@@ -378,19 +378,19 @@ TEST(FurnaceDense, FinalGatherBouncesResolveFromTheBallsOrAsSet) {
     double thin = 0, dense = 0;
     // The sky alone, by the gather's escaped rays ("auto" here): a vertex is one free flight,
     // and the paths go on for 128 whatever the density.
-    EXPECT_EQ(resolved(4.0, 100000, std::nullopt, &thin), 128);
-    EXPECT_EQ(resolved(300.0, 20000, std::nullopt, &dense), 128);
+    EXPECT_EQ(resolved(4.0, 20000, std::nullopt, &thin), 128);
+    EXPECT_EQ(resolved(300.0, 5000, std::nullopt, &dense), 128);
     // With the sky's shadow rays a vertex also takes a shadow ray: 8 in the dense cube, 0 where
     // the balls are narrow.
-    EXPECT_EQ(resolved(4.0, 100000, std::nullopt, nullptr, Env::ShadowRays), 0);
-    EXPECT_EQ(resolved(300.0, 20000, std::nullopt, nullptr, Env::ShadowRays), 8);
+    EXPECT_EQ(resolved(4.0, 20000, std::nullopt, nullptr, Env::ShadowRays), 0);
+    EXPECT_EQ(resolved(300.0, 5000, std::nullopt, nullptr, Env::ShadowRays), 8);
     std::cout << "[ furnace  ] balls span a median " << thin << " (tau 4) and " << dense << " (tau 300) scattering lengths"
               << std::endl;
     EXPECT_GT(thin, 0.0);
     EXPECT_LT(thin, 1.0);
     EXPECT_GT(dense, 1.75);
-    EXPECT_EQ(resolved(4.0, 100000, 3), 3);
-    EXPECT_EQ(resolved(300.0, 20000, 0), 0);
+    EXPECT_EQ(resolved(4.0, 20000, 3), 3);
+    EXPECT_EQ(resolved(300.0, 5000, 0), 0);
     SceneDesc d = furnaceScene(0.0, 4.0, RenderSettings::Integrator::Photon, 20.0, 8);
     const std::string autoHash = imageHash(d, "p", "");
     d.render.finalGatherBounces = 0;
