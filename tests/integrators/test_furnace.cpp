@@ -332,8 +332,9 @@ TEST(FurnaceDense, PhotonIntegratorAtDepth100) {
     EXPECT_LT(run.stored, size_t(12 * photons));
     EXPECT_GT(run.stored, size_t(5 * photons));
     EXPECT_TRUE(run.finite);
-    // The gather balls span ~2 scattering lengths: the final gather traces on before it reads
-    // the map (photon_integrator.cpp, kDenseGatherBounces).
+    // The final gather traces on before it reads the map: 128 vertices, the sky being the only
+    // light and coming by the gather (kSkyOnlyGatherBounces; the balls span ~2 scattering
+    // lengths, so with the sky's shadow rays the dense rule would give 8).
     EXPECT_GT(run.denseBounces, 0);
     EXPECT_NEAR(run.stats.mean, 1.0, full ? 0.01 : 0.15);
     if (!full) return;
