@@ -1,0 +1,96 @@
+// vdb_photon — how deep the final gather traces before it reads the photon map
+// (render.final_gather_bounces "auto"; gather_depth.h).
+#include "integrators/gather_depth.h"
+
+#include "media/media.h"
+#include "photons/photon_map.h"
+
+#include <algorithm>
+#include <sstream>
+#include <vector>
+
+namespace vdbp {
+
+namespace {
+
+/// Final gather in media too dense for the map. Where a gather ball spans a few scattering
+/// lengths or more, the estimate at a point near the medium's face (where the camera looks, and
+/// where the first gather vertices x' fall) averages the light over the part of the ball inside
+/// the medium, which lies deeper than x', where more of the light is multiply scattered: biased
+/// high, the more so the sharper the face. White furnace cube (albedo 1, g 0), optical depth 100
+/// (240k photons, 128 spp, 8 × 8, seed 0): mean 1.029 with the one-voxel face ramp, 1.068 with a
+/// ramp 4× sharper; a finer quadrature of σ̄_s over the ball (8³, 16³ points) moves it < 0.1%.
+/// The map's frozen noise there is set by the few photon paths entering through a pixel's patch
+/// of the face (rms of pixel − 1: 5.4%; 5.2% at 4× the spp). So when the median σ_s·r over the
+/// map's photons exceeds kDenseBallScatterings, every final-gather path goes on for
+/// kDenseGatherBounces more phase-sampled vertices (direct light at each, as the glossy rule
+/// above) before it reads the map, or escapes on the way (then it is exact). Every path, not
+/// just those whose x' has a wide ball: reading the map only where σ_s·r is small reads it
+/// preferentially in the thin face ramp, where it is biased (that rule, threshold 1: mean 1.077).
+/// Measured, τ 100 as above, seeds 0–3 (mean; rms of pixel − 1; pass 2 wall s, seed 0):
+///   0 vertices more: 1.029 … 1.052; 5.4 … 7.2%; 0.27
+///   4:  1.001 … 1.019; 3.8 … 4.9%; 0.36      8: 0.990 … 1.012; 3.5 … 4.8%; 0.44
+///   16: 0.991 … 1.013; 4.1 … 4.6%; 0.69      64 (seed 0): 0.993; 4.5% (2.6% at 512 spp, the
+///   camera's noise by then); 1.1
+/// τ 1000 (40k photons, 32 spp): 0 more: mean 0.998 … 1.04, rms 27 … 31%; 8: 0.996 … 1.082,
+/// 18 … 24%. The threshold: the median σ_s·r is 2.03 in that τ-100 test, ~25 at τ 1000, ≤ 0.25 at
+/// τ ≤ 10, 0.15 / 0.45 on the cloud sample (500k / 20k photons, k 16); on the Blender smoke
+/// (k 32) 1.55 at 20k photons, 1.09 at 50k, 0.66 at 200k. There (320×240, 2 spp, against the
+/// path reference) 16 vertices more took the mean from 1.036 to 0.998 (20k) and 1.019 to 0.995
+/// (50k), but doubled the CPU time and raised the relMSE (6.9e-3 → 7.5e-3; 4.4e-3 → 7.3e-3):
+/// relMSE × CPU time 2.3–3.3× worse at those few samples. So 1.75: on for the dense furnaces,
+/// off for the benchmark scenes at the photon counts they run. render.final_gather_bounces
+/// sets the count for any scene (at many samples a bias matters more than noise).
+constexpr double kDenseBallScatterings = 1.75;
+constexpr int kDenseGatherBounces = 8;
+/// When the sky is the only light and its direct light comes by the final gather (render.
+/// environment_direct "final_gather", the "auto" of sky-only scenes since session 13), a vertex
+/// costs one free flight and no shadow ray, and a path that escapes brings back exactly the
+/// sky's radiance, so in any medium the paths go on for this many vertices (or until absorbed):
+/// the map's error then weighs in only by the share of paths still inside, ~1/√N in an albedo-1
+/// medium. White furnace at τ 100 (240k photons, 128 spp, seeds 0, 1; rms of pixel − 1; pass 2
+/// wall s): 8: 2.0 / 2.4%, 0.34 s; 32: 1.0 / 1.2%, 0.58 s; 64: 0.58 / 0.79%, 0.88 s; 128: 0.38 /
+/// 0.54% (pixels 0.986 … 1.012), 1.3 s; 960k photons at 32 vertices: 0.83 / 0.87% (the share
+/// inside, not the map's photon count, is what counts). τ 1 and 4 (1e6 photons, 256 spp): rms
+/// 0.17% → 0.014% and 0.54% → 0.083% against reading the map at the first vertex, in half the
+/// pass-2 time (fewer photon queries); τ 10 and 30 (200k photons): every pixel within 0.3 / 0.6%
+/// where the first vertex left 0.98 … 1.03 / 0.97 … 1.06 (1e6 photons, 512 spp). Sky-only
+/// variants of the cloud sample and the Blender smoke at 160×120, 200k photons, against a
+/// 2048-spp path reference (one thread; relMSE, CPU s; first vertex → 128): cloud 4 spp 3.8e-4,
+/// 1.75 → 1.8e-4, 1.88; 16 spp 2.0e-4, 4.4 → 6.6e-5, 6.4; 50k photons, 4 spp 6.2e-4, 1.07 →
+/// 1.8e-4, 2.0; smoke (albedo 0.95) 16 spp 7.3e-4, 4.3 → 3.4e-4, 5.7, but at 4 spp 1.19e-3, 1.26 →
+/// 1.26e-3, 1.89 (the map's bias, mean +0.3 … +1.6%, is what the vertices remove; where noise
+/// dominates they cost more than they bring).
+constexpr int kSkyOnlyGatherBounces = 128;
+constexpr size_t kDenseProbePhotons = 256;
+
+
+}  // namespace
+
+double probeBallScatterings(const PhotonMap &map, const Media &media, int k, double maxRadius) {
+    if (k < 1 || map.size() <= size_t(k)) return 0;
+    Media::Accessor acc = media.accessor();
+    std::vector<double> v;
+    map.forSpreadPhotons(kDenseProbePhotons, k, maxRadius, [&](const Vec3 &x, double r) {
+        v.push_back(media.sample(x, acc, false).sigmaS.average() * r);
+    });
+    if (v.empty()) return 0;
+    std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
+    return v[v.size() / 2];
+}
+
+int autoGatherBounces(double medianBallScatterings, bool skyOnlyByGather) {
+    if (skyOnlyByGather) return kSkyOnlyGatherBounces;
+    return medianBallScatterings > kDenseBallScatterings ? kDenseGatherBounces : 0;
+}
+
+std::string autoGatherBouncesRule(bool skyOnlyByGather) {
+    std::ostringstream os;
+    if (skyOnlyByGather)
+        os << kSkyOnlyGatherBounces << " with the sky the only light, by the final gather";
+    else
+        os << kDenseGatherBounces << " above " << kDenseBallScatterings;
+    return os.str();
+}
+
+}  // namespace vdbp
