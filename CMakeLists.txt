@@ -63,6 +63,15 @@ file(GLOB VDB_PHOTON_CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/s
 add_executable(vdb_photon ${VDB_PHOTON_CLI_SOURCES})
 target_link_libraries(vdb_photon PRIVATE vdbphoton_core)
 vdbp_openvdb_pch(vdb_photon)
+# Debian's CLI11 (2.1) is header-only and compiling what one file uses of it takes 10–19 s, so
+# the files that include <CLI/CLI.hpp> are compiled as one (a unity group; the others one by one).
+set_target_properties(vdb_photon PROPERTIES UNITY_BUILD ON UNITY_BUILD_MODE GROUP)
+foreach(source IN LISTS VDB_PHOTON_CLI_SOURCES)
+  file(STRINGS "${source}" uses_cli11 REGEX "^#include <CLI/CLI.hpp>")
+  if(uses_cli11)
+    set_source_files_properties("${source}" PROPERTIES UNITY_GROUP cli11)
+  endif()
+endforeach()
 if(TARGET CLI11::CLI11)
   target_link_libraries(vdb_photon PRIVATE CLI11::CLI11)
 endif()

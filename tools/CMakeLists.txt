@@ -5,10 +5,11 @@
 #                                    regenerates them into vdb_samples/ (they are committed, so a
 #                                    normal build never needs this)
 
-# The generator needs OpenVDB only, so it builds even when the renderer's library does not.
 add_executable(vdb_photon_make_samples make_samples.cpp)
-# (So it compiles OpenVDB's grid classes itself, without the core's src/io/vdb_templates.h: ~25 s.)
-target_link_libraries(vdb_photon_make_samples PRIVATE OpenVDB::openvdb TBB::tbb)
+# The generator uses OpenVDB only, but links the core for OpenVDB's grid classes compiled once
+# (src/io/vdb_templates.h): compiling them itself took 25–51 s, the slowest file of the build.
+target_link_libraries(vdb_photon_make_samples PRIVATE vdbphoton_core OpenVDB::openvdb TBB::tbb)
+vdbp_openvdb_pch(vdb_photon_make_samples)
 
 add_custom_target(samples
   COMMAND vdb_photon_make_samples ${PROJECT_SOURCE_DIR}/vdb_samples

@@ -1,5 +1,6 @@
 #include "cli/options.h"
 
+#include "cli/frame_steps.h"  // endsWith
 #include "core/log.h"
 #include "core/memory.h"
 #include "core/progress.h"
@@ -11,12 +12,6 @@
 #include <sstream>
 
 namespace vdbp {
-
-namespace {
-bool endsWith(const std::string &s, const std::string &suffix) {
-    return s.size() >= suffix.size() && s.compare(s.size() - suffix.size(), suffix.size(), suffix) == 0;
-}
-}  // namespace
 
 bool RenderOptions::parseCrop(const std::string &text, int out[4]) {
     char tail = 0;
