@@ -6,6 +6,7 @@
 #include "photons/photon_map.h"
 
 #include <algorithm>
+#include <cmath>
 #include <sstream>
 #include <vector>
 
@@ -62,6 +63,17 @@ constexpr int kDenseGatherBounces = 8;
 /// 1.26e-3, 1.89 (the map's bias, mean +0.3 … +1.6%, is what the vertices remove; where noise
 /// dominates they cost more than they bring).
 constexpr int kSkyOnlyGatherBounces = 128;
+/// ... and more in media so dense that the balls span many scattering lengths: the share of
+/// paths still inside after N vertices falls as ~1/√N (a diffusing walk from the face), the
+/// map's error at their x' grows about linearly with σ_s·r (rms of pixel − 1 at 128 vertices,
+/// 40k–240k photons: 0.4–0.5% at τ 100, median σ_s·r 2.0; 7–9% at τ 1000, ~25), so N grows as
+/// (σ_s·r)² above kSkyOnlyScatteringsPer128, up to kSkyOnlyMaxGatherBounces. White furnace at
+/// τ 1000 (40k photons, 64 spp, seed 0; rms of pixel − 1, pixels, pass 2 wall s): 128 vertices
+/// 9.1%, 0.85 … 1.46 (32 spp), 0.13 s; 1024: 2.7%, 0.94 … 1.07, 0.56 s; 4096: 1.5%, 0.97 …
+/// 1.05, 1.2 s (pass 1 takes ~2 s). A vertex is cheap there (one free flight in a homogeneous
+/// cell), and in a medium that absorbs the paths end long before the cap.
+constexpr double kSkyOnlyScatteringsPer128 = 2.5;
+constexpr int kSkyOnlyMaxGatherBounces = 4096;
 constexpr size_t kDenseProbePhotons = 256;
 
 
@@ -80,14 +92,19 @@ double probeBallScatterings(const PhotonMap &map, const Media &media, int k, dou
 }
 
 int autoGatherBounces(double medianBallScatterings, bool skyOnlyByGather) {
-    if (skyOnlyByGather) return kSkyOnlyGatherBounces;
+    if (skyOnlyByGather) {
+        const double wide = std::max(1.0, medianBallScatterings / kSkyOnlyScatteringsPer128);
+        return int(std::min(double(kSkyOnlyMaxGatherBounces), std::round(kSkyOnlyGatherBounces * wide * wide)));
+    }
     return medianBallScatterings > kDenseBallScatterings ? kDenseGatherBounces : 0;
 }
 
 std::string autoGatherBouncesRule(bool skyOnlyByGather) {
     std::ostringstream os;
     if (skyOnlyByGather)
-        os << kSkyOnlyGatherBounces << " with the sky the only light, by the final gather";
+        os << kSkyOnlyGatherBounces << " with the sky the only light, by the final gather, times (median / "
+           << kSkyOnlyScatteringsPer128 << ")² above " << kSkyOnlyScatteringsPer128 << ", up to "
+           << kSkyOnlyMaxGatherBounces;
     else
         os << kDenseGatherBounces << " above " << kDenseBallScatterings;
     return os.str();

@@ -2,6 +2,7 @@
 
 #include "media/trilinear.h"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <new>
@@ -57,6 +58,28 @@ bool DenseCopy::sample(const Vec3 &idx, double &out) const {
     const float c[2][2][2] = {{{v[0], v[1]}, {v[ys], v[ys + 1]}},
                               {{v[xs], v[xs + 1]}, {v[xs + ys], v[xs + ys + 1]}}};
     out = trilinear(c, idx[0] - fx, idx[1] - fy, idx[2] - fz);
+    return true;
+}
+
+bool DenseCopy::minPositive(const int64_t lo[3], const int64_t hi[3], float &out) const {
+    const openvdb::Coord &m = dense_.bbox().min(), &M = dense_.bbox().max();
+    for (int a = 0; a < 3; ++a)
+        if (!(lo[a] <= hi[a] && lo[a] >= m[a] && hi[a] <= M[a])) return false;
+    const size_t xs = dense_.xStride(), ys = dense_.yStride();
+    float least = std::numeric_limits<float>::max();
+    for (int64_t x = lo[0]; x <= hi[0]; ++x)
+        for (int64_t y = lo[1]; y <= hi[1]; ++y) {
+            const float *row = dense_.data() + size_t(x - m.x()) * xs + size_t(y - m.y()) * ys;
+            for (int64_t z = lo[2] - m.z(); z <= hi[2] - m.z(); ++z) {
+                const float v = row[z];
+                if (!(v > 0.0f)) {
+                    out = 0.0f;
+                    return true;
+                }
+                least = std::min(least, v);
+            }
+        }
+    out = least;
     return true;
 }
 

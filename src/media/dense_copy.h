@@ -38,6 +38,12 @@ public:
     /// 2×2×2 stencil is not inside the copy.
     bool sample(const Vec3 &idx, double &out) const;
 
+    /// The least value over the voxels [lo, hi] (inclusive) into `out`, 0 as soon as one is not
+    /// positive (or is NaN); false (out untouched) when they are not all inside the copy. The
+    /// tree's values, read without its accessor: building the minorants (media.cpp) reads every
+    /// voxel of the volume once.
+    bool minPositive(const int64_t lo[3], const int64_t hi[3], float &out) const;
+
     uint64_t bytes() const { return uint64_t(dense_.valueCount()) * sizeof(float); }
     const openvdb::CoordBBox &box() const { return dense_.bbox(); }
 

@@ -134,6 +134,7 @@ double GridMedium::minDensityIn(const Box3 &world, Accessor &acc, long maxVoxels
         if (count > maxVoxels) return 0.0;
     }
     float m = std::numeric_limits<float>::max();
+    if (denseDensity_ && denseDensity_->minPositive(a, b, m)) return double(m) * densityScale_;
     for (int64_t z = a[2]; z <= b[2]; ++z)
         for (int64_t y = a[1]; y <= b[1]; ++y)
             for (int64_t x = a[0]; x <= b[0]; ++x) {

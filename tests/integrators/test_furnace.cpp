@@ -351,16 +351,20 @@ TEST(FurnaceDense, PhotonIntegratorAtDepth1000) {
     EXPECT_TRUE(run.finite);
     EXPECT_GT(run.denseBounces, 0);
     if (!full) return;
+    // The balls span ~25 scattering lengths: the sky-only rule's most, 4096 vertices
+    // (integrators/gather_depth.cpp). Seeds 0–3: mean 0.996 … 1.003, pixels 0.942 … 1.096, rms of
+    // pixel − 1 1.3 … 2.2% (128 vertices, session 13: 0.846 … 1.459, 6.8 … 9.1%).
+    EXPECT_EQ(run.denseBounces, 4096);
     EXPECT_LT(run.stored, size_t(16 * photons));
-    EXPECT_NEAR(run.stats.mean, 1.0, 0.05);
-    EXPECT_GT(run.stats.min, 0.75);
-    EXPECT_LT(run.stats.max, 1.65);
+    EXPECT_NEAR(run.stats.mean, 1.0, 0.02);
+    EXPECT_GT(run.stats.min, 0.9);
+    EXPECT_LT(run.stats.max, 1.15);
 }
 
 // render.final_gather_bounces: "auto" resolves from how many scattering lengths the map's gather
 // balls span (here ~2 at τ 100 with 240k photons, ≤ 0.25 at τ ≤ 10): 128 vertices when the sky is
-// the only light and comes by the final gather, whatever the balls; else 8 where they are wide
-// and 0 where they are narrow; a number is taken as it is;
+// the only light and comes by the final gather, up to 4096 where the balls span many scattering
+// lengths; else 8 where they are wide and 0 where they are narrow; a number is taken as it is;
 // the image hash covers a set value and leaves "auto" as it was.
 TEST(FurnaceDense, FinalGatherBouncesResolveFromTheBallsOrAsSet) {
     using Env = RenderSettings::EnvironmentDirect;
@@ -378,9 +382,10 @@ TEST(FurnaceDense, FinalGatherBouncesResolveFromTheBallsOrAsSet) {
     };
     double thin = 0, dense = 0;
     // The sky alone, by the gather's escaped rays ("auto" here): a vertex is one free flight,
-    // and the paths go on for 128 whatever the density.
+    // and the paths go on for 128, more where the balls span over 2.5 scattering lengths (~16 at
+    // τ 300 with 5000 photons: 128 · (16 / 2.5)², capped at 4096).
     EXPECT_EQ(resolved(4.0, 20000, std::nullopt, &thin), 128);
-    EXPECT_EQ(resolved(300.0, 5000, std::nullopt, &dense), 128);
+    EXPECT_EQ(resolved(300.0, 5000, std::nullopt, &dense), 4096);
     // With the sky's shadow rays a vertex also takes a shadow ray: 8 in the dense cube, 0 where
     // the balls are narrow.
     EXPECT_EQ(resolved(4.0, 20000, std::nullopt, nullptr, Env::ShadowRays), 0);

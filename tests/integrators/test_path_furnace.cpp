@@ -60,7 +60,7 @@ protected:
     /// The albedo-1 cube seen from +z, slightly off-axis; the view (14°) stays inside the cube.
     static SceneDesc scene(const FurnaceCase &c) {
         SceneDesc d = furnaceScene(c.g, c.tau, RenderSettings::Integrator::Path, 14.0, kRes);
-        d.render.spp = reduced(c) ? c.spp / (c.tau >= 1000 ? 16 : 8) : c.spp;
+        d.render.spp = reduced(c) ? c.spp / (c.tau >= 1000 ? 32 : 8) : c.spp;
         return d;
     }
 };
@@ -112,7 +112,7 @@ TEST_P(PathFurnace, ImageMeanIsOne) {
         return aov(img, "direct", x, y) + aov(img, "indirect", x, y) - (1.0 - aov(img, "transmittance", x, y));
     });
     const PixelStats T = pixelStats(img, [&](int x, int y) { return aov(img, "transmittance", x, y); });
-    std::cout << "[ furnace  ] path g=" << c.g << " tau=" << c.tau << " spp " << c.spp << ": mean "
+    std::cout << "[ furnace  ] path g=" << c.g << " tau=" << c.tau << " spp " << r.settings().spp << ": mean "
               << L.mean << " +- " << L.stdError << " (min " << L.min << ", max " << L.max
               << "), transmittance " << T.mean << ", scattered − (1 − T) " << diff.mean << " +- "
               << diff.stdError << ", " << seconds << " s (cpu " << cpu << " s)" << std::endl;
@@ -133,9 +133,9 @@ TEST_P(PathFurnace, ImageMeanIsOne) {
 // spp per optical depth: ≲ 2 s a case on 2 cores up to τ = 10. At τ = 100 and 1000 a path costs
 // ~0.1 ms and ~0.7 ms (it scatters ~τ times) and carries a per-sample standard deviation of
 // ~0.5 (~1 before the environment's MIS): 1% there takes the spp below, several seconds a case.
-// Under AddressSanitizer (~10× slower) those two depths run at 1/8 and 1/16 of the spp (τ = 1000
-// at 1/8 took 18–32 s a case there, the slowest tests of CI) and are held to 5% (and the 5σ
-// bound).
+// Under AddressSanitizer (~10× slower) those two depths run at 1/8 and 1/32 of the spp (τ = 1000
+// at 1/8 took 18–32 s a case there, the slowest tests of CI, and 8–16 s at 1/16) and are held to
+// 5% (and the 5σ bound).
 constexpr FurnaceCase kCases[] = {
     {-0.9, 1e-3, 64, 0.01},  {0.0, 1e-3, 64, 0.01},  {0.9, 1e-3, 64, 0.01},
     {-0.9, 1e-2, 256, 0.01}, {0.0, 1e-2, 256, 0.01}, {0.9, 1e-2, 256, 0.01},

@@ -166,6 +166,10 @@ const Geometry kGeometries[] = {
 /// For the run with a photon map.
 const Geometry kWithPhotons{fromDegrees(30, false), 0.6, "transmission 30deg g=0.6"};
 
+/// Samples of the one-ray checks below: a quarter under AddressSanitizer (8–13 s a test there at
+/// 1024; the bounds are in standard errors).
+int oneRaySamples() { return builtWithAddressSanitizer() ? 256 : 1024; }
+
 /// Camera rays through the slab centre: along −x, and 20° off it (in the x–z plane).
 std::vector<Ray> cameraRays() {
     const double a = 20 * kPi / 180;
@@ -205,13 +209,14 @@ TEST_F(SingleScatter, PathTracerOneBounceMatchesIntegral) {
         const std::vector<Ray> rays = cameraRays();
         for (size_t i = 0; i < rays.size(); ++i) {
             const RGB expected = singleScatterIntegral(rays[i], geo);
-            // Under AddressSanitizer (~10× slower: 26 s for this test) a quarter of the paths.
-            const RayEstimate e = r.evalRay(rays[i], builtWithAddressSanitizer() ? 20000 : 80000);
+            // Under AddressSanitizer (~10× slower: 16–26 s for this test at a quarter) an eighth
+            // of the paths.
+            const RayEstimate e = r.evalRay(rays[i], builtWithAddressSanitizer() ? 10000 : 80000);
             report("path  ", geo, int(i), expected, e.mean, e.stdError);
             for (int c = 0; c < 3; ++c) {
                 EXPECT_NEAR(e.mean[c], expected[c], 4 * e.stdError[c])
                     << geo.name << " ray " << i << " channel " << c << ": stderr " << e.stdError[c];
-                EXPECT_LT(e.stdError[c], (builtWithAddressSanitizer() ? 0.024 : 0.012) * expected[c])
+                EXPECT_LT(e.stdError[c], (builtWithAddressSanitizer() ? 0.034 : 0.012) * expected[c])
                     << "the check should be tight";
                 EXPECT_NEAR(e.direct[c], e.mean[c], 1e-12) << "single scattering is all direct";
             }
@@ -228,8 +233,8 @@ TEST_F(SingleScatter, PhotonMarcherDirectLightMatchesIntegral) {
         const std::vector<Ray> rays = cameraRays();
         for (size_t i = 0; i < rays.size(); ++i) {
             const RGB expected = singleScatterIntegral(rays[i], geo);
-            // Under AddressSanitizer (28 s for this test) a quarter of the samples.
-            const RayEstimate e = r.evalRay(rays[i], builtWithAddressSanitizer() ? 256 : 1024);
+            // Under AddressSanitizer (16–28 s for this test at a quarter) an eighth of the samples.
+            const RayEstimate e = r.evalRay(rays[i], builtWithAddressSanitizer() ? 128 : 1024);
             report("photon", geo, int(i), expected, e.mean, e.stdError);
             for (int c = 0; c < 3; ++c)
                 EXPECT_NEAR(e.mean[c], expected[c], 4 * e.stdError[c] + 1e-3 * expected[c])
@@ -249,7 +254,7 @@ TEST_F(SingleScatter, PhotonMarcherDirectAovIsSingleScatteringWithPhotons) {
     ASSERT_GT(r.photonMap()->size(), 1000u);
     const Ray ray = cameraRays()[0];
     const RGB expected = singleScatterIntegral(ray, geo);
-    const RayEstimate e = r.evalRay(ray, 1024);
+    const RayEstimate e = r.evalRay(ray, oneRaySamples());
     report("photon+map direct", geo, 0, expected, e.direct, e.stdError);
     for (int c = 0; c < 3; ++c) {
         // stdError is that of L = direct + indirect, a stand-in for the direct part's own.
@@ -269,7 +274,7 @@ TEST_F(SingleScatter, SingleIntegratorSkipsThePhotonPassAndMatchesTheIntegral) {
     EXPECT_FALSE(r.scene().runsPhotonPass(r.settings()));
     const Ray ray = cameraRays()[0];
     const RGB expected = singleScatterIntegral(ray, geo);
-    const RayEstimate e = r.evalRay(ray, 1024);
+    const RayEstimate e = r.evalRay(ray, oneRaySamples());
     report("single", geo, 0, expected, e.mean, e.stdError);
     for (int c = 0; c < 3; ++c) {
         EXPECT_NEAR(e.mean[c], expected[c], 4 * e.stdError[c] + 1e-3 * expected[c]) << "channel " << c;
