@@ -4,6 +4,7 @@
 
 #include "media/media.h"
 #include "photons/photon_map.h"
+#include "scene/scene_desc.h"
 
 #include <algorithm>
 #include <cmath>
@@ -70,10 +71,11 @@ constexpr int kSkyOnlyGatherBounces = 128;
 /// (σ_s·r)² above kSkyOnlyScatteringsPer128, up to kSkyOnlyMaxGatherBounces. White furnace at
 /// τ 1000 (40k photons, 64 spp, seed 0; rms of pixel − 1, pixels, pass 2 wall s): 128 vertices
 /// 9.1%, 0.85 … 1.46 (32 spp), 0.13 s; 1024: 2.7%, 0.94 … 1.07, 0.56 s; 4096: 1.5%, 0.97 …
-/// 1.05, 1.2 s (pass 1 takes ~2 s). A vertex is cheap there (one free flight in a homogeneous
-/// cell), and in a medium that absorbs the paths end long before the cap.
+/// 1.05, 1.2 s (pass 1 takes ~2 s); the rule's ~12400 at 128 spp, seeds 0–3: 0.972 … 1.019, rms
+/// 0.57 … 0.66%, 3.6–4.1 s. A vertex is cheap there (one free flight in a homogeneous cell), and
+/// in a medium that absorbs the paths end long before the cap (final_gather_bounces' range).
 constexpr double kSkyOnlyScatteringsPer128 = 2.5;
-constexpr int kSkyOnlyMaxGatherBounces = 4096;
+constexpr int kSkyOnlyMaxGatherBounces = RenderSettings::kMaxFinalGatherBounces;
 constexpr size_t kDenseProbePhotons = 256;
 
 

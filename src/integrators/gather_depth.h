@@ -3,7 +3,7 @@
 // render.final_gather_bounces "auto" (photon_integrator.h's parameter table): 128 phase-sampled
 // vertices when the sky is the only light and comes by the final gather's escaped rays (a vertex
 // then costs one free flight), times (median σ_s·r / 2.5)² where the map's gather balls span a
-// median of more than 2.5 scattering lengths, up to 4096; else 8 where they span more than
+// median of more than 2.5 scattering lengths, up to 16384; else 8 where they span more than
 // 1.75 scattering lengths (a dense medium, whose faces the balls would blur); else 0. The
 // measurements behind each number are at the constants in gather_depth.cpp.
 #pragma once

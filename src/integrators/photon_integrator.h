@@ -15,7 +15,7 @@
 // | radiance_cache     | bool / "auto" | "auto" | photon estimates from a lattice (photons/radiance_cache.h); auto: every volume |g| ≤ 0.5 |
 // | radiance_cache_spacing | double | 0    | its spacing in median gather radii; 0: 2 final gather, 1 plain |
 // | final_gather_direct | string | shadow_rays | or "photons": the far end's light all from the map |
-// | final_gather_bounces | int / "auto" | "auto" | vertices traced on before the map is read, 0..4096; auto: 128 with the sky the only light (by the gather), more (up to 4096) where the balls span > 2.5 scattering lengths, else 8 in dense media, else 0 |
+// | final_gather_bounces | int / "auto" | "auto" | vertices traced on before the map is read, 0..16384; auto: 128 with the sky the only light (by the gather), more (up to 16384) where the balls span > 2.5 scattering lengths, else 8 in dense media, else 0 |
 //
 // Along each camera ray, inside the media bounds and skipping empty majorant cells, a step of
 // length Δ gets its optical depth from two antithetic samples of σ_t (at a + uΔ and a + (1−u)Δ:
@@ -95,7 +95,7 @@ public:
     static bool wantsRadianceCache(const RenderSettings &st, const Media &media);
     /// Final gather: phase-sampled vertices traced on before the map is read, as resolved for
     /// this scene: render.final_gather_bounces, or for "auto" 128 where the sky is the only
-    /// light and comes by the final gather (up to 4096 where the balls span many scattering
+    /// light and comes by the final gather (up to 16384 where the balls span many scattering
     /// lengths, integrators/gather_depth.h), else 8 where the map's gather balls are wide, else 0.
     int finalGatherBounces() const { return gatherBounces_; }
     /// The median over the map's photons of σ_s·r (r their gather radius): how many scattering

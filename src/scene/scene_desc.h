@@ -142,11 +142,12 @@ struct RenderSettings {
     bool finalGatherDirectByPhotons = false;
     /// Final gather: phase-sampled vertices each gather ray traces on (a shadow ray at each)
     /// before it reads the map. nullopt ("auto"): 128 when the sky is the only light and comes by
-    /// the final gather (a vertex then costs one free flight); else 8 where the map's gather balls
+    /// the final gather (a vertex then costs one free flight), more where the balls span many
+    /// scattering lengths, up to kMaxFinalGatherBounces; else 8 where the map's gather balls
     /// span a median of more than 1.75 scattering lengths (a dense medium, whose faces the balls
-    /// would blur); else 0 (photon_integrator.cpp, kSkyOnlyGatherBounces, kDenseGatherBounces).
-    /// render.final_gather_bounces, 0..kMaxFinalGatherBounces.
-    static constexpr int kMaxFinalGatherBounces = 4096;
+    /// would blur); else 0 (integrators/gather_depth.cpp). render.final_gather_bounces,
+    /// 0..kMaxFinalGatherBounces.
+    static constexpr int kMaxFinalGatherBounces = 16384;
     std::optional<int> finalGatherBounces;
     /// render.final_gather with "auto" resolved: on unless the media emit; never with surfaces.
     bool finalGatherOn(bool mediaEmit, bool hasSurfaces) const {

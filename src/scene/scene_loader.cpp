@@ -29,7 +29,7 @@
 //            min_transmittance 1e-4 [0,1)  max_bounces 100000 (>= 0)  threads 0 (>= 0)  aovs []
 //            photon_store_probability "auto" | (0,1]  photon_sampler "sobol"|"independent"
 //            shadow_cache true  shadow_cache_spacing 1 [0.05,64] (voxels)
-//            final_gather_bounces "auto" | [0,4096]
+//            final_gather_bounces "auto" | [0,16384]
 #include "scene/scene_loader.h"
 
 #include "core/error.h"

@@ -343,22 +343,33 @@ TEST(FurnaceDense, PhotonIntegratorAtDepth100) {
     EXPECT_LT(run.stats.max, 1.02);
 }
 
+namespace {
+/// "auto" for the sky alone by the final gather (integrators/gather_depth.cpp): 128 vertices,
+/// times (median σ_s·r / 2.5)² above 2.5, at most 16384.
+int skyOnlyAutoBounces(double medianBallScatterings) {
+    const double wide = std::max(1.0, medianBallScatterings / 2.5);
+    return int(std::min(16384.0, std::round(128 * wide * wide)));
+}
+}  // namespace
+
 TEST(FurnaceDense, PhotonIntegratorAtDepth1000) {
     const bool full = !builtWithAddressSanitizer();
     const long long photons = full ? 40000 : 4000;
-    const DenseRun run = renderDense(1000.0, photons, full ? 32 : 4);
+    const DenseRun run = renderDense(1000.0, photons, full ? 128 : 4);
     EXPECT_GT(run.stored, size_t(photons));
     EXPECT_TRUE(run.finite);
     EXPECT_GT(run.denseBounces, 0);
     if (!full) return;
-    // The balls span ~25 scattering lengths: the sky-only rule's most, 4096 vertices
-    // (integrators/gather_depth.cpp). Seeds 0–3: mean 0.996 … 1.003, pixels 0.942 … 1.096, rms of
-    // pixel − 1 1.3 … 2.2% (128 vertices, session 13: 0.846 … 1.459, 6.8 … 9.1%).
-    EXPECT_EQ(run.denseBounces, 4096);
+    // The balls span ~25 scattering lengths: ~12400 vertices (integrators/gather_depth.cpp).
+    // Seeds 0–3 at 128 spp: mean 0.998 … 1.001, pixels 0.972 … 1.019 (seeds 0, 1, 3 within the
+    // issue's 2%, seed 2 down to 0.972), rms of pixel − 1 0.57 … 0.66%, pass 2 3.6–4.1 s wall; at
+    // 32 spp 0.963 … 1.080. (128 vertices, session 13, 32 spp: 0.846 … 1.459, rms 6.8 … 9.1%.)
+    EXPECT_EQ(run.denseBounces, skyOnlyAutoBounces(run.ballScatterings));
+    EXPECT_GT(run.denseBounces, 4096);
     EXPECT_LT(run.stored, size_t(16 * photons));
-    EXPECT_NEAR(run.stats.mean, 1.0, 0.02);
-    EXPECT_GT(run.stats.min, 0.9);
-    EXPECT_LT(run.stats.max, 1.15);
+    EXPECT_NEAR(run.stats.mean, 1.0, 0.01);
+    EXPECT_GT(run.stats.min, 0.95);
+    EXPECT_LT(run.stats.max, 1.05);
 }
 
 // render.final_gather_bounces: "auto" resolves from how many scattering lengths the map's gather
@@ -383,9 +394,11 @@ TEST(FurnaceDense, FinalGatherBouncesResolveFromTheBallsOrAsSet) {
     double thin = 0, dense = 0;
     // The sky alone, by the gather's escaped rays ("auto" here): a vertex is one free flight,
     // and the paths go on for 128, more where the balls span over 2.5 scattering lengths (~16 at
-    // τ 300 with 5000 photons: 128 · (16 / 2.5)², capped at 4096).
+    // τ 300 with 5000 photons: 128 · (16 / 2.5)², ~5400).
     EXPECT_EQ(resolved(4.0, 20000, std::nullopt, &thin), 128);
-    EXPECT_EQ(resolved(300.0, 5000, std::nullopt, &dense), 4096);
+    const int denseAuto = resolved(300.0, 5000, std::nullopt, &dense);
+    EXPECT_EQ(denseAuto, skyOnlyAutoBounces(dense));
+    EXPECT_GT(denseAuto, 128);
     // With the sky's shadow rays a vertex also takes a shadow ray: 8 in the dense cube, 0 where
     // the balls are narrow.
     EXPECT_EQ(resolved(4.0, 20000, std::nullopt, nullptr, Env::ShadowRays), 0);

@@ -330,13 +330,13 @@ TEST(SceneLoader, FinalGatherBounces) {
     EXPECT_FALSE(parse("{}").render.finalGatherBounces) << "\"auto\" by default";
     EXPECT_FALSE(parse(R"({"render": {"final_gather_bounces": "auto"}})").render.finalGatherBounces);
     EXPECT_EQ(parse(R"({"render": {"final_gather_bounces": 0}})").render.finalGatherBounces, 0);
-    EXPECT_EQ(parse(R"({"render": {"final_gather_bounces": 4096}})").render.finalGatherBounces, 4096);
-    EXPECT_EQ(parseError(R"({"render": {"final_gather_bounces": 4097}})"),
-              "scene.json: render.final_gather_bounces: must be in [0, 4096], got 4097");
+    EXPECT_EQ(parse(R"({"render": {"final_gather_bounces": 16384}})").render.finalGatherBounces, 16384);
+    EXPECT_EQ(parseError(R"({"render": {"final_gather_bounces": 16385}})"),
+              "scene.json: render.final_gather_bounces: must be in [0, 16384], got 16385");
     EXPECT_EQ(parseError(R"({"render": {"final_gather_bounces": -1}})"),
-              "scene.json: render.final_gather_bounces: must be in [0, 4096], got -1");
+              "scene.json: render.final_gather_bounces: must be in [0, 16384], got -1");
     EXPECT_EQ(parseError(R"({"render": {"final_gather_bounces": "many"}})"),
-              "scene.json: render.final_gather_bounces: must be an integer in [0, 4096] or \"auto\", got \"many\"");
+              "scene.json: render.final_gather_bounces: must be an integer in [0, 16384] or \"auto\", got \"many\"");
     EXPECT_EQ(parseError(R"({"render": {"final_gather_bounces": 2.5}})").rfind("scene.json: render.final_gather_bounces:", 0),
               0u);
 }
