@@ -75,6 +75,23 @@ constexpr int kSkyOnlyGatherBounces = 128;
 /// 0.57 … 0.66%, 3.6–4.1 s. A vertex is cheap there (one free flight in a homogeneous cell), and
 /// in a medium that absorbs the paths end long before the cap (final_gather_bounces' range).
 constexpr double kSkyOnlyScatteringsPer128 = 2.5;
+/// ... and more where the phase function is anisotropic, N / (1 − |g|)² (|g| the largest of the
+/// volumes'). At x' the map's estimate weighs its photons by p(ω_i → d), whose effective sample
+/// size falls steeply with |g| (the radiance cache, which would smooth it, is off above 0.5), so
+/// the readings of the paths still inside are far noisier; and a backscattering walk (g < 0)
+/// diffuses more slowly, so more of them are still inside. White furnace at τ 100 (240k photons,
+/// 128 spp, seed 0; pixels, rms of pixel − 1, pass 2 wall s; session 15):
+///   g  0.9, 128 vertices: 0.949 … 1.072, 2.0%, 1.18 (4.5% at 32 spp, 1.0% at 512: camera
+///           noise from those readings); 1024: 0.9975 … 1.0011, 0.05%, 1.32; the rule's 12800:
+///           0.9993 … 1.0007, 0.03%, 1.32 (the paths have all left by 4096)
+///   g −0.9, 128: 0.976 … 1.055, 1.6%, 0.98; 1024: 0.78%, 2.3; 4096: 0.18%, 3.4; 12800:
+///           0.9989 … 1.0007, 0.03%, 3.7
+///   g  0.5, 128: 0.992 … 1.009, 0.37%, 0.93; the rule's 512: 0.9978 … 1.0058, 0.16%, 1.55
+///   g −0.5, 128: 0.975 … 1.010, 0.63%, 0.87; 512: 0.9955 … 1.0029, 0.20%, 1.71
+/// A forward-scattering walk leaves early, so its extra vertices cost almost nothing; a
+/// backscattering one pays about √N for them, as the isotropic rule does. At τ 1000 the count is
+/// at the cap for |g| above ~0.13 (tests/integrators/test_furnace.cpp has those figures).
+constexpr double kSkyOnlyMinOneMinusG = 1e-3;
 constexpr int kSkyOnlyMaxGatherBounces = RenderSettings::kMaxFinalGatherBounces;
 constexpr size_t kDenseProbePhotons = 256;
 
@@ -93,10 +110,12 @@ double probeBallScatterings(const PhotonMap &map, const Media &media, int k, dou
     return v[v.size() / 2];
 }
 
-int autoGatherBounces(double medianBallScatterings, bool skyOnlyByGather) {
+int autoGatherBounces(double medianBallScatterings, bool skyOnlyByGather, double maxAbsPhaseG) {
     if (skyOnlyByGather) {
         const double wide = std::max(1.0, medianBallScatterings / kSkyOnlyScatteringsPer128);
-        return int(std::min(double(kSkyOnlyMaxGatherBounces), std::round(kSkyOnlyGatherBounces * wide * wide)));
+        const double forward = std::max(kSkyOnlyMinOneMinusG, 1.0 - std::abs(maxAbsPhaseG));
+        const double n = kSkyOnlyGatherBounces * wide * wide / (forward * forward);
+        return int(std::min(double(kSkyOnlyMaxGatherBounces), std::round(n)));
     }
     return medianBallScatterings > kDenseBallScatterings ? kDenseGatherBounces : 0;
 }
@@ -105,7 +124,7 @@ std::string autoGatherBouncesRule(bool skyOnlyByGather) {
     std::ostringstream os;
     if (skyOnlyByGather)
         os << kSkyOnlyGatherBounces << " with the sky the only light, by the final gather, times (median / "
-           << kSkyOnlyScatteringsPer128 << ")² above " << kSkyOnlyScatteringsPer128 << ", up to "
+           << kSkyOnlyScatteringsPer128 << ")² above " << kSkyOnlyScatteringsPer128 << ", over (1 - |g|)², up to "
            << kSkyOnlyMaxGatherBounces;
     else
         os << kDenseGatherBounces << " above " << kDenseBallScatterings;

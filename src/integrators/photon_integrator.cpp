@@ -38,6 +38,20 @@ constexpr double kStratumTau = 0.1;
 /// (per-pixel 1.9% → 2.8%, path noise from the extra vertices).
 constexpr double kGlossyMemory = 0.5;
 constexpr int kMaxGlossyBounces = 8;
+/// A final-gather path that is still inside after this many vertices (sky-only scenes, whose
+/// "auto" traces 128 or more, integrators/gather_depth.cpp) has diffused deep into the medium,
+/// where the light is nearly isotropic with a small first-order (flux) term: there the map is
+/// read with the phase function band-limited to kDiffusivePhaseOrder (exact for radiance of
+/// that order) instead of the exact HG, whose weights leave few of the k photons counting when
+/// |g| is large (unless gather_phase_order is set; the radiance cache, on for |g| ≤ 0.5, is
+/// read as always). Isotropic media are unchanged. White furnace at τ 1000, g 0.9, 80k photons,
+/// 256 spp, 16384 vertices (session 15, seed 0): pixels 0.990 … 1.029, rms of pixel − 1 0.66%
+/// with the exact HG; order 1: 0.995 … 1.007, 0.23%; order 2: 0.996 … 1.012, 0.32%. Where
+/// backscattering walks leave more paths inside (g −0.9: 0.987 … 1.011, 0.55% → 0.990 … 1.021,
+/// 0.57%) or the phase is milder (g 0.7: 0.38% → 0.35%) it changes little: what is left there
+/// is the map's own noise at those x', as at g 0.
+constexpr int kDiffusiveVertices = 128;
+constexpr int kDiffusivePhaseOrder = 1;
 
 double roulette(const RGB &T, const RGB &sigmaT, double len) {
     double w = 0;
@@ -128,9 +142,7 @@ std::string PhotonIntegrator::statsLine() const {
 
 bool PhotonIntegrator::wantsRadianceCache(const RenderSettings &st, const Media &media) {
     if (st.radianceCache) return *st.radianceCache;
-    for (const auto &v : media.volumes())
-        if (std::abs(v->phaseG()) > 0.5) return false;
-    return true;
+    return media.maxAbsPhaseG() <= 0.5;
 }
 
 bool PhotonIntegrator::skyOnlyByGather() const {
@@ -138,7 +150,7 @@ bool PhotonIntegrator::skyOnlyByGather() const {
 }
 
 int PhotonIntegrator::autoGatherBounces() const {
-    return vdbp::autoGatherBounces(medianBallScatterings_, skyOnlyByGather());
+    return vdbp::autoGatherBounces(medianBallScatterings_, skyOnlyByGather(), scene_.media.maxAbsPhaseG());
 }
 
 const char *PhotonIntegrator::environmentDirectName() const {
@@ -172,14 +184,14 @@ double PhotonIntegrator::densityRatio(const Vec3 &x, double r, const RGB &sigmaS
 }
 
 RGB PhotonIntegrator::photonEstimate(const Vec3 &x, const Vec3 &dOut, const PhaseMix &phase,
-                                     const RGB &sigmaS, ThreadState &ts, double &r) const {
+                                     const RGB &sigmaS, ThreadState &ts, double &r, bool diffusive) const {
     r = 0;
     RGB E;
     if (cache_ && cache_->lookup(x, dOut, phase, sigmaS, ts.acc, ts.scratch, E, r)) return E;
     const RenderSettings &st = scene_.settings;
     ++ts.acc.counts.photonQueries;
-    E = scene_.photons->estimate(x, dOut, phase, st.gatherK, st.maxGatherRadius, ts.scratch, &r,
-                                 st.gatherPhaseOrder);
+    const int order = diffusive && st.gatherPhaseOrder < 0 ? kDiffusivePhaseOrder : st.gatherPhaseOrder;
+    E = scene_.photons->estimate(x, dOut, phase, st.gatherK, st.maxGatherRadius, ts.scratch, &r, order);
     if (r > 0 && st.densityNormalizedGather) E *= densityRatio(x, r, sigmaS, ts.acc);
     return E;
 }
@@ -302,7 +314,7 @@ RGB PhotonIntegrator::finalGather(March &m, const Vec3 &x, const PhaseMix &phase
         if (!scene_.settings.finalGatherDirectByPhotons)
             Ls = directLightOne(rc.position, d, rc.phase, m.rng, m.ts.acc, environmentByPhotons());
         double r = 0;
-        const RGB E = photonEstimate(rc.position, d, rc.phase, rc.sigmaS, m.ts, r);
+        const RGB E = photonEstimate(rc.position, d, rc.phase, rc.sigmaS, m.ts, r, bounce >= kDiffusiveVertices);
         if (r > 0) m.lastRadius = r;
         for (int c = 0; c < 3; ++c) Ls[c] += rc.sigmaS[c] > 0 ? E[c] / rc.sigmaS[c] : 0.0;
         return F + beta * Ls;

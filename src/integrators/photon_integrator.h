@@ -15,7 +15,7 @@
 // | radiance_cache     | bool / "auto" | "auto" | photon estimates from a lattice (photons/radiance_cache.h); auto: every volume |g| ≤ 0.5 |
 // | radiance_cache_spacing | double | 0    | its spacing in median gather radii; 0: 2 final gather, 1 plain |
 // | final_gather_direct | string | shadow_rays | or "photons": the far end's light all from the map |
-// | final_gather_bounces | int / "auto" | "auto" | vertices traced on before the map is read, 0..16384; auto: 128 with the sky the only light (by the gather), more (up to 16384) where the balls span > 2.5 scattering lengths, else 8 in dense media, else 0 |
+// | final_gather_bounces | int / "auto" | "auto" | vertices traced on before the map is read, 0..16384; auto: 128 with the sky the only light (by the gather), more (up to 16384) where the balls span > 2.5 scattering lengths or the phase is anisotropic (÷ (1 − |g|)²), else 8 in dense media, else 0 |
 //
 // Along each camera ray, inside the media bounds and skipping empty majorant cells, a step of
 // length Δ gets its optical depth from two antithetic samples of σ_t (at a + uΔ and a + (1−u)Δ:
@@ -137,9 +137,11 @@ private:
     double densityRatio(const Vec3 &x, double r, const RGB &sigmaS, Media::Accessor &acc) const;
     /// The photon estimate at x towards dOut (σ_s·∫p·L_in; × the density ratio when
     /// density-normalised): from the radiance cache where it covers x, else the k-NN estimate.
-    /// Writes the gather radius to r (0: no estimate).
+    /// Writes the gather radius to r (0: no estimate). diffusive: at the end of a long gather
+    /// path, where the k-NN estimate weighs its photons by the band-limited phase function
+    /// (kDiffusiveVertices in photon_integrator.cpp).
     RGB photonEstimate(const Vec3 &x, const Vec3 &dOut, const PhaseMix &phase, const RGB &sigmaS,
-                       ThreadState &ts, double &r) const;
+                       ThreadState &ts, double &r, bool diffusive = false) const;
 
     std::unique_ptr<RadianceCache> cache_;
     bool envByPhotons_ = false;

@@ -2,6 +2,9 @@
 
 #include <tbb/parallel_for.h>
 
+#include <algorithm>
+#include <cmath>
+
 namespace vdbp {
 
 Media::Media(std::vector<std::unique_ptr<GridMedium>> volumes, double majorantCellVoxels)
@@ -84,6 +87,12 @@ RGB Media::sigmaT(const Vec3 &p, Accessor &acc) const {
         sigmaS += v.sigmaS() * d;
     }
     return sigmaA + sigmaS;
+}
+
+double Media::maxAbsPhaseG() const {
+    double g = 0;
+    for (const auto &v : volumes_) g = std::max(g, std::abs(v->phaseG()));
+    return g;
 }
 
 }  // namespace vdbp

@@ -48,6 +48,8 @@ public:
     bool hasScattering() const { return hasScattering_; }
     const MajorantGrid &majorants() const { return majorants_; }
     const std::vector<std::unique_ptr<GridMedium>> &volumes() const { return volumes_; }
+    /// The largest |g| of the volumes' Henyey–Greenstein phase functions (0 without volumes).
+    double maxAbsPhaseG() const;
 
 private:
     std::vector<std::unique_ptr<GridMedium>> volumes_;

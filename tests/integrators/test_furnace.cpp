@@ -100,6 +100,14 @@ using namespace vdbp::test;
 
 namespace {
 
+/// "auto" for the sky alone by the final gather (integrators/gather_depth.cpp): 128 vertices,
+/// times (median σ_s·r / 2.5)² above 2.5, over (1 − |g|)², at most 16384.
+int skyOnlyAutoBounces(double medianBallScatterings, double g = 0.0) {
+    const double wide = std::max(1.0, medianBallScatterings / 2.5);
+    const double forward = 1.0 - std::abs(g);
+    return int(std::min(16384.0, std::round(128 * wide * wide / (forward * forward))));
+}
+
 struct FurnaceCase {
     double g, tau;
     bool finalGather = true;  ///< the photon integrator's gather (the path tracer ignores it)
@@ -156,9 +164,14 @@ TEST_P(Furnace, PhotonIntegratorEveryPixelIsOne) {
         EXPECT_GT(r.photonMap()->size(), size_t(d.render.photons / 20));
     }
     // The sky is the only light: with the final gather it comes by the gather's escaped rays,
-    // and the gather paths trace 128 vertices before they read the map (kSkyOnlyGatherBounces).
+    // and the gather paths trace 128 vertices before they read the map (kSkyOnlyGatherBounces),
+    // over (1 − |g|)²: 12800 at g ±0.9, where the paths leave long before (pass 2 as before).
     if (const auto *photon = dynamic_cast<const PhotonIntegrator *>(&r.integrator())) {
-        EXPECT_EQ(photon->finalGatherBounces(), c.finalGather ? 128 : 0);
+        EXPECT_EQ(photon->finalGatherBounces(),
+                  c.finalGather ? skyOnlyAutoBounces(photon->medianBallScatterings(), c.g) : 0);
+        if (c.finalGather && c.tau <= 30) {
+            EXPECT_EQ(photon->finalGatherBounces(), c.g == 0 ? 128 : 12800);
+        }
         EXPECT_STREQ(photon->environmentDirectName(), c.finalGather ? "final_gather" : "shadow_rays");
     }
     const Image img = binPixels(r.render(), kBin);
@@ -285,9 +298,9 @@ TEST(FurnaceDirect, MarchedSingleScatteringMatchesThePathTracerInADenseCube) {
 //           0.846 … 1.459, rms 0.068 … 0.091 (one-offs, seed 0 / 1: 128 spp, 512 vertices
 //           0.941 … 1.100; 160k photons, 2048 vertices 0.971 … 1.030, rms 1.0%: the map's
 //           error at the survivors' x', falling slowly with the vertices and the photons)
-// Checked: finite, the dense rule on, the mean and every pixel within bounds that hold for all
-// four seeds with a margin: at τ 100 the 2% per pixel; at τ 1000 it is not met
-// (docs/accuracy.md, "What is not met").
+// Checked: finite, the dense rule on, the mean within 1% and every pixel within the 2%,
+// bounds that hold for seeds 0–3 (τ 100) and 0–7 (τ 1000, since session 15 at 80k photons and
+// 256 spp; see its test) with a margin for the seed the test runs.
 namespace {
 
 /// The dense furnace (g 0, k 64, 4 shadow rays, thinning "auto"), rendered and reported.
@@ -298,8 +311,8 @@ struct DenseRun {
     int denseBounces = -1;        ///< PhotonIntegrator::finalGatherBounces (−1: not a photon integrator)
     double ballScatterings = 0;   ///< PhotonIntegrator::medianBallScatterings
 };
-DenseRun renderDense(double tau, long long photons, int spp) {
-    SceneDesc d = furnaceScene(0.0, tau, RenderSettings::Integrator::Photon, 20.0, 8);
+DenseRun renderDense(double tau, long long photons, int spp, double g = 0.0) {
+    SceneDesc d = furnaceScene(g, tau, RenderSettings::Integrator::Photon, 20.0, 8);
     d.render.spp = spp;
     d.render.photons = photons;
     d.render.gatherK = 64;
@@ -315,7 +328,7 @@ DenseRun renderDense(double tau, long long photons, int spp) {
     const Image img = r.render();
     run.stats = imageStats(img);
     for (float v : img.rgba) run.finite = run.finite && std::isfinite(v);
-    std::cout << "[ furnace  ] photon g=0 tau=" << tau << ": mean " << run.stats.mean << " min " << run.stats.min
+    std::cout << "[ furnace  ] photon g=" << g << " tau=" << tau << ": mean " << run.stats.mean << " min " << run.stats.min
               << " max " << run.stats.max << " (" << run.stored << " stored of " << photons << "; balls span a median "
               << run.ballScatterings << " scattering lengths, " << run.denseBounces << " final-gather vertices more)"
               << std::endl;
@@ -343,34 +356,93 @@ TEST(FurnaceDense, PhotonIntegratorAtDepth100) {
     EXPECT_LT(run.stats.max, 1.02);
 }
 
-namespace {
-/// "auto" for the sky alone by the final gather (integrators/gather_depth.cpp): 128 vertices,
-/// times (median σ_s·r / 2.5)² above 2.5, at most 16384.
-int skyOnlyAutoBounces(double medianBallScatterings) {
-    const double wide = std::max(1.0, medianBallScatterings / 2.5);
-    return int(std::min(16384.0, std::round(128 * wide * wide)));
-}
-}  // namespace
 
 TEST(FurnaceDense, PhotonIntegratorAtDepth1000) {
     const bool full = !builtWithAddressSanitizer();
-    const long long photons = full ? 40000 : 4000;
-    const DenseRun run = renderDense(1000.0, photons, full ? 128 : 4);
+    const long long photons = full ? 80000 : 4000;
+    const DenseRun run = renderDense(1000.0, photons, full ? 256 : 4);
     EXPECT_GT(run.stored, size_t(photons));
     EXPECT_TRUE(run.finite);
     EXPECT_GT(run.denseBounces, 0);
     if (!full) return;
     // The balls span ~25 scattering lengths: ~12400 vertices (integrators/gather_depth.cpp).
-    // Seeds 0–3 at 128 spp: mean 0.998 … 1.001, pixels 0.972 … 1.019 (seeds 0, 1, 3 within the
-    // issue's 2%, seed 2 down to 0.972), rms of pixel − 1 0.57 … 0.66%, pass 2 3.6–4.1 s wall; at
-    // 32 spp 0.963 … 1.080. (128 vertices, session 13, 32 spp: 0.846 … 1.459, rms 6.8 … 9.1%.)
+    // What is left is the map's reading at the x' of the gather paths still inside after them
+    // (session 15, seed 2, 128 spp: 411 of the 8192 camera samples had one; mean 0.90 and sd
+    // 0.63 over those readings, down to 0.03, and 0.74 … 0.86 more than 100 mean free paths deep;
+    // with p = 1 the cube's first gather stratum carries a camera sample's whole light, so one
+    // such reading makes the sample 0.17 … 2.1), camera noise with a heavy tail, and a frozen
+    // part that falls with the photons. Seeds 0–7, pixels (rms of pixel − 1; pass 1 + kd-tree,
+    // pass 2, wall):
+    //   40k photons, 128 spp: seeds 0–3 0.972 … 1.019 (0.57 … 0.66%; ~2 s, 3.6–4.1 s)
+    //   40k photons, 256 spp: 0.982 … 1.022 (0.44 … 0.66%; ~2 s, 6.8–8.0 s)
+    //   40k photons, 512 spp: 0.988 … 1.020 (0.33 … 0.52%; ~2 s, 13.6–15.8 s)
+    //   80k photons, 256 spp (the test): mean 0.997 … 1.000, 0.983 … 1.018 (0.36 … 0.63%;
+    //   3.5–3.8 s, 6.0–7.5 s); seed 0 0.988 … 1.009.
+    // So every pixel is held to the 2%. (Session 14, 40k photons, 128 spp: 0.95 … 1.05;
+    // 128 vertices, session 13, 32 spp: 0.846 … 1.459, rms 6.8 … 9.1%.)
     EXPECT_EQ(run.denseBounces, skyOnlyAutoBounces(run.ballScatterings));
     EXPECT_GT(run.denseBounces, 4096);
     EXPECT_LT(run.stored, size_t(16 * photons));
     EXPECT_NEAR(run.stats.mean, 1.0, 0.01);
-    EXPECT_GT(run.stats.min, 0.95);
-    EXPECT_LT(run.stats.max, 1.05);
+    EXPECT_GT(run.stats.min, 0.98);
+    EXPECT_LT(run.stats.max, 1.02);
 }
+
+// The dense cube with g = ±0.9 (session 15). The sky-only count grows by 1/(1 − |g|)² (at x'
+// the map weighs its photons by the phase function, so the readings of the paths still inside
+// are far noisier; and backscattering walks stay inside longer), and a path still inside after
+// 128 vertices reads the map band-limited to order 1 (photon_integrator.cpp, kDiffusiveVertices).
+// Before, at 128 vertices, τ 100 (240k photons): g 0.9 0.949 … 1.072 at 128 spp (0.916 … 1.098
+// at 32, 0.980 … 1.023 at 512: camera noise from those readings), g −0.9 0.976 … 1.055; τ 1000
+// (40k, 32 spp): 0.956 … 1.063 and 0.948 … 1.139. Now, seeds 0–3 (pixels; rms of pixel − 1;
+// pass 1 + kd-tree, pass 2 wall):
+//   τ 100,  80k photons, 64 spp:  g 0.9 0.9988 … 1.0017 (0.04%; 0.7 s, 0.7 s, ~15500 vertices),
+//                                 g −0.9 0.9988 … 1.0010 (0.04–0.05%; 0.7 s, 1.9 s, 12900–16384)
+//   τ 1000, 80k photons, 256 spp: g 0.9 0.9950 … 1.0085 (0.21–0.23%; 4.6 s, 8.9 s, 16384)
+//   τ 1000, g −0.9, 16384 vertices (pass 2 ~9.5 s at 256 spp):
+//     80k photons, 256 spp: 0.9887 … 1.0376 (0.56–0.82%; pass 1 3.3 s). One camera sample's
+//       gather path, still inside, read the map ~10× high and made seed 1's 1.038: there the
+//       survivors' readings (959 of the 16384 camera samples) had mean 1.14, median 0.69, sd 1.41,
+//       up to 15.8, the highest at a third of the median radius. The deep interior is lit in the
+//       map by the few photon walks that went that deep (my reading: a walk of 10⁵ collisions
+//       stores ~2500 photons at q ≈ 0.025), so k = 1024 there still read sd 0.77, up to 9.2;
+//       order 0 at x' instead of 1 changed nothing)
+//     80k photons, 512 spp: seeds 0–2 0.9913 … 1.0253;  1024 spp: 0.9917 … 1.0224 (0.37–0.48%,
+//       38 s)
+//     160k photons, 256 spp: 0.9899 … 1.0316 (0.43–0.64%; 6–7 s)
+//     320k photons, 256 spp (the test): mean 0.998 … 0.999, 0.9890 … 1.0156 (0.33–0.42%; 12 s)
+//   so this case needs the photons, not the camera samples.
+// (g 0.9 at τ 1000 with the exact HG at x': 0.990 … 1.029, rms 0.66%, seed 0.)
+struct AnisotropicCase {
+    double tau, g;
+    long long photons;  ///< Release (ASan: 4000 photons at 2 spp, finiteness and the rule only)
+    int spp;            ///< Release
+};
+class FurnaceDenseAnisotropic : public testing::TestWithParam<AnisotropicCase> {};
+
+TEST_P(FurnaceDenseAnisotropic, PhotonIntegratorEveryPixelWithin2Percent) {
+    const AnisotropicCase c = GetParam();
+    const bool full = !builtWithAddressSanitizer();
+    const DenseRun run = renderDense(c.tau, full ? c.photons : 4000, full ? c.spp : 2, c.g);
+    EXPECT_TRUE(run.finite);
+    EXPECT_EQ(run.denseBounces, skyOnlyAutoBounces(run.ballScatterings, c.g));
+    EXPECT_GT(run.denseBounces, 4096);
+    if (!full) return;
+    EXPECT_NEAR(run.stats.mean, 1.0, 0.01);
+    EXPECT_GT(run.stats.min, 0.98);
+    EXPECT_LT(run.stats.max, 1.02);
+}
+
+INSTANTIATE_TEST_SUITE_P(Dense, FurnaceDenseAnisotropic,
+                         testing::Values(AnisotropicCase{100, 0.9, 80000, 64}, AnisotropicCase{100, -0.9, 80000, 64},
+                                         AnisotropicCase{1000, 0.9, 80000, 256},
+                                         AnisotropicCase{1000, -0.9, 320000, 256}),
+                         [](const testing::TestParamInfo<AnisotropicCase> &info) {
+                             std::ostringstream os;
+                             os << "tau" << int(info.param.tau) << (info.param.g < 0 ? "_gm" : "_g")
+                                << int(std::round(std::abs(info.param.g) * 10));
+                             return os.str();
+                         });
 
 // render.final_gather_bounces: "auto" resolves from how many scattering lengths the map's gather
 // balls span (here ~2 at τ 100 with 240k photons, ≤ 0.25 at τ ≤ 10): 128 vertices when the sky is
@@ -472,7 +544,11 @@ TEST(FurnaceDense, DISABLED_Measure) {
               << ": mean " << s.mean << " min " << s.min << " max " << s.max << " rms(pixel - 1) "
               << std::sqrt(sq / (img.width * img.height)) << (finite ? "" : " NOT FINITE") << "; pass 1 + kd-tree "
               << std::chrono::duration<double>(t1 - t0).count() << " s, pass 2 "
-              << std::chrono::duration<double>(t2 - t1).count() << " s (wall)" << std::endl;
+              << std::chrono::duration<double>(t2 - t1).count() << " s (wall)";
+    if (const auto *photon = dynamic_cast<const PhotonIntegrator *>(&r.integrator()))
+        std::cout << "; " << photon->finalGatherBounces() << " final-gather vertices, balls span a median "
+                  << photon->medianBallScatterings() << " scattering lengths";
+    std::cout << std::endl;
     EXPECT_TRUE(finite);
 }
 
