@@ -119,6 +119,54 @@ TEST(Cli, RenderMissingVdbIsBadInput) {
     EXPECT_EQ(entries(dir), std::vector<std::string>{"scene.json"});
 }
 
+// Every kind of bad scene input through the binary: exit 3, one line on stderr naming the file
+// and the key or grid, and nothing written (the library tests check each message in full:
+// tests/scene/test_scene_loader.cpp, tests/io/test_vdb_reader.cpp).
+TEST(Cli, BadSceneInputIsOneLineExit3AndWritesNothing) {
+    TempDir dir;
+    const std::string vdb = dir.file("cube.vdb");
+    auto velocity = openvdb::Vec3SGrid::create();
+    velocity->setName("velocity");
+    velocity->tree().setValue(openvdb::Coord(0), openvdb::Vec3s(1, 2, 3));
+    writeVdb(vdb, {makeCubeGrid("density", 8, 1.0 / 8, 1.0f), velocity});
+    const std::string camera = R"("camera": {"position": [0, 0, 3], "look_at": [0, 0, 0], "fov": 30, "resolution": [8, 6]})";
+    const std::string light = R"("lights": [{"type": "directional", "direction": [0, -1, 0], "irradiance": 1}])";
+    auto volume = [&](const std::string &extra) {
+        return R"("volumes": [{"file": ")" + vdb + R"(", "sigma_s": 2)" + extra + "}]";
+    };
+    struct Case { const char *name; std::string json; std::string says; };
+    const Case cases[] = {
+        {"malformed JSON", "{" + camera + ",\n  " + light + ",,\n}", ":2:"},
+        {"unknown key", "{" + camera + ", " + light + ", " + volume("") + R"(, "render": {"sppp": 2}})",
+         "render.sppp: unknown key"},
+        {"wrong type", "{" + camera + ", " + light + ", " + volume("") + R"(, "render": {"spp": "many"}})",
+         "render.spp: expected an integer"},
+        {"negative density_scale", "{" + camera + ", " + light + ", " + volume(R"(, "density_scale": -1)") + "}",
+         "volumes[0].density_scale: must be >= 0"},
+        {"|g| = 1", "{" + camera + ", " + light + ", " + volume(R"(, "phase_g": 1.0)") + "}",
+         "volumes[0].phase_g: must be in (-1, 1)"},
+        {"zero resolution",
+         R"({"camera": {"position": [0, 0, 3], "look_at": [0, 0, 0], "resolution": [0, 6]}, )" + light + ", " +
+             volume("") + "}",
+         "camera.resolution[0]: must be in [1, 65536]"},
+        {"missing grid", "{" + camera + ", " + light + ", " + volume(R"(, "density_grid": "smoke")") + "}",
+         "density"},
+        {"vec3 grid as density", "{" + camera + ", " + light + ", " + volume(R"(, "density_grid": "velocity")") + "}",
+         "holds vec3s values"},
+    };
+    const std::string scene = dir.file("scene.json"), out = dir.file("out.exr");
+    for (const Case &c : cases) {
+        SCOPED_TRACE(c.name);
+        std::ofstream(scene) << c.json;
+        const RunResult r = run(dir, "render " + quote(scene) + " -o " + quote(out) + " -q");
+        EXPECT_EQ(r.exitCode, 3) << r.err;
+        EXPECT_EQ(lineCount(r.err), 1) << r.err;
+        EXPECT_CONTAINS(r.err, c.says);
+        EXPECT_FALSE(fs::exists(out));
+        EXPECT_EQ(entries(dir), (std::vector<std::string>{"cube.vdb", "scene.json"}));
+    }
+}
+
 TEST(Cli, BadOptionIsUsageError) {
     TempDir dir;
     const std::string out = dir.file("out.exr");

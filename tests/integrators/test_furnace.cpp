@@ -46,6 +46,14 @@
 // where the map read at the first vertex left 0.981 … 1.031 at τ 10 and 0.967 … 1.059 at τ 30,
 // 1e6 photons, 512 spp): 200k photons, 256 spp, seeds 0–3, τ 10 0.9977 … 1.0025, τ 30 0.9966 …
 // 1.0063. (The seed-0 figures above for τ ≤ 4 were taken before the 128 vertices.)
+// Session 15: the rest of the g × τ grid the issue names (g −0.9, 0, 0.9 from τ 0.001), seed 0,
+// with the sky-only count over (1 − |g|)² (12800 at g ±0.9): τ 0.001 (200k photons, 64 spp; no
+// photon scatters twice, so the map is empty and the sky comes by shadow rays) 0.9991 …
+// 1.0009 for every g; τ 0.01 g ±0.9 0.9980 … 1.0025 (a gather ray that escapes brings exactly
+// 1 whatever its direction, so g changes nothing here); g −0.9 at τ 4 (1e6 photons, 512 spp)
+// 0.9984 … 1.0015; 200k photons, 256 spp: g −0.9 τ 10 0.9973 … 1.0015, τ 30 0.9992 … 1.0009;
+// g 0.9 τ 10 0.9977 … 1.0014, τ 30 0.9991 … 1.0013. The dense end (τ 100, 1000) is below,
+// FurnaceDense.* and Dense/FurnaceDenseAnisotropic.*.
 // What made g = 0 fit (it was 0.965 … 1.068 at depth 4 with 1e6 photons): per camera sample the
 // noise was mostly (1) the camera transmittance behind the cube's one-voxel density ramp, from a
 // single jittered σ_t sample per step — now two antithetic samples, unbiased and exact for a
@@ -166,13 +174,19 @@ TEST_P(Furnace, PhotonIntegratorEveryPixelIsOne) {
     // The sky is the only light: with the final gather it comes by the gather's escaped rays,
     // and the gather paths trace 128 vertices before they read the map (kSkyOnlyGatherBounces),
     // over (1 − |g|)²: 12800 at g ±0.9, where the paths leave long before (pass 2 as before).
+    // At τ 0.001 no photon scatters twice (the map holds no first scatterings here), the map is
+    // empty, and the march takes the sky by shadow rays with no gather at all.
+    const bool gathers = c.finalGather && r.photonMap() && r.photonMap()->size() > 0;
+    if (c.tau >= 0.01) {
+        EXPECT_EQ(gathers, c.finalGather);
+    }
     if (const auto *photon = dynamic_cast<const PhotonIntegrator *>(&r.integrator())) {
         EXPECT_EQ(photon->finalGatherBounces(),
-                  c.finalGather ? skyOnlyAutoBounces(photon->medianBallScatterings(), c.g) : 0);
-        if (c.finalGather && c.tau <= 30) {
+                  gathers ? skyOnlyAutoBounces(photon->medianBallScatterings(), c.g) : 0);
+        if (gathers && c.tau <= 30) {
             EXPECT_EQ(photon->finalGatherBounces(), c.g == 0 ? 128 : 12800);
         }
-        EXPECT_STREQ(photon->environmentDirectName(), c.finalGather ? "final_gather" : "shadow_rays");
+        EXPECT_STREQ(photon->environmentDirectName(), gathers ? "final_gather" : "shadow_rays");
     }
     const Image img = binPixels(r.render(), kBin);
     const ImageStats s = imageStats(img);
@@ -553,7 +567,17 @@ TEST(FurnaceDense, DISABLED_Measure) {
 }
 
 INSTANTIATE_TEST_SUITE_P(AlbedoOne, Furnace,
-                         testing::Values(FurnaceCase{0.0, 0.01, true, 64}, FurnaceCase{0.0, 1.0},
+                         testing::Values(FurnaceCase{0.0, 0.001, true, 64, 0.02, 200000},
+                                         FurnaceCase{-0.9, 0.001, true, 64, 0.02, 200000},
+                                         FurnaceCase{0.9, 0.001, true, 64, 0.02, 200000},
+                                         FurnaceCase{-0.9, 0.01, true, 64, 0.02, 200000},
+                                         FurnaceCase{0.9, 0.01, true, 64, 0.02, 200000},
+                                         FurnaceCase{-0.9, 4.0, true, 512, 0.02, 1000000, 4},
+                                         FurnaceCase{-0.9, 10.0, true, 256, 0.02, 200000, 4},
+                                         FurnaceCase{0.9, 10.0, true, 256, 0.02, 200000, 4},
+                                         FurnaceCase{-0.9, 30.0, true, 256, 0.02, 200000, 4},
+                                         FurnaceCase{0.9, 30.0, true, 256, 0.02, 200000, 4},
+                                         FurnaceCase{0.0, 0.01, true, 64}, FurnaceCase{0.0, 1.0},
                                          FurnaceCase{0.0, 4.0, false},
                                          FurnaceCase{-0.9, 1.0, true, 512, 0.02, 1000000},
                                          FurnaceCase{0.9, 1.0, true, 512, 0.02, 1000000},
