@@ -140,6 +140,29 @@ CaseResult checkCase(const std::string &path, const std::string &grid, const std
     return r;
 }
 
+/// The corpus's byte changes of @p bytes, cases 0 … count − 1, each given to @p fn with its
+/// description: half in the first 4 KiB (header, metadata, descriptors, topology), half
+/// anywhere; every third case changes eight bytes at once. Fixed seeds: case i is always the
+/// same file.
+void flipCases(const std::vector<char> &bytes, int count,
+               const std::function<void(const std::vector<char> &, const std::string &)> &fn) {
+    const size_t n = bytes.size();
+    std::mt19937_64 rng(0x5eed0000u + n);
+    for (int i = 0; i < count; ++i) {
+        std::vector<char> data = bytes;
+        const size_t region = i % 2 == 0 ? std::min<size_t>(n, 4096) : n;
+        const int changes = i % 3 == 2 ? 8 : 1;
+        std::string what = "flip";
+        for (int k = 0; k < changes; ++k) {
+            const size_t at = size_t(rng() % region);
+            const char value = i % 5 == 4 ? char(0xff) : char(data[at] ^ char(1u << (rng() % 8)));
+            data[at] = value;
+            what += " " + std::to_string(at);
+        }
+        fn(data, what + " (case " + std::to_string(i) + ")");
+    }
+}
+
 /// The damaged copies of one file: truncations at many offsets (dense in the header and grid
 /// descriptors, spread over the rest), each of which must be refused, then single and multiple
 /// byte changes with fixed seeds, which must be refused or read into sound values (a flip in a
@@ -164,6 +187,7 @@ void runCorpus(const std::string &source, const std::string &grid, int flips) {
         errors += r.errors;
         successes += r.successes;
         contained += r.contained;
+        if (r.contained) std::cout << "[          ] " << source << " " << what << ": the reader crashed or stopped\n";
         slowest = std::max(slowest, r.seconds);
         fs::remove(path);
     };
@@ -180,22 +204,8 @@ void runCorpus(const std::string &source, const std::string &grid, int flips) {
         EXPECT_EQ(errors - before, 2) << source << " cut at " << c << " was read without error";
     }
 
-    // Byte changes: half in the first 4 KiB (header, metadata, descriptors, topology), half
-    // anywhere; every third case changes eight bytes at once.
-    std::mt19937_64 rng(0x5eed0000u + n);
-    for (int i = 0; i < flips; ++i) {
-        std::vector<char> data = bytes;
-        const size_t region = i % 2 == 0 ? std::min<size_t>(n, 4096) : n;
-        const int count = i % 3 == 2 ? 8 : 1;
-        std::string what = "flip";
-        for (int k = 0; k < count; ++k) {
-            const size_t at = size_t(rng() % region);
-            const char value = i % 5 == 4 ? char(0xff) : char(data[at] ^ char(1u << (rng() % 8)));
-            data[at] = value;
-            what += " " + std::to_string(at);
-        }
-        run(data, n, what + " (case " + std::to_string(i) + ")");
-    }
+    // Byte changes (flipCases).
+    flipCases(bytes, flips, [&](const std::vector<char> &data, const std::string &what) { run(data, n, what); });
     std::cout << "[          ] " << source << ": " << cases << " files, " << errors
               << " errors (" << contained << " from a crashed or stopped reader), " << successes
               << " harmless; slowest " << slowest << " s\n";
@@ -474,6 +484,41 @@ TEST(BadVdbCorpus, SharedHoudiniAndLevelSets) {
     REQUIRE_SHARED();
     runCorpus(sharedVdb("misc/houdini_vel_vec3.vdb"), "vel", 50);
     runCorpus(sharedVdb("misc/levelset_sphere.vdb"), "", 40);
+}
+
+// A real crash of the library, contained: flip case 29 of the level set (eight changed bytes in
+// its voxel data) makes Debian's OpenVDB 10.0.1 abort inside the reader process when it reads
+// the grids: "corrupt VDB file (the OpenVDB reader crashed: SIGABRT: malloc(): corrupted top
+// size)" (docs/robustness.md, "What fuzzing found"). The read must end in one
+// clear line saying so, with exit code 3, and this process must live on. Built from
+// ../shared at run time (the shared files are not copied into the project). Another OpenVDB
+// may read the file without crashing; then only the clear error is required.
+TEST(BadVdbCorpus, SharedLevelSetFlipThatCrashesOpenVdbIsContained) {
+    REQUIRE_SHARED();
+    const std::vector<char> bytes = readBytes(sharedVdb("misc/levelset_sphere.vdb"));
+    ASSERT_GT(bytes.size(), 1000u);
+    std::vector<char> damaged;
+    flipCases(bytes, 30, [&](const std::vector<char> &data, const std::string &) { damaged = data; });
+    PolicyScope policy(corpusPolicy());
+    TempDir dir;
+    const std::string path = dir.file("levelset_flip29.vdb");
+    writeBytes(path, damaged.data(), damaged.size());
+    const CaseResult r = checkCase(path, "", "levelset_sphere.vdb flip case 29");
+    EXPECT_EQ(r.successes, 0);
+    EXPECT_GE(r.errors, 1);
+    if (OPENVDB_LIBRARY_MAJOR_VERSION_NUMBER == 10 && OPENVDB_LIBRARY_MINOR_VERSION_NUMBER == 0) {
+        EXPECT_EQ(r.contained, 1) << "OpenVDB 10.0 crashed on this file when the test was written";
+        // The info read (what `vdb_photon info` and the quick look do) reads the voxels; the
+        // density read refuses the level set before it gets that far.
+        std::string message;
+        try {
+            readGridInfo(path);
+        } catch (const Error &e) {
+            message = e.what();
+        }
+        EXPECT_NE(message.find("the OpenVDB reader crashed"), std::string::npos) << message;
+        std::cout << "[          ] " << message << std::endl;
+    }
 }
 
 // ---------------------------------------------------------------------------------------------
