@@ -492,7 +492,8 @@ TEST(BadVdbCorpus, SharedHoudiniAndLevelSets) {
 // size)" (docs/robustness.md, "What fuzzing found"). The read must end in one
 // clear line saying so, with exit code 3, and this process must live on. Built from
 // ../shared at run time (the shared files are not copied into the project). Another OpenVDB
-// may read the file without crashing; then only the clear error is required.
+// may read the file without crashing (and ASan's allocator may catch the damage itself); then
+// only the clear error is required.
 TEST(BadVdbCorpus, SharedLevelSetFlipThatCrashesOpenVdbIsContained) {
     REQUIRE_SHARED();
     const std::vector<char> bytes = readBytes(sharedVdb("misc/levelset_sphere.vdb"));
@@ -506,7 +507,9 @@ TEST(BadVdbCorpus, SharedLevelSetFlipThatCrashesOpenVdbIsContained) {
     const CaseResult r = checkCase(path, "", "levelset_sphere.vdb flip case 29");
     EXPECT_EQ(r.successes, 0);
     EXPECT_GE(r.errors, 1);
-    if (OPENVDB_LIBRARY_MAJOR_VERSION_NUMBER == 10 && OPENVDB_LIBRARY_MINOR_VERSION_NUMBER == 0) {
+    // Under ASan the child's heap is ASan's, which may report the damage in its own words.
+    if (OPENVDB_LIBRARY_MAJOR_VERSION_NUMBER == 10 && OPENVDB_LIBRARY_MINOR_VERSION_NUMBER == 0 &&
+        !builtWithAddressSanitizer()) {
         EXPECT_EQ(r.contained, 1) << "OpenVDB 10.0 crashed on this file when the test was written";
         // The info read (what `vdb_photon info` and the quick look do) reads the voxels; the
         // density read refuses the level set before it gets that far.
