@@ -39,7 +39,8 @@ constexpr double kStratumTau = 0.1;
 constexpr double kGlossyMemory = 0.5;
 constexpr int kMaxGlossyBounces = 8;
 /// A final-gather path that is still inside after this many vertices (sky-only scenes, whose
-/// "auto" traces 128 or more, integrators/gather_depth.cpp) has diffused deep into the medium,
+/// "auto" traces 128 or more, integrators/gather_depth.cpp, or a final_gather_bounces set that
+/// high) has diffused deep into the medium,
 /// where the light is nearly isotropic with a small first-order (flux) term: there the map is
 /// read with the phase function band-limited to kDiffusivePhaseOrder (exact for radiance of
 /// that order) instead of the exact HG, whose weights leave few of the k photons counting when
