@@ -175,9 +175,10 @@ TEST_P(Furnace, PhotonIntegratorEveryPixelIsOne) {
     // and the gather paths trace 128 vertices before they read the map (kSkyOnlyGatherBounces),
     // over (1 − |g|)²: 12800 at g ±0.9, where the paths leave long before (pass 2 as before).
     // At τ 0.001 no photon scatters twice (the map holds no first scatterings here), the map is
-    // empty, and the march takes the sky by shadow rays with no gather at all.
+    // empty, and the march takes the sky by shadow rays with no gather at all; at τ 0.01 that
+    // depends on the photon count (50k under ASan: empty for g ±0.9, seed 0).
     const bool gathers = c.finalGather && r.photonMap() && r.photonMap()->size() > 0;
-    if (c.tau >= 0.01) {
+    if (c.tau >= 1) {
         EXPECT_EQ(gathers, c.finalGather);
     }
     if (const auto *photon = dynamic_cast<const PhotonIntegrator *>(&r.integrator())) {
