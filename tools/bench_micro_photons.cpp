@@ -13,9 +13,11 @@
 #include <flann/util/result_set.h>
 
 #include <malloc.h>
+#include <tbb/global_control.h>
 
 #include <cmath>
 #include <fstream>
+#include <limits>
 #include <map>
 #include <memory>
 #include <string>
@@ -53,11 +55,17 @@ const std::vector<Photon> &syntheticPhotons(size_t n) {
     return v;
 }
 
-/// A PhotonMap of syntheticPhotons(n), built once.
-const PhotonMap &syntheticMap(size_t n) {
-    static std::map<size_t, std::unique_ptr<PhotonMap>> maps;
-    auto &m = maps[n];
-    if (!m) m = std::make_unique<PhotonMap>(syntheticPhotons(n), Vec3(0, 0, 0));
+/// PhotonMap's `maxTreePhotons` for a benchmark's "forest" argument: 1 the forest (the
+/// renderer's), 0 one kd-tree over all photons (the map before session 16).
+size_t maxTreePhotons(int64_t forest) { return forest ? 0 : std::numeric_limits<size_t>::max(); }
+
+/// A PhotonMap of syntheticPhotons(n), built once (one tree when `forest` is 0).
+const PhotonMap &syntheticMap(size_t n, int64_t forest = 1) {
+    static std::map<std::pair<size_t, int64_t>, std::unique_ptr<PhotonMap>> maps;
+    auto &m = maps[{n, forest}];
+    if (!m)
+        m = std::make_unique<PhotonMap>(syntheticPhotons(n), Vec3(0, 0, 0), PhotonMap::kLeafSize,
+                                        maxTreePhotons(forest));
     return *m;
 }
 
@@ -65,19 +73,26 @@ const PhotonMap &syntheticMap(size_t n) {
 // The kd-tree build and its memory
 // ---------------------------------------------------------------------------------------------
 
+/// Morton sort and kd-tree build of range(0) photons: range(1) 1 the forest (its trees built
+/// in parallel), 0 one tree; on range(2) threads (wall time: the forest at 2 threads against
+/// 1 is what its parallel build gains).
 void BM_PhotonMapBuild(benchmark::State &state) {
     const std::vector<Photon> &photons = syntheticPhotons(size_t(state.range(0)));
+    tbb::global_control threads(tbb::global_control::max_allowed_parallelism, size_t(state.range(2)));
+    size_t trees = 0;
     for (auto _ : state) {
         state.PauseTiming();
         std::vector<Photon> copy = photons;
         state.ResumeTiming();
-        PhotonMap map(std::move(copy), Vec3(0, 0, 0));
+        PhotonMap map(std::move(copy), Vec3(0, 0, 0), PhotonMap::kLeafSize, maxTreePhotons(state.range(1)));
+        trees = map.treeCount();
         benchmark::DoNotOptimize(map.size());
         state.PauseTiming();
         { PhotonMap gone(std::move(map)); }  // free outside the timing
         state.ResumeTiming();
     }
     state.SetItemsProcessed(int64_t(state.iterations()) * state.range(0));
+    state.counters["trees"] = double(trees);
 }
 
 /// Heap bytes in use (glibc's arena and mmapped chunks).
@@ -107,16 +122,18 @@ size_t peakRss() {
 /// FLANN's row pointers, permutation and node pool), `peak_rss_B` the growth of the peak RSS
 /// over the copy and the build (reset with /proc/self/clear_refs; run this benchmark alone in
 /// its process for a clean figure: memory freed by earlier benchmarks is reused without
-/// growing the RSS). One iteration; the time is the build's.
+/// growing the RSS). One iteration; the time is the build's. range(1) the leaf size, range(2)
+/// 1 the forest, 0 one tree.
 void BM_PhotonMapMemory(benchmark::State &state) {
     const size_t n = size_t(state.range(0));
     const int leaf = int(state.range(1));
+    const size_t maxTree = maxTreePhotons(state.range(2));
     const std::vector<Photon> &photons = syntheticPhotons(n);
     double heap = 0, map = 0, rss = 0;
     for (auto _ : state) {
         std::ofstream("/proc/self/clear_refs") << "5";
         const size_t rss0 = peakRss(), heap0 = heapInUse();
-        PhotonMap m(std::vector<Photon>(photons), Vec3(0, 0, 0), leaf);
+        PhotonMap m(std::vector<Photon>(photons), Vec3(0, 0, 0), leaf, maxTree);
         heap = double(heapInUse() - heap0) / double(n);
         rss = double(peakRss() - rss0) / double(n);
         map = double(m.memoryBytes()) / double(n);
@@ -225,10 +242,12 @@ void estimateLoop(benchmark::State &state, const PhotonMap &map, const BenchScen
         rSum / media.finestVoxel() / double(std::max<int64_t>(1, int64_t(state.iterations())));
 }
 
-/// PhotonMap::estimate on a synthetic map of range(1) photons, k = range(0).
+/// PhotonMap::estimate on a synthetic map of range(1) photons, k = range(0); range(2) 1 the
+/// forest, 0 one tree (what the forest's search between trees costs a query).
 void BM_PhotonEstimate(benchmark::State &state) {
-    estimateLoop(state, syntheticMap(size_t(state.range(1))), scene(Which::Procedural),
-                 int(state.range(0)));
+    const PhotonMap &map = syntheticMap(size_t(state.range(1)), state.range(2));
+    state.counters["trees"] = double(map.treeCount());
+    estimateLoop(state, map, scene(Which::Procedural), int(state.range(0)));
 }
 
 /// PhotonMap::estimate on a scene's own traced map (kScenePhotons emitted), k = range(0).
@@ -243,13 +262,18 @@ void BM_PhotonEstimateTraced(benchmark::State &state, Which which) {
 // ---------------------------------------------------------------------------------------------
 
 BENCHMARK(BM_PhotonMapBuild)
-    ->ArgName("photons")
-    ->Arg(100000)
-    ->Arg(1000000)
+    ->ArgNames({"photons", "forest", "threads"})
+    ->ArgsProduct({{100000, 1000000}, {0, 1}, {1, 2}})
+    ->UseRealTime()
     ->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_PhotonMapMemory)
-    ->ArgNames({"photons", "leaf"})
-    ->ArgsProduct({{100000, 1000000}, {16, 32, 64, 96, 128}})
+    ->ArgNames({"photons", "leaf", "forest"})
+    ->Apply([](benchmark::internal::Benchmark *b) {
+        for (int n : {100000, 1000000}) {
+            for (int leaf : {16, 32, 64, 96, 128}) b->Args({n, leaf, 1});
+            b->Args({n, PhotonMap::kLeafSize, 0});
+        }
+    })
     ->Iterations(1)
     ->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_FlannKnn)
@@ -263,8 +287,8 @@ BENCHMARK(BM_FlannKnn)
     });
 BENCHMARK(BM_FlannKnnPrevious)->ArgNames({"k", "photons"})->ArgsProduct({{32, 64}, {100000, 1000000}});
 BENCHMARK(BM_PhotonEstimate)
-    ->ArgNames({"k", "photons"})
-    ->ArgsProduct({{32, 64}, {100000, 1000000}});
+    ->ArgNames({"k", "photons", "forest"})
+    ->ArgsProduct({{32, 64}, {100000, 1000000}, {0, 1}});
 BENCHMARK_CAPTURE(BM_PhotonEstimateTraced, cloud, Which::Cloud)->ArgName("k")->Arg(32)->Arg(64);
 
 }  // namespace

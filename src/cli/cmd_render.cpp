@@ -205,8 +205,9 @@ bool renderFrame(const RenderOptions &o) {
         }
         indexSeconds = secondsSince(tIndex);
         cpuIndex = processCpuSeconds() - cpu1;
-        verbose("photon map: ", photonMap.size(), " photons, ", formatBytes(photonMap.memoryBytes()),
-                ", kd-tree built in ", indexSeconds, " s");
+        verbose("photon map: ", photonMap.size(), " photons, ", formatBytes(photonMap.memoryBytes()), ", ",
+                photonMap.treeCount(), photonMap.treeCount() == 1 ? " kd-tree" : " kd-trees", " built in ",
+                indexSeconds, " s");
     } else if (photonIntegrator) {
         verbose("photon pass skipped: ", scene->needsPhotons() ? "--photons 0" : "nothing scatters light into the media");
     }

@@ -148,8 +148,9 @@ void sortByMortonKey(Photon *photons, uint64_t *code, uint32_t *index, size_t n)
     if (n > 1) sortRun(Run{photons, code, index}, n, 0);
 }
 
-void sortAlongMortonCurve(std::vector<Photon> &photons) {
+void sortAlongMortonCurve(std::vector<Photon> &photons, std::vector<uint64_t> *sortedCodes) {
     const size_t n = photons.size();
+    if (sortedCodes) sortedCodes->assign(n, 0);
     if (n < 2) return;
     // Step 1: the bounding box (min and max are exact, so any split gives the same box).
     Bounds first;
@@ -186,6 +187,7 @@ void sortAlongMortonCurve(std::vector<Photon> &photons) {
     });
     // Step 3: sort the photons by (code, index), moving them with their keys.
     sortByMortonKey(photons.data(), code.data(), index.data(), n);
+    if (sortedCodes) *sortedCodes = std::move(code);
 }
 
 }  // namespace vdbp

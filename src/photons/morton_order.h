@@ -24,8 +24,11 @@ namespace vdbp {
 uint64_t mortonSpreadBits(uint64_t x);
 
 /// Reorders `photons` in place by (Morton code of their positions, original index). The codes
-/// quantise each axis of the photons' bounding box to 21 bits.
-void sortAlongMortonCurve(std::vector<Photon> &photons);
+/// quantise each axis of the photons' bounding box to 21 bits; bit 3j + c of a code is bit j of
+/// axis c's quantised coordinate. `sortedCodes`, when given, receives each photon's code in the
+/// new order (ascending): where a run of photons sharing a code's top bits splits on the next
+/// bit is a split of their cell's box at its middle (PhotonMap builds its forest there).
+void sortAlongMortonCurve(std::vector<Photon> &photons, std::vector<uint64_t> *sortedCodes = nullptr);
 
 /// The sort itself, for the tests: sorts the n triples (photons[i], code[i], index[i]) by
 /// (code, index) ascending, in place. `index` values must be < 2^31 and (for a unique order)

@@ -73,13 +73,18 @@ public:
     void clear() {
         n_ = 0;
         found_ = 0;
+        base_ = 0;
         worst_ = std::numeric_limits<float>::max();
     }
+    /// What the tree searched next numbers its points from (a tree over photons[base, …) of the
+    /// map reports index i as photon base + i): PhotonMap's forest searches several trees into
+    /// one result. clear() sets it to 0.
+    void setBase(uint32_t base) { base_ = base; }
     bool full() const override { return n_ == k_; }
     float worstDist() const override { return worst_; }
     void addPoint(float dist, size_t index) override {
         if (!(dist < worst_)) return;  // KNNResultSet keeps the first of equal distances too
-        const Entry e{dist, uint32_t(index), found_++};
+        const Entry e{dist, base_ + uint32_t(index), found_++};
         if (n_ < k_) {
             heap_[n_++] = e;
             if (n_ == k_) {
@@ -124,6 +129,7 @@ private:
     std::vector<Entry> heap_;
     size_t n_ = 0;
     uint32_t found_ = 0;
+    uint32_t base_ = 0;
     float worst_;
 };
 

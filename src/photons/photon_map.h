@@ -6,6 +6,12 @@
 // | gather_k          | int    | 64      | photons in the estimate                           |
 // | max_gather_radius | double | 0       | world units; 0 = no limit                         |
 //
+// The index is a forest: FLANN's exact kd-tree over each Morton cell of at most
+// max(2^16, n/16) photons, the trees built in parallel, under a small tree of the cells' boxes
+// that a query descends nearest first, skipping boxes beyond the k-th photon found. It finds
+// the k nearest that one tree finds; only the order of search (which of equally far photons
+// counts as the k-th) can differ.
+//
 // estimate(x, ω) = Σ_{i<k} p(ω_i → ω) ΔΦ_i / (4/3 π r_k³) approximates σ_s ∫ p L dω' (the
 // photons were stored with density σ_s·fluence, so σ_s cancels). r_k is the distance to the
 // k-th photon, which itself is left out of the sum: (k−1)/V_k is the unbiased density estimate
@@ -49,9 +55,11 @@ public:
     static constexpr int kLeafSize = 96;
 
     /// Takes the photons, whose positions are relative to `origin` (photonOrigin()), puts them
-    /// in Morton order (photons() is in that order) and builds the kd-tree over them.
-    /// `leafSize` other than kLeafSize is for the micro-benchmarks.
-    PhotonMap(std::vector<Photon> photons, const Vec3 &origin, int leafSize = kLeafSize);
+    /// in Morton order (photons() is in that order) and builds the kd-trees over them.
+    /// `leafSize` other than kLeafSize and `maxTreePhotons` (photons a tree holds at most; 0 =
+    /// the forest's rule, SIZE_MAX = one tree) are for the micro-benchmarks.
+    PhotonMap(std::vector<Photon> photons, const Vec3 &origin, int leafSize = kLeafSize,
+              size_t maxTreePhotons = 0);
     PhotonMap(PhotonMap &&) noexcept;
     PhotonMap &operator=(PhotonMap &&) noexcept;
 
@@ -62,6 +70,9 @@ public:
     /// What the map holds: the photons, FLANN's row pointers (8 bytes a photon), its index
     /// permutation (4) and its node pool (48-byte nodes, ~1.4 bytes a photon at kLeafSize).
     size_t memoryBytes() const;
+    /// How many kd-trees the map is split into (one up to 2^16 photons; photon_map.cpp, PhotonMap::Index):
+    /// their builds run in parallel, and a query searches them nearest first.
+    size_t treeCount() const;
 
     /// In-scattered radiance from the stored photons at x towards dOut (direction of travel
     /// of the scattered light). Writes the gather radius used to `radius`.
@@ -73,7 +84,8 @@ public:
 
     /// The k nearest photons to x (fewer in a smaller map), held in `scratch` until its next
     /// query: `found[0]` is the farthest (of equally far ones, the last the search found: the
-    /// one FLANN's sorted KNNResultSet would put last), the others in no particular order.
+    /// one FLANN's sorted KNNResultSet would put last had it searched the trees in the same
+    /// order), the others in no particular order.
     /// Returns how many. The estimates need no more (photons/photon_knn.h).
     size_t nearest(const Vec3 &x, int k, Scratch &scratch, const PhotonNeighbour *&found) const;
 

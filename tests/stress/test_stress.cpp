@@ -395,7 +395,9 @@ TEST(Stress, PhotonMapMemoryMatchesTheEstimate) {
     // map built from it. Measured in a fresh process (this test alone, Release): 995000 stored
     // photons, peak growth 31.3–34.3 MiB = 33–36 bytes a photon from run to run, 0.83–0.91 of the
     // estimate (40 bytes; 37 of
-    // 48 with 20-byte photons, 84 with 36-byte photons and FLANN's reordered copy). The
+    // 48 with 20-byte photons, 84 with 36-byte photons and FLANN's reordered copy). Since the
+    // map is a forest built on two threads (session 16): 36.3–36.5 MiB, 0.96 of the estimate
+    // (38.8 MiB, over it, before photon_map.cpp handed the sort's freed memory back). The
     // finished map holds 31.5 bytes a photon (PhotonMap::memoryBytes, checked below against
     // issue 5's 32).
     // ASan's allocator adds redzones and keeps freed memory in quarantine (hundreds of MiB):
