@@ -322,15 +322,16 @@ def projection(one, two):
     """The 2-thread speed-up an otherwise idle machine would give, from CPU times (which the
     load barely changes): one thread takes its CPU time; two take the serial parts' CPU time
     (load, kd-tree, the rest) plus the parallel passes' 2-thread CPU time shared over two threads,
-    pass 2 at its measured busy share. The kd-tree is counted serial (its FLANN build is; the
-    Morton sort's parallel part is small)."""
+    pass 2 at its measured busy share. The kd-tree (a Morton sort and a forest of FLANN trees
+    built in parallel, unevenly) counts at its fastest 2-thread wall time."""
     c1 = {k: med(one, k) for k in ("load_cpu_s", "pass1_cpu_s", "kdtree_cpu_s", "pass2_cpu_s")}
     if not all(math.isfinite(v) for v in c1.values()):
         return math.nan
     rest1 = statistics.median(rest_cpu(r) for r in one)
     t1 = sum(c1.values()) + rest1
     busy = finite_or(med(two, "busy_pct"), 100.0) / 100.0
-    t2 = (c1["load_cpu_s"] + c1["kdtree_cpu_s"] + rest1 + med(two, "pass1_cpu_s") / 2 +
+    kd2 = min((r["kdtree_s"] for r in two if math.isfinite(r["kdtree_s"])), default=c1["kdtree_cpu_s"])
+    t2 = (c1["load_cpu_s"] + min(kd2, c1["kdtree_cpu_s"]) + rest1 + med(two, "pass1_cpu_s") / 2 +
           med(two, "pass2_cpu_s") / (2 * max(busy, 0.5)))
     return t1 / t2 if t2 > 0 else math.nan
 
@@ -381,7 +382,8 @@ def summarise_threads(rows, trusted_start, max_other):
                  "cpu/wall@2 = a pass's CPU over its wall time at 2 threads (2.00 = both cores "
                  "busy); cpu2/cpu1 = the process CPU time's growth with the second thread; proj = "
                  "the speed-up projected for an idle machine from the CPU times, with load, "
-                 "kd-tree, write and start-up serial and pass 2 at its busy share; busy2 = pass 2 "
+                 "write and start-up serial, the kd-tree at its 2-thread wall time and pass 2 at "
+                 "its busy share; busy2 = pass 2 "
                  "threads' busy share at 2 threads; same = the two images bit for bit equal; "
                  "others = most cores other processes used during a run)")
     if all_trusted:
