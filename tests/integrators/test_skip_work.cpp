@@ -7,17 +7,17 @@
 //   - an empty grid: no lookup, the background;
 //   - nothing scatters (σ_s = 0), or no light has power: no photon pass, and the photon
 //     integrator's image equals the single-scattering integrator's bit for bit;
-//   - no emission grid: no emission lookup;
+//   - no emission grid: no emission lookup, and the image of an emission grid of zeros;
 //   - a spot light pointing away from the volume: no shadow ray, and the image equals the scene
 //     without that light;
-//   - empty majorant cells cost nothing: a camera ray through a hollow (two cubes with empty
-//     space between them) makes no more march steps than through the two cubes side by side;
-//   - only the grids the scene names are read (the -v log of the command line lists them).
-//   - single scattering (no photon map) plays Russian roulette on the camera transmittance below
-//     0.05 instead of marching on to min_transmittance: a dense cube costs fewer march steps
-//     than the photon integrator's march, and the image still agrees with the path tracer
-//     limited to one scattering event.
-// Russian roulette on low transmittance is unbiased: tests/media/test_transmittance.cpp.
+//   - empty majorant cells cost nothing: a camera ray through a hollow (two slabs with empty
+//     space between them) makes no more march steps than through the two slabs side by side,
+//     shadow rays across the hollow no more lookups, and a pure absorber's image is the same;
+//   - only the grids the scene names are read (the -v log of the command line lists them), and
+//     a file with more grids renders the image of the density alone.
+// Local majorants (a thin region beside a dense one costs what the thin medium does) and the
+// Russian roulette on low transmittance (fewer lookups across a dense slab, unbiased):
+// tests/media/test_transmittance.cpp, SkipWorkMedia.*.
 #include "support/test_scenes.h"
 
 #include <gtest/gtest.h>
@@ -155,6 +155,40 @@ TEST_F(SkipWork, NoEmissionLookupsWithoutAnEmissionGrid) {
     EXPECT_GT(renderWithCounts(d).work.emissionLookups, 0u);
 }
 
+TEST_F(SkipWork, AnAllZeroEmissionGridCostsLookupsButNotTheImage) {
+    // The image without an emission grid is the image with one that emits nothing, bit for bit:
+    // skipping the emission work changes nothing but the work.
+    const std::string zero = dir_.file("zero_flame.vdb");
+    writeVdb(zero, {makeCubeGrid("density", kN, kVoxel, 1.0f), makeCubeGrid("flame", kN, kVoxel, 0.0f)});
+    // The final gather's "auto" is off in emitting media (docs/scene-format.md), so it is set.
+    for (auto integrator : {RenderSettings::Integrator::Photon, RenderSettings::Integrator::Single}) {
+        SceneDesc d = cubeScene(zero, integrator), plain = cubeScene(vdb_, integrator);
+        d.render.finalGather = plain.render.finalGather = true;
+        setColorEmission(d.volumes[0], "flame", RGB(1.0, 0.5, 0.2));
+        const Rendered with = renderWithCounts(d);
+        const Rendered without = renderWithCounts(plain);
+        EXPECT_GT(with.work.emissionLookups, 0u) << integratorName(integrator);
+        EXPECT_EQ(without.work.emissionLookups, 0u) << integratorName(integrator);
+        EXPECT_TRUE(sameBits(with.img, without.img)) << integratorName(integrator);
+    }
+}
+
+TEST_F(SkipWork, GridsTheSceneDoesNotNameChangeNothing) {
+    // A cache with more grids than the scene names (a temperature, a vec3 velocity) renders the
+    // image of a file holding the density alone, bit for bit (what is read: SkipWorkCli below).
+    const std::string cache = dir_.file("cache.vdb");
+    auto vel = openvdb::Vec3SGrid::create(openvdb::Vec3s(0.0f));
+    vel->setName("vel");
+    vel->tree().setValue(openvdb::Coord(0, 0, 0), openvdb::Vec3s(1, 2, 3));
+    writeVdb(cache, {makeCubeGrid("temperature", kN, kVoxel, 2.0f), vel, makeCubeGrid("density", kN, kVoxel, 1.0f)});
+    for (auto integrator : {RenderSettings::Integrator::Photon, RenderSettings::Integrator::Path}) {
+        const Rendered a = renderWithCounts(cubeScene(cache, integrator));
+        const Rendered b = renderWithCounts(cubeScene(vdb_, integrator));
+        EXPECT_TRUE(sameBits(a.img, b.img)) << integratorName(integrator);
+        EXPECT_EQ(a.work.densityLookups, b.work.densityLookups) << integratorName(integrator);
+    }
+}
+
 TEST_F(SkipWork, SpotLightPointingAwayGetsNoShadowRays) {
     SceneDesc base = cubeScene(vdb_, RenderSettings::Integrator::Single);
     base.lights.clear();
@@ -189,10 +223,14 @@ TEST_F(SkipWork, EmptySpaceBetweenVolumesCostsNoSteps) {
         writeVdb(f, {grid});
         SceneDesc d = cubeScene(f, RenderSettings::Integrator::Single);
         d.camera = camera(Vec3(0.01, 0.02, 6), Vec3(0.01, 0.02, 0), 4.0, 4, 4);  // inside the slabs' extent
-        return renderWithCounts(d).work;
+        struct Slabs {
+            SceneDesc desc;
+            WorkCounts work;
+        };
+        return Slabs{d, renderWithCounts(d).work};
     };
     const double gap = 4.0;
-    const WorkCounts apart = slabs(gap, "apart.vdb"), together = slabs(0.0, "together.vdb");
+    const WorkCounts apart = slabs(gap, "apart.vdb").work, together = slabs(0.0, "together.vdb").work;
     EXPECT_GT(together.marchSteps, 0u);
     // Marching the gap would cost a step per voxel per camera sample (16 pixels × 4 spp); the
     // slabs' extra faces cost some (the leaves' empty halves next to each face, the step
@@ -200,6 +238,54 @@ TEST_F(SkipWork, EmptySpaceBetweenVolumesCostsNoSteps) {
     const uint64_t gapSteps = uint64_t(16 * 4) * uint64_t(std::lround(gap / kVoxel));
     EXPECT_LT(apart.marchSteps, together.marchSteps + gapSteps / 2)
         << "apart " << apart.marchSteps << ", together " << together.marchSteps;
+
+    // Shadow rays (traced, not read from the shadow cache) from the far slab cross the gap
+    // towards a light behind the camera: their lookups do not grow with it. The shadow rays'
+    // lookups are the lit render's less those of the same render lit by a spot light that points
+    // away (no shadow ray, the same march). Ratio tracking across the gap at the slabs' σ_t
+    // (2.2) would cost ~8.8 lookups for each shadow ray from the far slab, about half of them.
+    const auto shadowLookups = [&](const SceneDesc &d, uint64_t &rays) {
+        SceneDesc s = d;
+        s.render.shadowCache = false;
+        s.lights = {directionalLight(Vec3(0, 0, -1), RGB(2.0))};
+        const WorkCounts lit = renderWithCounts(s).work;
+        s.lights = {spotLight(Vec3(0, 0, -3), Vec3(0, 0, -1), RGB(50.0), 20.0, 5.0)};
+        const WorkCounts away = renderWithCounts(s).work;
+        EXPECT_EQ(away.shadowRays, 0u);
+        EXPECT_EQ(lit.shadowCacheLookups, 0u);
+        // (the same march but for its jitter: the shadow rays draw from the same stream)
+        EXPECT_NEAR(double(lit.marchSteps), double(away.marchSteps), 0.05 * double(away.marchSteps));
+        rays = lit.shadowRays;
+        return double(lit.densityLookups) - double(away.densityLookups);
+    };
+    uint64_t raysApart = 0, raysTogether = 0;
+    const double sApart = shadowLookups(slabs(gap, "apart.vdb").desc, raysApart);
+    const double sTogether = shadowLookups(slabs(0.0, "together.vdb").desc, raysTogether);
+    std::cout << "shadow rays " << raysApart << " (apart), " << raysTogether << " (together); their lookups "
+              << sApart << ", " << sTogether << "\n";
+    ASSERT_GT(raysApart, 100u);
+    EXPECT_LT(sApart / double(raysApart), sTogether / double(raysTogether) + 0.25 * 0.5 * 2.2 * gap);
+    // And the gap changes no pixel beyond the noise: a pure absorber's transmittance is the same
+    // through the slabs apart and together (e^{−2·4 voxels·σ_a}, the sky behind).
+    const auto absorber = [&](const SceneDesc &d) {
+        SceneDesc s = d;
+        s.volumes[0].sigmaS = RGB(0.0);
+        s.volumes[0].sigmaA = RGB(4.0);
+        s.lights = {environmentLight(RGB(1.0), true)};
+        return renderWithCounts(s).img;
+    };
+    // (The jittered march is noisy at the four density edges: ~0.5% a pixel at 4 spp.)
+    const Image ia = absorber(slabs(gap, "apart.vdb").desc), it = absorber(slabs(0.0, "together.vdb").desc);
+    const double expected = std::exp(-4.0 * 2 * 4 * kVoxel);
+    double meanApart = 0, meanTogether = 0;
+    const size_t pixels = ia.rgba.size() / 4;
+    for (size_t i = 0; i < pixels; ++i) {
+        EXPECT_NEAR(ia.rgba[4 * i], expected, 0.02 * expected) << i;
+        meanApart += ia.rgba[4 * i] / double(pixels);
+        meanTogether += it.rgba[4 * i] / double(pixels);
+    }
+    EXPECT_NEAR(meanApart, expected, 3e-3 * expected);
+    EXPECT_NEAR(meanApart, meanTogether, 3e-3 * expected);
 }
 
 TEST(SkipWorkCli, ReadsOnlyTheGridsTheSceneNames) {

@@ -2,7 +2,9 @@
 //   (a) the photon ray marcher (and the path tracer) on a pure absorber in front of a visible
 //       environment of radiance 1 give exactly e^{−σ_a·ρ·d};
 //   (b) ratio-tracking transmittance() averages to e^{−τ} within 4 standard errors;
-//   (c) the majorant grid bounds σ_t everywhere, by points and along the DDA walk of rays.
+//   (c) the majorant grid bounds σ_t everywhere, by points and along the DDA walk of rays;
+//   (d) local majorants make a thin region beside a dense one cost what the thin medium does,
+//       and the roulette on low transmittance cuts the lookups across a dense slab, unbiased.
 #include "media/free_flight.h"
 #include "support/test_scenes.h"
 
@@ -11,6 +13,7 @@
 #include <array>
 
 #include <cmath>
+#include <iostream>
 
 using namespace vdbp;
 using namespace vdbp::test;
@@ -380,4 +383,91 @@ TEST(MajorantGrid, BoundsSigmaTAlongTheRayWalk) {
     EXPECT_GT(segments, 10000);
     // The walk covers the whole chord of the bounds (nothing skipped).
     EXPECT_NEAR(covered, expectedLength, 1e-6 * expectedLength);
+}
+
+// ---------------------------------------------------------------------------------------------
+// (d) The work local majorants and the roulette save (docs/performance.md, "Skip what the scene
+//     does not need")
+// ---------------------------------------------------------------------------------------------
+
+namespace {
+
+/// Tentative collisions sampleFreeFlight proposes over [tMin, tMax] of the ray, a mean over
+/// `flights` (each one a null collision, so every flight walks the whole segment).
+double meanTentativeCollisions(const Media &media, const Ray &ray, double tMin, double tMax, int flights) {
+    Media::Accessor acc = media.accessor();
+    uint64_t n = 0;
+    for (int i = 0; i < flights; ++i) {
+        Rng rng(91, uint64_t(i));
+        sampleFreeFlight(media, acc, ray, tMin, tMax, rng, false, [&](double, const MediumPoint &, double) {
+            ++n;
+            return true;
+        });
+    }
+    return double(n) / flights;
+}
+
+/// Density lookups transmittance() makes over [tMin, tMax] of the ray, a mean over `rays`.
+double meanTransmittanceLookups(const Media &media, const Ray &ray, double tMin, double tMax, int rays) {
+    Media::Accessor acc = media.accessor();
+    for (int i = 0; i < rays; ++i) {
+        Rng rng(92, uint64_t(i));
+        transmittance(media, acc, ray, tMin, tMax, rng);
+    }
+    return double(acc.counts.densityLookups) / rays;
+}
+
+}  // namespace
+
+TEST(SkipWorkMedia, LocalMajorantsMakeAThinRegionCheapBesideADenseOne) {
+    // 64³ voxels of 1/16 (x from −2 to 2): density 0.01, and 1000 in the last 8 voxels along x.
+    // σ_t = 100 a unit density: the thin part's σ_t is 1, the dense block's 1e5. A ray along x
+    // through the thin part only, from x = −2.5 to 0.5 (1 unit short of the block).
+    Media media = makeMedia({{volumeDesc("thin_and_dense", RGB(100.0), RGB(0.0)),
+                              makeCubeGrid("density", 64, 1.0 / 16, [](int i, int, int) {
+                                  return i >= 56 ? 1000.0f : 0.01f;
+                              })}});
+    const Ray ray{Vec3(-2.5, 0.1, -0.05), Vec3(1, 0, 0)};
+    const double tMax = 3.0, tau = 2.5;  // the thin part spans x −2 … 0.5
+    // One majorant for the whole grid (1e5 a unit) would propose 2.5e5 tentative collisions along
+    // the segment; the local majorants propose what the thin medium itself does, ~τ = 2.5
+    // (a majorant never falls below σ_t, so never fewer).
+    const double tentative = meanTentativeCollisions(media, ray, 0.0, tMax, 4000);
+    const double lookups = meanTransmittanceLookups(media, ray, 0.0, tMax, 4000);
+    std::cout << "tentative collisions " << tentative << " a ray (tau " << tau << "), ratio-tracking lookups "
+              << lookups << "\n";
+    EXPECT_GT(tentative, 0.9 * tau);
+    EXPECT_LT(tentative, 2.0 * tau);
+    // The thin part is homogeneous: its cells' minorants equal their majorants, so ratio tracking
+    // takes e^{−τ} in closed form there and looks up only in the cells at the grid's face, where
+    // the minorant is 0; and the estimate is still exact.
+    EXPECT_LT(lookups, 0.25 * tau);
+    const TrEstimate e = ratioTracking(media, ray, 0.0, tMax, 20000, 93);
+    expectWithin4Sigma(e, RGB(std::exp(-tau)), "thin part beside a dense block");
+    EXPECT_NEAR(e.mean.r, std::exp(-tau), 1e-3);
+}
+
+TEST(SkipWorkMedia, RouletteOnLowTransmittanceSavesLookupsAndStaysUnbiased) {
+    // A heterogeneous slab (density varies along x only, so τ is exact), τ ≈ 6 across. Ratio
+    // tracking without roulette would look the density up all the way across (work ∝ τ); with
+    // roulette below T = 0.1 (τ ≈ 2.3) most rays stop there and the survivors restart at T = 1.
+    const auto f = [](int i, int, int) { return float(0.5 + ((i * 7) % 5) / 4.0); };
+    double sumF = 0;
+    for (int i = 0; i < 64; ++i) sumF += f(i, 0, 0);
+    const double voxel = 1.0 / 16, sigma = 6.0 / (voxel * sumF);
+    Media media = makeMedia({{volumeDesc("slab", RGB(sigma), RGB(0.0)), makeCubeGrid("density", 64, voxel, f)}});
+    const Ray ray{Vec3(-3, 0.1, -0.05), Vec3(1, 0, 0)};
+    // A sixth of the slab (from its face, 1 in τ: roulette has not started) against all of it.
+    double sumPart = 0;
+    for (int i = 0; i < 11; ++i) sumPart += f(i, 0, 0);
+    const double tauPart = sigma * voxel * sumPart;  // ~1.0
+    const double part = meanTransmittanceLookups(media, ray, 0.0, 1.0 + 11 * voxel, 20000);
+    const double whole = meanTransmittanceLookups(media, ray, 0.0, kInfinity, 20000);
+    std::cout << "lookups: " << part << " a ray across tau " << tauPart << ", " << whole << " across tau 6\n";
+    ASSERT_GT(part, 1.0);
+    // Without roulette: whole / part ≈ 6 / tauPart. With it: ~2.3 × (1 + 0.1 + …) / tauPart.
+    EXPECT_LT(whole / part, 0.65 * 6.0 / tauPart) << "part " << part << ", whole " << whole;
+    const TrEstimate e = ratioTracking(media, ray, 0.0, kInfinity, 400000, 94);
+    expectWithin4Sigma(e, RGB(std::exp(-6.0)), "roulette across tau 6");
+    EXPECT_GT(e.stdError.r, 0.0);
 }
