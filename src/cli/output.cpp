@@ -5,6 +5,8 @@
 #include "core/version_config.h"
 #include "io/png_writer.h"
 
+#include <tbb/global_control.h>
+
 #include <cstdio>
 #include <fstream>
 #include <sstream>
@@ -109,6 +111,9 @@ void writeOutputs(const RenderOptions &o, const SceneDesc &desc, const OutputSet
         exrCameraMatrices(c.position, c.lookAt - c.position, c.up, c.fovDeg, c.width, c.height);
     w.worldToCamera = cam.worldToCamera;
     w.worldToNDC = cam.worldToNDC;
+    // On the render's threads (renderFrame's limit): a serial ZIP write was ~0.015 s of a
+    // 320x240 frame, several % of a quick preview's time.
+    w.threads = int(tbb::global_control::active_value(tbb::global_control::max_allowed_parallelism));
     writeExr(o.output, img, w);
     if (!o.preview.empty()) writePng(o.preview, img.width, img.height, preview, out.display == "sRGB");
 }

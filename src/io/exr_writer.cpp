@@ -7,6 +7,7 @@
 #include <OpenEXR/ImfFrameBuffer.h>
 #include <OpenEXR/ImfHeader.h>
 #include <OpenEXR/ImfOutputFile.h>
+#include <OpenEXR/ImfThreading.h>
 #include <OpenEXR/ImfStandardAttributes.h>
 #include <OpenEXR/ImfStringAttribute.h>
 #include <Imath/half.h>
@@ -243,7 +244,9 @@ void writeExr(const std::string &path, const Image &img, const ExrWriteOptions &
 
         // Step 4: write. The OutputFile must be closed (destroyed) before the rename.
         {
-            Imf::OutputFile file(out.tempPath().c_str(), header);
+            const int threads = std::max(0, options.threads);
+            if (threads > 1 && Imf::globalThreadCount() != threads) Imf::setGlobalThreadCount(threads);
+            Imf::OutputFile file(out.tempPath().c_str(), header, threads > 1 ? threads : 0);
             file.setFrameBuffer(fb);
             file.writePixels(img.height);
         }

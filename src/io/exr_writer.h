@@ -38,6 +38,10 @@ struct ExrWriteOptions {
     /// Standard `worldToCamera` / `worldToNDC` attributes (Imath row-vector convention: a
     /// point p transforms as p · M). See exrCameraMatrices().
     std::optional<Imath::M44f> worldToCamera, worldToNDC;
+    /// Threads that compress the scan-line blocks (OpenEXR's global thread pool, resized to
+    /// this when it differs); 0 or 1: all on the calling thread. The file is the same bytes
+    /// whatever the count.
+    int threads = 0;
 };
 
 /// @brief Writes @p img as a scan-line OpenEXR file laid out as @p options says.

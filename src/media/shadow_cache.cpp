@@ -77,7 +77,7 @@ std::unique_ptr<ShadowCache> ShadowCache::build(const Media &media, const Vec3 &
     c->invH_ = 1.0 / h;
     c->origin_ = ax[0] * (lo[0] - h) + ax[1] * (lo[1] - h) + ax[2] * lo[2];
     try {
-        c->tau_.assign(size_t(n[0]) * n[1] * n[2] * 3, 0.0f);
+        c->tau_.reset(new float[size_t(n[0]) * n[1] * n[2] * 3]);
     } catch (const std::bad_alloc &) {
         return nullptr;
     }
@@ -105,8 +105,13 @@ std::unique_ptr<ShadowCache> ShadowCache::build(const Media &media, const Vec3 &
                     else
                         cells.emplace_back(t0, t1);
                 }
-                if (cells.empty()) continue;  // no media in this column: τ = 0 all along
                 float *col = &c->tau_[c->node(i, j, 0)];
+                for (int ch = 0; ch < 3; ++ch) col[ch] = 0.0f;  // τ = 0 at the side facing the light
+                if (cells.empty()) {  // no media in this column: τ = 0 all along
+                    for (int k = 1; k < n2; ++k)
+                        for (int ch = 0; ch < 3; ++ch) col[k * plane + ch] = 0.0f;
+                    continue;
+                }
                 RGB tau(0.0), fa(0.0);
                 bool haveA = false;
                 size_t cell = 0;

@@ -62,7 +62,7 @@ public:
 
     double spacing() const { return h_; }
     size_t nodes() const { return size_t(n_[0]) * n_[1] * n_[2]; }
-    uint64_t bytes() const { return uint64_t(tau_.size()) * sizeof(float); }
+    uint64_t bytes() const { return uint64_t(nodes()) * 3 * sizeof(float); }
     uint64_t lookups() const { return lookups_; }  ///< σ_t lookups the build made
     double seconds() const { return seconds_; }
 
@@ -78,7 +78,10 @@ private:
     Vec3 axis_[3];                  ///< u, v, and w = the direction the light travels
     double h_ = 1, invH_ = 1;
     int n_[3] = {0, 0, 0};
-    std::vector<float> tau_;        ///< RGB per node, each plane (fixed k) contiguous in i, then j
+    /// RGB per node, each plane (fixed k) contiguous in i, then j. Allocated uninitialised: the
+    /// build's threads write every node (the first touch of its pages in parallel, no serial
+    /// zero fill).
+    std::unique_ptr<float[]> tau_;
     uint64_t lookups_ = 0;
     double seconds_ = 0;
 };

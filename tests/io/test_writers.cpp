@@ -22,6 +22,7 @@
 #include <cstring>
 #include <filesystem>
 #include <functional>
+#include <iterator>
 #include <fstream>
 #include <map>
 #include <string>
@@ -152,6 +153,30 @@ TEST(ExrWriter, RoundTripIsExact) {
             EXPECT_EQ(planes[c][i], img.aovs.at(names[c])[i]) << names[c] << " pixel " << i;
     }
     EXPECT_EQ(dir.entries(), std::vector<std::string>{"out.exr"});  // no temporary left
+}
+
+TEST(ExrWriter, TheSameBytesOnOneThreadAndOnFour) {
+    // A frame large enough for many ZIP blocks (16 scan lines each), in float and half.
+    TempDir dir;
+    const Image img = testImage(321, 243);
+    for (bool half : {false, true}) {
+        std::string bytes[2];
+        for (int t = 0; t < 2; ++t) {
+            ExrWriteOptions o;
+            o.half = half;
+            o.metadata = {{"vdbp/seed", "1"}};
+            o.threads = t == 0 ? 0 : 4;
+            const std::string path = dir.file("t" + std::to_string(t) + ".exr");
+            writeExr(path, img, o);
+            std::ifstream f(path, std::ios::binary);
+            bytes[t].assign(std::istreambuf_iterator<char>(f), std::istreambuf_iterator<char>());
+        }
+        ASSERT_GT(bytes[0].size(), 1000u);
+        EXPECT_TRUE(bytes[0] == bytes[1]) << (half ? "half" : "float");
+        if (!half) {
+            EXPECT_EQ(readChannels(dir.file("t1.exr")).at("R")[5], sourceValue(img, "R", 5));
+        }
+    }
 }
 
 TEST(ExrWriter, OverwritesAnExistingFile) {
