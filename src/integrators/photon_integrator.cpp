@@ -418,47 +418,48 @@ void PhotonIntegrator::marchStep(March &m, double a, double len, int depth) cons
     }
     m.prevSigma = sigmaT.maxComponent();
     m.prevE = e;
-    // The step's single-scattering albedo ω, from both samples.
-    const RGB sumT = mp.sigmaT() + mq.sigmaT(), sumS = mp.sigmaS + mq.sigmaS;
-    RGB albedo;
-    for (int c = 0; c < 3; ++c) albedo[c] = sumT[c] > 0 ? std::min(1.0, sumS[c] / sumT[c]) : 0.0;
-
     // Photon gathers sample the ray on their own, coarser strata (the estimate is smooth at the
     // scale of its radius).
     if (scene_.photons && scene_.photons->size()) gatherInStep(m, a, len, m.T, sigmaT);
     if (sigmaT.isBlack() && emission.isBlack()) return;
 
-    // Direct light: shadow_rays shadow rays per light, Russian-rouletted where little can be seen.
-    // The source is taken per unit of extinction (ω·L_direct) times the step's σ_t, so what the
-    // step scatters matches what its transmittance removes. Its point is one of the two samples,
-    // chosen in proportion to σ_s there: with the pair's mean σ_s as the weight that is exact
-    // wherever σ_s is linear across the step (a uniform point over-weighted the thin outer part
-    // of a face's density ramp, where more of the sky is seen: the furnace cube at optical depth
-    // 10 read its direct light 0.3% high). A sample in a part of the step with no scattering
-    // medium (past a density edge) is never chosen.
-    RGB direct(0.0);
-    if (!albedo.isBlack()) {
+    // The sources (direct light, emission) integrate over the step as two halves, the earlier
+    // sample's coefficients on the first and the later's on the second, each attenuated by what
+    // lies before it: exact for a constant source in each half. (One constant over the whole
+    // step, with the pair's mean σ_t, weighed the far half as much as the near one; where the
+    // density rises or falls across a thick step that read the sun-lit Blender smoke dark:
+    // 0.9915 of the path tracer's at the default step, 0.943 at 2 voxels and 0.876 at 4 without
+    // halving.) The transmittance below still takes the pair's mean.
+    const bool pFirst = u <= 0.5;
+    const MediumPoint &m1 = pFirst ? mp : mq, &m2 = pFirst ? mq : mp;
+    const double t1 = pFirst ? t : a + (1.0 - u) * len, t2 = pFirst ? a + (1.0 - u) * len : t;
+    const double half = 0.5 * len;
+    const RGB st1 = m1.sigmaT(), st2 = m2.sigmaT();
+    RGB w1, w2;
+    for (int c = 0; c < 3; ++c) {
+        w1[c] = m.T[c] * half * oneMinusExpOverX(st1[c] * half);
+        w2[c] = m.T[c] * std::exp(-st1[c] * half) * half * oneMinusExpOverX(st2[c] * half);
+    }
+
+    // Direct light: shadow_rays shadow rays per light, Russian-rouletted where little can be seen,
+    // at one of the two samples, chosen in proportion to what its half scatters (a sample in a
+    // part of the step with no scattering medium, past a density edge, is never chosen).
+    const RGB a1 = w1 * m1.sigmaS, a2 = w2 * m2.sigmaS;
+    const double q1 = a1.average(), q2 = a2.average();
+    if (q1 + q2 > 0) {
         const double p = roulette(m.T, sigmaT, len);
         if (p > 0 && m.rng.uniform() < p) {
-            Vec3 xs = x;
-            PhaseMix phase = mp.phase;
-            const double s1 = mp.sigmaS.average(), s2 = mq.sigmaS.average();
-            if (m.rng.uniform() * (s1 + s2) >= s1) {
-                xs = m.ray.at(a + (1.0 - u) * len);
-                phase = mq.phase;
-            }
+            const bool first = m.rng.uniform() * (q1 + q2) < q1;
+            const Vec3 xs = m.ray.at(first ? t1 : t2);
+            const PhaseMix &phase = first ? m1.phase : m2.phase;
+            RGB direct(0.0);
             const int n = std::max(1, st.shadowRays);
             for (int i = 0; i < n; ++i)
                 direct += directLight(xs, -m.ray.dir, phase, m.rng, m.ts.acc, envByGather_);
-            direct *= albedo * sigmaT / (p * n);
+            m.direct += (first ? a1 : a2) * direct * ((q1 + q2) / ((first ? q1 : q2) * p * n));
         }
     }
-
-    // Exact integral of a constant source over the step, then attenuate.
-    RGB w;
-    for (int c = 0; c < 3; ++c) w[c] = m.T[c] * len * oneMinusExpOverX(sigmaT[c] * len);
-    m.direct += w * direct;
-    m.emission += w * emission;
+    m.emission += w1 * m1.emission + w2 * m2.emission;
     if (m.depth == kInfinity && significant(mp)) m.depth = t;
     m.T *= exp(sigmaT * -len);
     if (m.T.maxComponent() < st.minTransmittance) m.done = true;
