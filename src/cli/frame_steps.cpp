@@ -84,6 +84,7 @@ SceneDesc describeScene(const RenderOptions &o) {
     if (o.threads) r.threads = *o.threads;
     if (o.seed) r.seed = *o.seed;
     if (o.integrator) integratorFromName(*o.integrator, r.integrator);  // validated by RenderOptions
+    r.applyIntegratorDefaults();  // the march's defaults follow the integrator (single: coarser)
     if (o.maxDepth) r.maxBounces = *o.maxDepth;
     for (const std::string &a : o.aovs) r.aovs.push_back(a);
     return d;

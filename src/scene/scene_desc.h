@@ -172,6 +172,23 @@ struct RenderSettings {
     double step = 1.0;           ///< ray-march step, in voxels of the finest volume
     double adaptiveThreshold = 0.05; ///< relative radiance change that halves a step
     int maxSubdivisions = 3;     ///< halvings per step at most
+    /// The march's defaults (render.step, render.max_subdivisions): 1 voxel and 3 halvings, and
+    /// for `--integrator single`, the quick preview, 2 voxels and 1 halving (docs/performance.md,
+    /// "Session 16: single against vdb_render": 1.35× vdb_render's time on the dense Blender
+    /// smoke where the finer march takes 1.6×, its sun-and-sky image 0.995 of the path tracer's at
+    /// one bounce, the sun alone 0.985; the cloud 0.999).
+    static constexpr double kDefaultStep = 1.0, kSingleDefaultStep = 2.0;
+    static constexpr int kDefaultSubdivisions = 3, kSingleDefaultSubdivisions = 1;
+    /// Whether the scene (or --set) gave render.step / render.max_subdivisions; if not, the
+    /// integrator's defaults apply (applyIntegratorDefaults).
+    bool stepGiven = false, subdivisionsGiven = false;
+    /// Sets step and maxSubdivisions to the integrator's defaults where the scene gave none:
+    /// after the integrator is known (the scene file, then --integrator).
+    void applyIntegratorDefaults() {
+        const bool single = integrator == Integrator::Single;
+        if (!stepGiven) step = single ? kSingleDefaultStep : kDefaultStep;
+        if (!subdivisionsGiven) maxSubdivisions = single ? kSingleDefaultSubdivisions : kDefaultSubdivisions;
+    }
     double minTransmittance = 1e-4; ///< stop marching below this
     int maxBounces = 100000;     ///< path/photon scattering events at most (RR ends paths first)
     /// Pass 1: each volume photon stored with this probability in (0, 1], its power divided by

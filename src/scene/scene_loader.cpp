@@ -446,9 +446,12 @@ RenderSettings parseRender(ParamDict d) {
         throw d.error("radiance_cache_spacing", "must be 0 (auto) or at least 0.05 gather radii");
     r.spp = d.getInt("spp", r.spp, R::atLeast(1));
     r.seed = uint64_t(d.getInt64("seed", (long long)r.seed, R::atLeast(0)));
+    r.stepGiven = d.has("step");
+    r.subdivisionsGiven = d.has("max_subdivisions");
     r.step = d.getDouble("step", r.step, R::above(0));
     r.adaptiveThreshold = d.getDouble("adaptive_threshold", r.adaptiveThreshold, R::atLeast(0));
     r.maxSubdivisions = d.getInt("max_subdivisions", r.maxSubdivisions, R::closed(0, 16));
+    r.applyIntegratorDefaults();
     r.minTransmittance = d.getDouble("min_transmittance", r.minTransmittance, R::closedOpen(0, 1));
     r.maxBounces = d.getInt("max_bounces", r.maxBounces, R::atLeast(0));
     r.photonStoreProbability =

@@ -87,6 +87,35 @@ TEST(SceneLoader, EmptySceneGivesDefaults) {
     EXPECT_TRUE(s.render.aovs.empty());
 }
 
+TEST(SceneLoader, TheSingleIntegratorMarchesCoarserByDefault) {
+    // The preview's defaults: 2-voxel steps, one halving; the others keep 1 voxel, 3 halvings.
+    const SceneDesc single = parse(R"({"render": {"integrator": "single"}})");
+    EXPECT_DOUBLE_EQ(single.render.step, RenderSettings::kSingleDefaultStep);
+    EXPECT_EQ(single.render.maxSubdivisions, RenderSettings::kSingleDefaultSubdivisions);
+    const SceneDesc photon = parse(R"({"render": {"integrator": "photon"}})");
+    EXPECT_DOUBLE_EQ(photon.render.step, 1.0);
+    EXPECT_EQ(photon.render.maxSubdivisions, 3);
+    // What the scene gives stays, whatever the integrator.
+    const SceneDesc given = parse(R"({"render": {"integrator": "single", "step": 0.5, "max_subdivisions": 2}})");
+    EXPECT_DOUBLE_EQ(given.render.step, 0.5);
+    EXPECT_EQ(given.render.maxSubdivisions, 2);
+    // --integrator after the scene (describeScene): the defaults follow the integrator both ways.
+    RenderSettings r = photon.render;
+    r.integrator = RenderSettings::Integrator::Single;
+    r.applyIntegratorDefaults();
+    EXPECT_DOUBLE_EQ(r.step, 2.0);
+    EXPECT_EQ(r.maxSubdivisions, 1);
+    r.integrator = RenderSettings::Integrator::Path;
+    r.applyIntegratorDefaults();
+    EXPECT_DOUBLE_EQ(r.step, 1.0);
+    EXPECT_EQ(r.maxSubdivisions, 3);
+    RenderSettings kept = given.render;
+    kept.integrator = RenderSettings::Integrator::Photon;
+    kept.applyIntegratorDefaults();
+    EXPECT_DOUBLE_EQ(kept.step, 0.5);
+    EXPECT_EQ(kept.maxSubdivisions, 2);
+}
+
 TEST(SceneLoader, VolumeDefaultsAndKeyPath) {
     const SceneDesc s = parse(R"({"volumes": [{"file": "a.vdb"}, {"file": "b.vdb"}]})");
     ASSERT_EQ(s.volumes.size(), 2u);
