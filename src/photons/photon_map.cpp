@@ -184,8 +184,6 @@ size_t PhotonMap::memoryBytes() const {
     return bytes;
 }
 
-
-
 RGB PhotonMap::estimate(const Vec3 &x, const Vec3 &dOut, const PhaseMix &phase, int k,
                         double maxRadius, Scratch &scratch, double *radius, int phaseOrder) const {
     if (radius) *radius = 0;
