@@ -419,9 +419,9 @@ def summarise_pixels(rows, loaded):
         tot = [best(g, "wall_s") for _, g in by]
         p2c = [best(g, "pass2_cpu_s") for _, g in by]
         totc = [best(g, "cpu_s") for _, g in by]
-        per, dev, a, b, res = linearity(px, p2)
+        per, dev, a, b, res2 = linearity(px, p2)
         _, _, at, bt, rest = linearity(px, tot)
-        perc, devc, _, _, _ = linearity(px, p2c)
+        perc, devc, _, _, res2c = linearity(px, p2c)
         _, _, atc, btc, restc = linearity(px, totc)
         lines.append("  %s, %d spp:" % (integ, by[0][1][0]["spp"]))
         for ((p,), g), t2, t, c, d, cc, dc, tc in zip(by, p2, tot, per, dev, perc, devc, totc):
@@ -434,8 +434,6 @@ def summarise_pixels(rows, loaded):
         lines.append("    (%% against the largest image's per-pixel cost; fit = residual from "
                      "a + b*pixels: wall %.3f s + %.2f us/px, cpu %.3f s + %.2f us/px)" %
                      (at, 1e6 * bt, atc, 1e6 * btc))
-        _, _, _, _, res2 = linearity(px, p2)
-        _, _, _, _, res2c = linearity(px, p2c)
         verdicts.append((integ, max(map(abs, dev)), res2, rest, max(map(abs, devc)), res2c, restc))
     # The target ("time within 10% of linear in pixel count") is judged on straight lines
     # a + b*pixels: pass 2 and the process each within 10% of their own line. Pass 2's intercept
