@@ -73,6 +73,12 @@ if(VDB_PHOTON_BUILD_TESTS)
                      --build ${CMAKE_BINARY_DIR} --out ${CMAKE_BINARY_DIR}/bench-ci
              WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
     set_tests_properties(bench_error_smoke PROPERTIES TIMEOUT 120 LABELS bench)
+    # The peers' translation rules (tools/test_bench_peers.py: which scenes Cycles and Mitsuba
+    # may build, the spot light's cosines); needs no peer installed.
+    add_test(NAME bench_peers_rules
+             COMMAND ${VDBP_DEBIAN_PYTHON3} ${PROJECT_SOURCE_DIR}/tools/test_bench_peers.py
+             WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+    set_tests_properties(bench_peers_rules PROPERTIES TIMEOUT 60 LABELS bench)
     # The scaling benchmark in its tiny configuration (tools/bench_scaling.py --config ci: the
     # cloud at 32x24 and smaller, 10k-20k photons, threads 1 and 2; ~2 s): it checks that the
     # CSV is well-formed, every time, memory and count finite, and the 1- and 2-thread images bit

@@ -5,7 +5,10 @@ the output pattern. The scene is built from scratch: the VDB as a volume object 
 moved by -0.5 voxel to match OpenVDB's voxel-centre convention, see build()),
 a material sigma_s * density -> Volume Scatter (white, anisotropy g) plus sigma_a * density ->
 Volume Absorption (black, so its coefficient is its density), a sun (strength = irradiance W/m²,
-angle 0, pointing along our direction of travel) and the world background (environment
+angle 0, pointing along our direction of travel), point lights (radius 0, power 4π × intensity:
+Cycles gives a point light of P watts the intensity P / 4π W/sr), spot lights as such point lights
+whose emission is our smoothstep falloff built from light-shader nodes (see spot_nodes(); Cycles'
+own spot multiplies by cos θ and blends differently), the world background (environment
 radiance), the camera with a vertical field of view. Cycles CPU, no denoising, no adaptive
 sampling, no clamping, 1024 volume bounces, a 0.01-pixel filter (close to our box), Standard view
 (the EXR is scene linear either way). Prints BENCH_TIMES and BENCH_CPU {"spp": seconds}: wall and process CPU time of each render call.
@@ -18,6 +21,67 @@ import time
 
 import bpy
 import mathutils
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from bench_peers import rgb3, spot_cosines, unit  # noqa: E402
+
+
+def point_light(sc, name, l):
+    """A Cycles point light of radius 0 with our intensity (W/sr) at our position."""
+    I = rgb3(l.get("intensity", 1.0))
+    peak = max(I) or 1.0
+    lamp = bpy.data.lights.new(name, "POINT")
+    lamp.energy = 4.0 * math.pi * peak
+    lamp.color = (I[0] / peak, I[1] / peak, I[2] / peak)
+    lamp.shadow_soft_size = 0.0
+    obj = bpy.data.objects.new(name, lamp)
+    obj.location = l.get("position", [0, 0, 0])
+    sc.collection.objects.link(obj)
+    return lamp
+
+
+def spot_nodes(lamp, l):
+    """Our spot's angular factor on a point light: smoothstep((c - cos_end) / (cos_start -
+    cos_end)) of c = the cosine between the emitted direction and the axis (src/lights/
+    spot_light.cpp). In a light shader, Geometry > Incoming is the direction from the light to
+    the point being lit (world space)."""
+    cos_end, cos_start = spot_cosines(l)
+    axis = unit(l.get("direction", [0, -1, 0]))
+    lamp.use_nodes = True
+    nt = lamp.node_tree
+    for n in list(nt.nodes):
+        nt.nodes.remove(n)
+
+    def math_node(op, a, b, clamp=False):
+        m = nt.nodes.new("ShaderNodeMath")
+        m.operation = op
+        m.use_clamp = clamp
+        for k, x in enumerate((a, b)):
+            if isinstance(x, float):
+                m.inputs[k].default_value = x
+            else:
+                nt.links.new(x, m.inputs[k])
+        return m.outputs[0]
+
+    geo = nt.nodes.new("ShaderNodeNewGeometry")
+    dot = nt.nodes.new("ShaderNodeVectorMath")
+    dot.operation = "DOT_PRODUCT"
+    nt.links.new(geo.outputs["Incoming"], dot.inputs[0])
+    dot.inputs[1].default_value = axis
+    c = dot.outputs["Value"]
+    if cos_start > cos_end:
+        t = math_node("MULTIPLY", math_node("SUBTRACT", c, cos_end), 1.0 / (cos_start - cos_end),
+                      clamp=True)
+        # t² (3 − 2t)
+        f = math_node("MULTIPLY", math_node("MULTIPLY", t, t),
+                      math_node("SUBTRACT", 3.0, math_node("MULTIPLY", t, 2.0)))
+    else:  # a hard edge
+        f = math_node("GREATER_THAN", c, cos_end)
+    em = nt.nodes.new("ShaderNodeEmission")
+    em.inputs["Color"].default_value = (1, 1, 1, 1)
+    nt.links.new(f, em.inputs["Strength"])
+    out = nt.nodes.new("ShaderNodeOutputLight")
+    nt.links.new(em.outputs[0], out.inputs["Surface"])
 
 
 def build(job):
@@ -59,7 +123,8 @@ def build(job):
     cam.sensor_fit = "VERTICAL"
     cam.angle_y = math.radians(c.get("fov", 40))
     cam.clip_start, cam.clip_end = 1e-3, 1e6
-    pos, look = mathutils.Vector(c["position"]), mathutils.Vector(c["look_at"])
+    pos = mathutils.Vector(c.get("position", [0, 0, 5]))
+    look = mathutils.Vector(c.get("look_at", [0, 0, 0]))
     fwd = (look - pos).normalized()
     right = fwd.cross(mathutils.Vector(c.get("up", [0, 1, 0]))).normalized()
     up = right.cross(fwd)
@@ -132,16 +197,18 @@ def build(job):
     bg.inputs["Color"].default_value = (0, 0, 0, 1)
     bg.inputs["Strength"].default_value = 1.0
     sc.world = world
-    for l in s.get("lights", []):
-        if l["type"] == "environment":
-            rad = l.get("radiance", 1.0)
-            rad = [rad] * 3 if not isinstance(rad, list) else rad
+    for i, l in enumerate(s.get("lights", [])):
+        if l["type"] == "point":
+            point_light(sc, "point%d" % i, l)
+        elif l["type"] == "spot":
+            spot_nodes(point_light(sc, "spot%d" % i, l), l)
+        elif l["type"] == "environment":
+            rad = rgb3(l.get("radiance", 1.0))
             bg.inputs["Color"].default_value = (rad[0], rad[1], rad[2], 1)
             if not l.get("visible", True):
                 raise SystemExit("bench_cycles: an invisible environment is not translated")
         elif l["type"] == "directional":
-            irr = l.get("irradiance", 1.0)
-            irr = [irr] * 3 if not isinstance(irr, list) else irr
+            irr = rgb3(l.get("irradiance", 1.0))
             peak = max(irr) or 1.0
             sun = bpy.data.lights.new("sun", "SUN")
             sun.energy = peak

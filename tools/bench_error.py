@@ -76,6 +76,33 @@ def smoke_scene_json(vdb):
     }
 
 
+def lamps_scene_json():
+    """The cloud sample lit by local lights instead of the sun: a warm point light under its
+    front-left base and a cool spot from the upper right whose 8-degree smooth edge crosses the
+    cloud, plus a dim sky. Checks the peers' point and spot translation against our reference."""
+    return {
+        "camera": {"position": [0.4, 0.35, 3.5], "look_at": [0.0, 0.12, 0.0], "up": [0, 1, 0],
+                   "fov": 40, "resolution": [96, 72]},
+        "volumes": [{"file": os.path.join(ROOT, "vdb_samples", "cloud.vdb"),
+                     "density_grid": "density", "density_scale": 1.0,
+                     "sigma_a": 0.1, "sigma_s": 9.0, "phase_g": 0.3}],
+        "lights": [
+            {"type": "point", "position": [-0.7, -0.8, 0.6], "intensity": [1.6, 1.0, 0.5]},
+            {"type": "spot", "position": [1.2, 1.6, 1.2], "direction": [-1.0, -1.4, -1.2],
+             "intensity": [8.0, 10.0, 14.0], "cone_angle": 25, "falloff_angle": 8},
+            {"type": "environment", "radiance": [0.03, 0.04, 0.06], "visible": True}],
+        "render": {"integrator": "photon", "photons": 500000, "spp": 8, "seed": 0},
+    }
+
+
+def write_scene(out_dir, name, scene):
+    path = os.path.join(out_dir, "scenes", name + ".json")
+    os.makedirs(os.path.dirname(path), exist_ok=True)
+    with open(path, "w") as f:
+        json.dump(scene, f, indent=1)
+    return path
+
+
 def scene_list(config, out_dir):
     """[(name, scene path, resolution, reference spp, peers allowed, note)]."""
     if config == "ci":
@@ -86,13 +113,12 @@ def scene_list(config, out_dir):
          "sample cloud, albedo 0.989, g 0.3, sun + sky"),
         ("fireball", os.path.join(ROOT, "vdb_samples", "fireball.json"), (96, 72), 16384, False,
          "sample fireball, albedo 0.56, blackbody emission"),
+        ("cloud_lamps", write_scene(out_dir, "cloud_lamps", lamps_scene_json()), (96, 72), 4096,
+         True, "sample cloud, albedo 0.989, g 0.3, point + spot lights + dim sky"),
     ]
     vdb = os.path.join(SHARED_VDB, "blender_fire_a", "fluid_data_0050.vdb")
     if os.path.exists(vdb):
-        path = os.path.join(out_dir, "scenes", "smoke_a50.json")
-        os.makedirs(os.path.dirname(path), exist_ok=True)
-        with open(path, "w") as f:
-            json.dump(smoke_scene_json(vdb), f, indent=1)
+        path = write_scene(out_dir, "smoke_a50", smoke_scene_json(vdb))
         scenes.append(("smoke_a50", path, (96, 72), 4096, True,
                        "Blender Mantaflow smoke frame 50, albedo 0.95, g 0.3, sun + sky"))
     return scenes

@@ -7,10 +7,13 @@ one warm-up render at 1 spp comes first). A render that takes over 30 CPU second
 Peers run under `nice -n 10`. Installed by tools/bench_setup.sh; never needed by the tests.
 
 What is translated: the camera (position, look_at, up, vertical fov, resolution), one volume
-without emission or transform (density grid and scale, scalar sigma_a, sigma_s, HG g), directional
-and environment lights. Anything else makes the peer skip the scene with the reason printed.
+without emission or transform (density grid and scale, scalar sigma_a, sigma_s, HG g), directional,
+point, spot and environment lights. Anything else makes the peer skip the scene with the reason
+printed. The light helpers below are shared by both peers' scripts (Blender's Python and Mitsuba's
+venv import this module: it needs nothing beyond the standard library).
 """
 import json
+import math
 import os
 import shutil
 import subprocess
@@ -25,6 +28,8 @@ def translatable(scene_path):
     """'' when the peers can build this scene, else why not."""
     with open(scene_path) as f:
         s = json.load(f)
+    if s.get("surfaces"):
+        return "surfaces are not translated"
     vols = s.get("volumes", [])
     if len(vols) != 1:
         return "%d volumes (the peers' scripts build one)" % len(vols)
@@ -36,9 +41,29 @@ def translatable(scene_path):
         if isinstance(v.get(key, 1.0), list):
             return "volumes[0].%s is RGB (the peers' scripts take a scalar)" % key
     for i, l in enumerate(s.get("lights", [])):
-        if l["type"] not in ("directional", "environment"):
+        if l["type"] not in ("directional", "point", "spot", "environment"):
             return "lights[%d] is a %s light (not translated)" % (i, l["type"])
+        if l["type"] == "environment" and not l.get("visible", True):
+            return "lights[%d] is an invisible environment (not translated)" % i
     return ""
+
+
+def rgb3(v):
+    """A scene colour (number or [r, g, b]) as a list of three floats."""
+    return [float(c) for c in v] if isinstance(v, list) else [float(v)] * 3
+
+
+def unit(v):
+    n = math.sqrt(sum(c * c for c in v))
+    return [c / n for c in v]
+
+
+def spot_cosines(l):
+    """(cos of the cone's edge, cos where its smooth edge starts) of a spot light, with the
+    loader's defaults (cone 30 degrees, falloff 5 shrunk to fit), as src/lights/spot_light.cpp."""
+    cone = float(l.get("cone_angle", 30.0))
+    fall = float(l.get("falloff_angle", min(5.0, cone)))
+    return math.cos(math.radians(cone)), math.cos(math.radians(max(0.0, cone - fall)))
 
 
 class Peer:

@@ -113,9 +113,10 @@ CONFIGS = {
 
 
 def scenes_for(config, out):
-    """[(name, scene path)]: the samples, and the Blender smoke when ../shared/vdb has it."""
+    """[(name, scene path)]: the cloud and fireball samples, and the Blender smoke when
+    ../shared/vdb has it (not bench_error.py's cloud_lamps: a lighting variant of the cloud)."""
     listed = be.scene_list("full", out)  # writes out/scenes/smoke_a50.json when the cache exists
-    scenes = [(s[0], s[1]) for s in listed]
+    scenes = [(s[0], s[1]) for s in listed if s[0] != "cloud_lamps"]
     return scenes[:1] if config == "ci" else scenes
 
 
