@@ -12,16 +12,6 @@
 namespace vdbp {
 
 Integrator::Integrator(const SceneView &scene) : scene_(scene) {
-    // A light's power, 0 unless finite and positive (then a light is picked uniformly).
-    auto power = [](const Light &l) {
-        const double p = l.power().average();
-        return std::isfinite(p) && p > 0 ? p : 0.0;
-    };
-    double total = 0;
-    for (const auto &l : scene_.lights) total += power(*l);
-    const double n = double(scene_.lights.size());
-    for (const auto &l : scene_.lights)
-        lightPick_.push_back(std::isfinite(total) && total > 0 ? 0.8 * power(*l) / total + 0.2 / n : 1.0 / n);
     shadowCaches_.resize(scene_.lights.size());
     const RenderSettings &st = scene_.settings;
     if (st.shadowCacheInEffect() && !scene_.media.empty()) {
@@ -73,26 +63,46 @@ std::string Integrator::shadowCacheLine() const {
     return os.str();
 }
 
+namespace {
+
+/// Light::fluenceAt, 0 unless finite and positive.
+double pickWeight(const Light &l, const Vec3 &p) {
+    const double w = l.fluenceAt(p);
+    return std::isfinite(w) && w > 0 ? w : 0.0;
+}
+
+}  // namespace
+
 RGB Integrator::directLightOne(const Vec3 &p, const Vec3 &dOut, const PhaseMix &phase, Rng &rng,
                                Media::Accessor &acc, bool skipEnvironment) const {
-    // The probabilities of the lights that take part, renormalised.
-    double total = 0;
-    size_t last = 0;  // the last light that takes part: rounding may leave u past the others
-    for (size_t i = 0; i < scene_.lights.size(); ++i)
-        if (!(skipEnvironment && scene_.lights[i]->isEnvironment())) {
-            total += lightPick_[i];
-            last = i;
-        }
-    if (!(total > 0)) return RGB(0.0);
-    double u = rng.uniform() * total;
+    // The lights that take part and can reach p, their summed weight and the last of them (the
+    // rounding fallback). A light is picked with probability 0.8·w/W + 0.2/n: in proportion to
+    // the light it brings p unshadowed, and each of the n at least 20%/n of the time, since
+    // what lies between is not known. (The weights are computed again in the second loop: a
+    // few flops a light, and no allocation on this path.)
+    double W = 0;
+    size_t n = 0, last = 0;
     for (size_t i = 0; i < scene_.lights.size(); ++i) {
+        if (skipEnvironment && scene_.lights[i]->isEnvironment()) continue;
+        const double w = pickWeight(*scene_.lights[i], p);
+        if (!(w > 0)) continue;
+        W += w;
+        ++n;
+        last = i;
+    }
+    if (n == 0 || !std::isfinite(W)) return RGB(0.0);
+    const double uniformPart = 0.2 / double(n);
+    double u = rng.uniform();
+    for (size_t i = 0; i <= last; ++i) {
         const Light &light = *scene_.lights[i];
         if (skipEnvironment && light.isEnvironment()) continue;
-        if (u >= lightPick_[i] && i != last) {
-            u -= lightPick_[i];
+        const double w = pickWeight(light, p);
+        if (!(w > 0)) continue;
+        const double pick = 0.8 * w / W + uniformPart;
+        if (u >= pick && i != last) {
+            u -= pick;
             continue;
         }
-        const double pick = lightPick_[i] / total;
         LiSample s;
         if (!light.sampleLi(p, dOut, phase, rng, s) || !(s.pdf > 0)) return RGB(0.0);
         const double f = s.phaseSampled ? 1.0 : phase.eval(-s.wi, dOut) / s.pdf;

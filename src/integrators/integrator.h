@@ -62,8 +62,10 @@ protected:
     RGB directLight(const Vec3 &p, const Vec3 &dOut, const PhaseMix &phase, Rng &rng,
                     Media::Accessor &acc, bool skipEnvironment = false,
                     double phaseSampledWeight = 1.0) const;
-    /// directLight from one light chosen at random (by power, every light at least 20%/n of
-    /// the time), divided by its probability: one shadow ray instead of one per light.
+    /// directLight from one light chosen at random, divided by its probability: one shadow ray
+    /// instead of one per light. The pick follows the light each brings p unshadowed
+    /// (Light::fluenceAt; every light that can reach p at least 20%/n of the time), so a lamp
+    /// near p is sampled more than a brighter one far away, and a spot whose cone misses p never.
     RGB directLightOne(const Vec3 &p, const Vec3 &dOut, const PhaseMix &phase, Rng &rng,
                        Media::Accessor &acc, bool skipEnvironment = false) const;
     /// Where a camera ray ends: the nearest visible light surface before tMax (its radiance in
@@ -91,7 +93,6 @@ protected:
     std::string shadowCacheLine() const;
 
     SceneView scene_;  ///< by value: it only holds references, and callers may pass a temporary
-    std::vector<double> lightPick_;  ///< directLightOne's probability of each light
     /// Per light: its shadow cache (render.shadow_cache, directional lights, not the path
     /// tracer), or null.
     std::vector<std::unique_ptr<const ShadowCache>> shadowCaches_;

@@ -308,9 +308,10 @@ RGB PhotonIntegrator::finalGather(March &m, const Vec3 &x, const PhaseMix &phase
         // light, both as ∫p·L towards the previous vertex (the photon estimate is σ_s·∫p·L:
         // divided by σ_s(x')). With final_gather_direct "photons" the map holds the first
         // scatterings too and gives all of it. (One shadow ray: more did not lower the noise of
-        // an albedo-1 cube at depth 4, g = 0.9. And to one light, picked by power: sun + sky,
-        // 320×240, 4 spp, relMSE × CPU time 9.88e-3 → 9.04e-3 on the Blender smoke at 1M
-        // photons, 4.91e-3 → 4.48e-3 on the cloud at 500k, against a shadow ray to each.)
+        // an albedo-1 cube at depth 4, g = 0.9. And to one light, picked by the light it brings
+        // x' (directLightOne): sun + sky, 320×240, 4 spp, relMSE × CPU time 9.88e-3 → 9.04e-3 on
+        // the Blender smoke at 1M photons, 4.91e-3 → 4.48e-3 on the cloud at 500k, against a
+        // shadow ray to each; for sun and sky that pick is the same as by power.)
         RGB Ls(0.0);
         if (!scene_.settings.finalGatherDirectByPhotons)
             Ls = directLightOne(rc.position, d, rc.phase, m.rng, m.ts.acc, environmentByPhotons());

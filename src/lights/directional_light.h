@@ -19,6 +19,7 @@ public:
     bool sampleLi(const Vec3 &p, const Vec3 &dOut, const PhaseMix &phase, Rng &rng,
                   LiSample &s) const override;
     RGB power() const override { return E_ * (kPi * radius_ * radius_); }
+    double fluenceAt(const Vec3 &) const override { return E_.average(); }
     PhotonEmission emitPhotonAt(const EmissionSample &s) const override;
     const char *typeName() const override { return "directional"; }
     bool isDistant() const override { return true; }

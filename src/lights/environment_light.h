@@ -21,6 +21,7 @@ public:
     bool sampleLi(const Vec3 &p, const Vec3 &dOut, const PhaseMix &phase, Rng &rng,
                   LiSample &s) const override;
     RGB power() const override { return L_ * (kPi * radius_ * radius_ * 4.0 * kPi); }
+    double fluenceAt(const Vec3 &) const override { return L_.average() * (4.0 * kPi); }
     PhotonEmission emitPhotonAt(const EmissionSample &s) const override;
     RGB escapedRadiance(const Vec3 &) const override { return visible_ ? L_ : RGB(0.0); }
     RGB escapedSpecular(const Vec3 &) const override { return L_; }

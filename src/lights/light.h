@@ -50,6 +50,11 @@ public:
                           LiSample &s) const = 0;
     /// Total emitted power towards the scene bounds, W (RGB).
     virtual RGB power() const = 0;
+    /// The light arriving at p from all directions, unshadowed: its fluence rate there (W/m²,
+    /// the channels' mean), exact for point, spot, directional and environment lights and an
+    /// estimate for quads. Integrator::directLightOne picks a light in proportion to it. 0 only
+    /// where sampleLi can bring p no light at all (outside a spot's cone, behind a quad).
+    virtual double fluenceAt(const Vec3 &p) const = 0;
     /// One photon from the uniforms `s`.
     virtual PhotonEmission emitPhotonAt(const EmissionSample &s) const = 0;
     /// One photon from four draws of `rng`.

@@ -16,6 +16,10 @@ public:
     bool sampleLi(const Vec3 &p, const Vec3 &dOut, const PhaseMix &phase, Rng &rng,
                   LiSample &s) const override;
     RGB power() const override { return I_ * (4.0 * kPi); }
+    double fluenceAt(const Vec3 &p) const override {
+        const double d2 = (pos_ - p).lengthSqr();
+        return d2 > 0 ? I_.average() / d2 : 0.0;
+    }
     PhotonEmission emitPhotonAt(const EmissionSample &s) const override;
     const char *typeName() const override { return "point"; }
 

@@ -1,5 +1,8 @@
 #include "lights/quad_light.h"
 
+#include <algorithm>
+#include <cmath>
+
 namespace vdbp {
 
 QuadLight::QuadLight(const LightDesc &d)
@@ -21,6 +24,19 @@ bool QuadLight::sampleLi(const Vec3 &p, const Vec3 &, const PhaseMix &, Rng &rng
     s.Li = L_;
     s.pdf = d2 / (area_ * cosL);
     return !L_.isBlack();
+}
+
+double QuadLight::fluenceAt(const Vec3 &p) const {
+    // Nothing reaches the back of the quad's plane. In front: L·A·cosθ/d² from its centre (the
+    // solid angle of a small quad), with cosθ at least 0.05 (a point near the plane still sees
+    // part of the quad face on) and the solid angle at most 2π (a point close to it).
+    const double h = (p - corner_).dot(n_);
+    if (!(h > 0) || !(area_ > 0)) return 0.0;
+    const Vec3 d = p - (corner_ + (eu_ + ev_) * 0.5);
+    const double d2 = d.lengthSqr();
+    const double cosL = d2 > 0 ? std::max(0.05, d.dot(n_) / std::sqrt(d2)) : 1.0;
+    const double omega = d2 > 0 ? std::min(2.0 * kPi, area_ * cosL / d2) : 2.0 * kPi;
+    return L_.average() * omega;
 }
 
 PhotonEmission QuadLight::emitPhotonAt(const EmissionSample &s) const {

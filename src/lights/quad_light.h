@@ -19,6 +19,7 @@ public:
     bool sampleLi(const Vec3 &p, const Vec3 &dOut, const PhaseMix &phase, Rng &rng,
                   LiSample &s) const override;
     RGB power() const override { return L_ * (area_ * kPi); }
+    double fluenceAt(const Vec3 &p) const override;
     PhotonEmission emitPhotonAt(const EmissionSample &s) const override;
     bool intersect(const Ray &ray, double tMax, double &t, RGB &L) const override {
         return visible_ && hit(ray, tMax, t, L);

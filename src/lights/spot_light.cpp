@@ -1,5 +1,7 @@
 #include "lights/spot_light.h"
 
+#include <cmath>
+
 namespace vdbp {
 
 SpotLight::SpotLight(const LightDesc &d) : pos_(d.position), axis_(d.direction), I_(d.intensity) {
@@ -18,6 +20,12 @@ double SpotLight::falloff(double c) const {
 RGB SpotLight::power() const {
     // pbrt-v4: the smoothstep's solid-angle integral, 2π(1 − (cosStart + cosEnd)/2).
     return I_ * (2.0 * kPi * (1.0 - 0.5 * (cosStart_ + cosEnd_)));
+}
+
+double SpotLight::fluenceAt(const Vec3 &p) const {
+    const Vec3 d = p - pos_;
+    const double d2 = d.lengthSqr();
+    return d2 > 0 ? I_.average() * falloff(d.dot(axis_) / std::sqrt(d2)) / d2 : 0.0;
 }
 
 bool SpotLight::sampleLi(const Vec3 &p, const Vec3 &, const PhaseMix &, Rng &, LiSample &s) const {

@@ -21,6 +21,7 @@ public:
     bool sampleLi(const Vec3 &p, const Vec3 &dOut, const PhaseMix &phase, Rng &rng,
                   LiSample &s) const override;
     RGB power() const override;
+    double fluenceAt(const Vec3 &p) const override;
     PhotonEmission emitPhotonAt(const EmissionSample &s) const override;
     const char *typeName() const override { return "spot"; }
     /// The angular factor in [0, 1] for a direction with cosine cosTheta to the axis.

@@ -1,7 +1,9 @@
-// Integrator::directLightOne (one shadow ray to a light picked by power, divided by its
-// probability) has the mean of directLight (one shadow ray to every light), with a light of
-// zero power among them and the environment last, and with the environment left out
-// (skipEnvironment, where the rounding fallback must land on the last light that takes part).
+// Integrator::directLightOne (one shadow ray to a light picked by the light it brings the point,
+// Light::fluenceAt, divided by its probability) has the mean of directLight (one shadow ray to
+// every light), with a light of zero power, a spot whose cone misses the point and a quad that
+// faces away among them and the environment last, and with the environment left out
+// (skipEnvironment, where the rounding fallback must land on the last light that takes part);
+// and it never spends a shadow ray on a light that cannot reach the point.
 #include "integrators/path_integrator.h"
 #include "support/test_scenes.h"
 
@@ -50,8 +52,12 @@ TEST(DirectLightOne, HasTheMeanOfAShadowRayToEveryLight) {
     d.camera = camera(Vec3(0, 0, 3), Vec3(0, 0, 0), 25.0, 8, 8);
     d.volumes.push_back(volumeDesc(vdb, RGB(0.5), RGB(4.0), 0.3));
     d.lights.push_back(directionalLight(Vec3(-0.5, -1.0, -0.3), RGB(3.0, 2.8, 2.5)));
-    d.lights.push_back(pointLight(Vec3(0.8, 0.2, 0.5), RGB(0.0)));  // power 0: still picked sometimes
+    d.lights.push_back(pointLight(Vec3(0.8, 0.2, 0.5), RGB(0.0)));  // power 0: never picked
     d.lights.push_back(pointLight(Vec3(-0.9, 0.4, 0.2), RGB(0.4, 0.5, 0.6)));
+    d.lights.push_back(spotLight(Vec3(0.1, 1.2, 0.2), Vec3(0, -1, 0), RGB(0.6, 0.5, 0.4), 30.0, 8.0));  // above p
+    d.lights.push_back(spotLight(Vec3(1.5, 0.05, 0.2), Vec3(1, 0, 0), RGB(5.0), 20.0, 5.0));  // misses p
+    d.lights.push_back(quadLight(Vec3(-0.2, -0.8, -0.1), Vec3(0, 0, 0.6), Vec3(0.6, 0, 0), RGB(0.3)));  // faces p
+    d.lights.push_back(quadLight(Vec3(-0.2, -0.9, -0.1), Vec3(0.6, 0, 0), Vec3(0, 0, 0.6), RGB(3.0)));  // faces away
     d.lights.push_back(environmentLight(RGB(0.2, 0.3, 0.5)));  // last, phase-sampled
     d.render.integrator = RenderSettings::Integrator::Path;
     TestRenderer r(d);
@@ -74,4 +80,43 @@ TEST(DirectLightOne, HasTheMeanOfAShadowRayToEveryLight) {
                   << all.mean.average() << " ± " << all.stdError.average() << ", one light "
                   << one.mean.average() << " ± " << one.stdError.average() << std::endl;
     }
+}
+
+TEST(DirectLightOne, SpendsNoShadowRayOnALightThatCannotReachThePoint) {
+    // A sun, a spot whose cone misses p, a quad facing away and a black point light: every
+    // call's one shadow ray goes to the sun (picked by power, the other three would take
+    // 20%/4 of the calls each and return nothing).
+    TempDir dir;
+    const std::string vdb = dir.file("blob.vdb");
+    writeVdb(vdb, {makeBlobGrid("density", 24, 1.0 / 24, 0.5)});
+    SceneDesc d;
+    d.camera = camera(Vec3(0, 0, 3), Vec3(0, 0, 0), 25.0, 8, 8);
+    d.volumes.push_back(volumeDesc(vdb, RGB(0.5), RGB(4.0), 0.3));
+    d.lights.push_back(spotLight(Vec3(1.5, 0.05, 0.2), Vec3(1, 0, 0), RGB(5.0), 20.0, 5.0));
+    d.lights.push_back(directionalLight(Vec3(-0.5, -1.0, -0.3), RGB(3.0, 2.8, 2.5)));
+    d.lights.push_back(quadLight(Vec3(-0.2, -0.9, -0.1), Vec3(0.6, 0, 0), Vec3(0, 0, 0.6), RGB(3.0)));
+    d.lights.push_back(pointLight(Vec3(0.8, 0.2, 0.5), RGB(0.0)));
+    d.render.integrator = RenderSettings::Integrator::Path;
+    TestRenderer r(d);
+    const SceneView view{r.scene().media(), r.scene().lights(), nullptr, r.settings()};
+    const Probe probe(view);
+    Media::Accessor acc = r.scene().media().accessor();
+    const Vec3 p(0.1, 0.05, 0.2), dOut(0, 0, 1);
+    const PhaseMix phase = r.scene().media().sample(p, acc, false).phase;
+    Rng rng(3, 4);
+    constexpr int kN = 20000;
+    const uint64_t before = acc.counts.shadowRays;
+    RGB sum(0.0);
+    for (int i = 0; i < kN; ++i) sum += probe.directLightOne(p, dOut, phase, rng, acc);
+    EXPECT_EQ(acc.counts.shadowRays - before, uint64_t(kN));
+    EXPECT_GT(sum.average(), 0.0);
+    // Only lights that cannot reach p: nothing, and no shadow ray.
+    SceneDesc none = d;
+    none.lights.erase(none.lights.begin() + 1);
+    TestRenderer rn(none);
+    const SceneView viewN{rn.scene().media(), rn.scene().lights(), nullptr, rn.settings()};
+    const Probe probeN(viewN);
+    Media::Accessor accN = rn.scene().media().accessor();
+    for (int i = 0; i < 100; ++i) EXPECT_TRUE(probeN.directLightOne(p, dOut, phase, rng, accN).isBlack());
+    EXPECT_EQ(accN.counts.shadowRays, 0u);
 }

@@ -350,3 +350,46 @@ TEST(Lights, EnvironmentShadowRaysFollowThePhaseFunction) {
         EXPECT_NEAR(sumCos / kM, g, 4.0 / std::sqrt(double(kM))) << "g = " << g;
     }
 }
+
+TEST(Lights, FluenceAtIsTheLightArrivingFromAllDirections) {
+    // Light::fluenceAt(p) = ∫ L dω at p, unshadowed, the channels' mean: what directLightOne
+    // weighs its pick by. Exact for the delta and distant lights; for the quad an estimate from
+    // its centre, checked here against ∫ L dω by sampleLi far from and near to it.
+    const Vec3 p(0.2, 0.1, -0.1);
+    for (const LightDesc &d : everyLight()) {
+        const auto l = make(d);
+        const double f = l->fluenceAt(p);
+        const std::string type = l->typeName();
+        if (type == "environment") {
+            EXPECT_NEAR(f, 0.3 * 4 * kPi, 1e-12);
+            continue;
+        }
+        // The mean of Li/pdf over sampleLi's solid-angle samples.
+        Rng rng(5, 6);
+        constexpr int kM = 100000;
+        double sum = 0;
+        for (int i = 0; i < kM; ++i) {
+            LiSample s;
+            if (l->sampleLi(p, Vec3(0, 0, 1), PhaseMix(), rng, s) && s.pdf > 0) sum += s.Li.average() / s.pdf;
+        }
+        const double exact = sum / kM;
+        ASSERT_GT(exact, 0.0) << type;
+        if (type == "quad") {
+            EXPECT_NEAR(f / exact, 1.0, 0.1) << "quad, 2.9 from a 1 × 2 quad";
+        } else {
+            EXPECT_NEAR(f, exact, 1e-9 * exact) << type;
+        }
+    }
+    // Zero exactly where sampleLi brings nothing: outside a spot's cone, behind a quad; a quad
+    // seen from close by is at most 2π L.
+    const auto spot = make(spotLight(Vec3(0, 4, 0), Vec3(0, -1, 0), RGB(50.0), 30.0, 10.0));
+    EXPECT_EQ(spot->fluenceAt(Vec3(3, 4, 0)), 0.0) << "beside the spot";
+    EXPECT_EQ(spot->fluenceAt(Vec3(0, 5, 0)), 0.0) << "behind the spot";
+    EXPECT_NEAR(spot->fluenceAt(Vec3(0, 1.5, 0)), 50.0 / 6.25, 1e-12) << "on the axis";
+    const auto quad = make(quadLight(Vec3(-0.5, 3, -0.5), Vec3(1, 0, 0), Vec3(0, 0, 2), RGB(4, 5, 6)));
+    EXPECT_GT(quad->fluenceAt(Vec3(0, 2, 0)), 0.0) << "in front (the quad faces -y)";
+    EXPECT_EQ(quad->fluenceAt(Vec3(0, 3.5, 0)), 0.0) << "behind";
+    EXPECT_EQ(quad->fluenceAt(Vec3(0, 3, 0)), 0.0) << "in its plane";
+    EXPECT_LE(quad->fluenceAt(Vec3(0, 3 - 1e-9, 0.5)), 2 * kPi * 5.0 + 1e-9) << "touching it";
+    EXPECT_EQ(make(pointLight(Vec3(1, 2, 3), RGB(1.0)))->fluenceAt(Vec3(1, 2, 3)), 0.0) << "at the point light";
+}
