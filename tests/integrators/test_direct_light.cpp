@@ -10,6 +10,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <vector>
 
 using namespace vdbp;
 using namespace vdbp::test;
@@ -42,35 +43,51 @@ template <class F> Mean meanOf(int n, F sample) {
     return m;
 }
 
+/// The blob (albedo 0.5) lit by `lights`, with the path tracer's settings, and the probe on it
+/// at the point p below.
+struct BlobScene {
+    explicit BlobScene(const std::vector<LightDesc> &lights) : r(desc(dir, lights)) {}
+    static SceneDesc desc(TempDir &dir, const std::vector<LightDesc> &lights) {
+        const std::string vdb = dir.file("blob.vdb");
+        writeVdb(vdb, {makeBlobGrid("density", 24, 1.0 / 24, 0.5)});
+        SceneDesc d;
+        d.camera = camera(Vec3(0, 0, 3), Vec3(0, 0, 0), 25.0, 8, 8);
+        d.volumes.push_back(volumeDesc(vdb, RGB(0.5), RGB(4.0), 0.3));
+        d.lights = lights;
+        d.render.integrator = RenderSettings::Integrator::Path;
+        return d;
+    }
+    TempDir dir;
+    TestRenderer r;
+    const SceneView view{r.scene().media(), r.scene().lights(), nullptr, r.settings()};
+    const Probe probe{view};
+    Media::Accessor acc = r.scene().media().accessor();
+    const Vec3 p{0.1, 0.05, 0.2}, dOut{0, 0, 1};
+    const PhaseMix phase = r.scene().media().sample(p, acc, false).phase;
+};
+
+// Lights that cannot reach p: a spot pointing away from it, a quad facing away, a black point.
+const LightDesc kSpotMissing = spotLight(Vec3(1.5, 0.05, 0.2), Vec3(1, 0, 0), RGB(5.0), 20.0, 5.0);
+const LightDesc kQuadAway = quadLight(Vec3(-0.2, -0.9, -0.1), Vec3(0.6, 0, 0), Vec3(0, 0, 0.6), RGB(3.0));
+const LightDesc kBlackPoint = pointLight(Vec3(0.8, 0.2, 0.5), RGB(0.0));
+const LightDesc kSun = directionalLight(Vec3(-0.5, -1.0, -0.3), RGB(3.0, 2.8, 2.5));
+
 }  // namespace
 
 TEST(DirectLightOne, HasTheMeanOfAShadowRayToEveryLight) {
-    TempDir dir;
-    const std::string vdb = dir.file("blob.vdb");
-    writeVdb(vdb, {makeBlobGrid("density", 24, 1.0 / 24, 0.5)});
-    SceneDesc d;
-    d.camera = camera(Vec3(0, 0, 3), Vec3(0, 0, 0), 25.0, 8, 8);
-    d.volumes.push_back(volumeDesc(vdb, RGB(0.5), RGB(4.0), 0.3));
-    d.lights.push_back(directionalLight(Vec3(-0.5, -1.0, -0.3), RGB(3.0, 2.8, 2.5)));
-    d.lights.push_back(pointLight(Vec3(0.8, 0.2, 0.5), RGB(0.0)));  // power 0: never picked
-    d.lights.push_back(pointLight(Vec3(-0.9, 0.4, 0.2), RGB(0.4, 0.5, 0.6)));
-    d.lights.push_back(spotLight(Vec3(0.1, 1.2, 0.2), Vec3(0, -1, 0), RGB(0.6, 0.5, 0.4), 30.0, 8.0));  // above p
-    d.lights.push_back(spotLight(Vec3(1.5, 0.05, 0.2), Vec3(1, 0, 0), RGB(5.0), 20.0, 5.0));  // misses p
-    d.lights.push_back(quadLight(Vec3(-0.2, -0.8, -0.1), Vec3(0, 0, 0.6), Vec3(0.6, 0, 0), RGB(0.3)));  // faces p
-    d.lights.push_back(quadLight(Vec3(-0.2, -0.9, -0.1), Vec3(0.6, 0, 0), Vec3(0, 0, 0.6), RGB(3.0)));  // faces away
-    d.lights.push_back(environmentLight(RGB(0.2, 0.3, 0.5)));  // last, phase-sampled
-    d.render.integrator = RenderSettings::Integrator::Path;
-    TestRenderer r(d);
-    const SceneView view{r.scene().media(), r.scene().lights(), nullptr, r.settings()};
-    const Probe probe(view);
-    Media::Accessor acc = r.scene().media().accessor();
-    const Vec3 p(0.1, 0.05, 0.2), dOut(0, 0, 1);
-    const PhaseMix phase = r.scene().media().sample(p, acc, false).phase;
+    BlobScene b({kSun, kBlackPoint, pointLight(Vec3(-0.9, 0.4, 0.2), RGB(0.4, 0.5, 0.6)),
+                 spotLight(Vec3(0.1, 1.2, 0.2), Vec3(0, -1, 0), RGB(0.6, 0.5, 0.4), 30.0, 8.0),  // above p
+                 kSpotMissing,
+                 quadLight(Vec3(-0.2, -0.8, -0.1), Vec3(0, 0, 0.6), Vec3(0.6, 0, 0), RGB(0.3)),  // faces p
+                 kQuadAway,
+                 environmentLight(RGB(0.2, 0.3, 0.5))});  // last, phase-sampled
     constexpr int kN = 200000;
     for (bool skipEnvironment : {false, true}) {
         Rng ra(11, 1), rb(11, 2);
-        const Mean all = meanOf(kN, [&](int) { return probe.directLight(p, dOut, phase, ra, acc, skipEnvironment); });
-        const Mean one = meanOf(kN, [&](int) { return probe.directLightOne(p, dOut, phase, rb, acc, skipEnvironment); });
+        const Mean all =
+            meanOf(kN, [&](int) { return b.probe.directLight(b.p, b.dOut, b.phase, ra, b.acc, skipEnvironment); });
+        const Mean one =
+            meanOf(kN, [&](int) { return b.probe.directLightOne(b.p, b.dOut, b.phase, rb, b.acc, skipEnvironment); });
         for (int c = 0; c < 3; ++c) {
             ASSERT_GT(all.mean[c], 0.0);
             EXPECT_NEAR(one.mean[c], all.mean[c], 4.0 * std::hypot(one.stdError[c], all.stdError[c]))
@@ -83,40 +100,18 @@ TEST(DirectLightOne, HasTheMeanOfAShadowRayToEveryLight) {
 }
 
 TEST(DirectLightOne, SpendsNoShadowRayOnALightThatCannotReachThePoint) {
-    // A sun, a spot whose cone misses p, a quad facing away and a black point light: every
-    // call's one shadow ray goes to the sun (picked by power, the other three would take
-    // 20%/4 of the calls each and return nothing).
-    TempDir dir;
-    const std::string vdb = dir.file("blob.vdb");
-    writeVdb(vdb, {makeBlobGrid("density", 24, 1.0 / 24, 0.5)});
-    SceneDesc d;
-    d.camera = camera(Vec3(0, 0, 3), Vec3(0, 0, 0), 25.0, 8, 8);
-    d.volumes.push_back(volumeDesc(vdb, RGB(0.5), RGB(4.0), 0.3));
-    d.lights.push_back(spotLight(Vec3(1.5, 0.05, 0.2), Vec3(1, 0, 0), RGB(5.0), 20.0, 5.0));
-    d.lights.push_back(directionalLight(Vec3(-0.5, -1.0, -0.3), RGB(3.0, 2.8, 2.5)));
-    d.lights.push_back(quadLight(Vec3(-0.2, -0.9, -0.1), Vec3(0.6, 0, 0), Vec3(0, 0, 0.6), RGB(3.0)));
-    d.lights.push_back(pointLight(Vec3(0.8, 0.2, 0.5), RGB(0.0)));
-    d.render.integrator = RenderSettings::Integrator::Path;
-    TestRenderer r(d);
-    const SceneView view{r.scene().media(), r.scene().lights(), nullptr, r.settings()};
-    const Probe probe(view);
-    Media::Accessor acc = r.scene().media().accessor();
-    const Vec3 p(0.1, 0.05, 0.2), dOut(0, 0, 1);
-    const PhaseMix phase = r.scene().media().sample(p, acc, false).phase;
+    // With the sun among them, every call's one shadow ray goes to the sun (picked by power,
+    // the other three would take 20%/4 of the calls each and more, and return nothing).
+    BlobScene b({kSpotMissing, kSun, kQuadAway, kBlackPoint});
     Rng rng(3, 4);
     constexpr int kN = 20000;
-    const uint64_t before = acc.counts.shadowRays;
     RGB sum(0.0);
-    for (int i = 0; i < kN; ++i) sum += probe.directLightOne(p, dOut, phase, rng, acc);
-    EXPECT_EQ(acc.counts.shadowRays - before, uint64_t(kN));
+    for (int i = 0; i < kN; ++i) sum += b.probe.directLightOne(b.p, b.dOut, b.phase, rng, b.acc);
+    EXPECT_EQ(b.acc.counts.shadowRays, uint64_t(kN));
     EXPECT_GT(sum.average(), 0.0);
     // Only lights that cannot reach p: nothing, and no shadow ray.
-    SceneDesc none = d;
-    none.lights.erase(none.lights.begin() + 1);
-    TestRenderer rn(none);
-    const SceneView viewN{rn.scene().media(), rn.scene().lights(), nullptr, rn.settings()};
-    const Probe probeN(viewN);
-    Media::Accessor accN = rn.scene().media().accessor();
-    for (int i = 0; i < 100; ++i) EXPECT_TRUE(probeN.directLightOne(p, dOut, phase, rng, accN).isBlack());
-    EXPECT_EQ(accN.counts.shadowRays, 0u);
+    BlobScene none({kSpotMissing, kQuadAway, kBlackPoint});
+    for (int i = 0; i < 100; ++i)
+        EXPECT_TRUE(none.probe.directLightOne(none.p, none.dOut, none.phase, rng, none.acc).isBlack());
+    EXPECT_EQ(none.acc.counts.shadowRays, 0u);
 }
