@@ -283,10 +283,11 @@ RGB PhotonIntegrator::finalGather(March &m, const Vec3 &x, const PhaseMix &phase
             // Light straight from the environment is direct light, which the shadow rays at the
             // vertex the ray left take, unless the environment is left to the photons or to the
             // gather's escaped rays (render.environment_direct): then it is taken here, and the
-            // march's and the vertices' shadow rays leave it out.
+            // march's and the vertices' shadow rays leave it out. It is the radiance the light
+            // sends, whatever its `visible` (which is for camera rays only).
             if (envByGather_)
                 for (const auto &light : scene_.lights)
-                    if (light->isEnvironment()) F += beta * light->escapedRadiance(back.dir);
+                    if (light->isEnvironment()) F += beta * light->phaseSampledRadiance(back.dir);
             return F;
         }
         if (!rc.scattered || beta.isBlack()) return F;

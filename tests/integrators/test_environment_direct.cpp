@@ -133,3 +133,57 @@ TEST(EnvironmentDirect, ImageHashTellsTheSetValuesApart) {
     }
     EXPECT_EQ(hashes.size(), 4u);
 }
+
+// `visible` decides what camera rays see and nothing else: the light a medium receives from an
+// invisible sky (or quad) is the light it receives from a visible one. With the same seed, every
+// random draw is the same, so the medium's parts of the image (direct, indirect, emission) must
+// be the same numbers; only the background layer differs. (An invisible sky once lit nothing
+// where its direct light came by the final gather's escaped rays, which read the radiance camera
+// rays see: a black image.)
+TEST(EnvironmentDirect, VisibleOnlyDecidesWhatCameraRaysSee) {
+    TempDir dir;
+    const std::string vdb = dir.file("cube.vdb");
+    writeVdb(vdb, {makeCubeGrid("density", kN, kVoxel, 1.0f)});
+    struct Case {
+        const char *what;
+        bool sun;
+        RenderSettings::Integrator integrator;
+        Env env;
+        int gatherBounces;  // −1: "auto"
+    };
+    const RenderSettings::Integrator photon = RenderSettings::Integrator::Photon;
+    const Case cases[] = {
+        {"photon, sky alone", false, photon, Env::Auto, -1},
+        {"photon, sky alone, map at the first vertex", false, photon, Env::Auto, 0},
+        {"photon, sky alone, shadow rays", false, photon, Env::ShadowRays, -1},
+        {"photon, sun and sky", true, photon, Env::Auto, -1},
+        {"photon, sun and sky, 8 gather vertices", true, photon, Env::Auto, 8},
+        {"photon, sun and sky, final_gather", true, photon, Env::FinalGather, 8},
+        {"path", true, RenderSettings::Integrator::Path, Env::Auto, -1},
+        {"single", true, RenderSettings::Integrator::Single, Env::Auto, -1},
+    };
+    for (const Case &c : cases) {
+        SceneDesc d = sunAndSky(vdb, 20000);
+        if (!c.sun) d.lights.erase(d.lights.begin());
+        // A quad beside the cube too, facing it, also seen by the camera when visible.
+        d.lights.push_back(quadLight(Vec3(-0.8, -0.4, 0.6), Vec3(0, 0.8, 0), Vec3(0, 0, 0.8), RGB(1.5), true));
+        d.render.integrator = c.integrator;
+        d.render.environmentDirect = c.env;
+        if (c.gatherBounces >= 0) d.render.finalGatherBounces = c.gatherBounces;
+        d.render.aovs = {"direct", "indirect", "emission", "background"};
+        const Image seen = TestRenderer(d).render();
+        for (LightDesc &l : d.lights) l.visible = false;
+        const Image unseen = TestRenderer(d).render();
+        double medium = 0;
+        for (const char *layer : {"direct", "indirect"})
+            for (const char *ch : {".R", ".G", ".B"}) {
+                const std::string name = std::string(layer) + ch;
+                EXPECT_EQ(seen.aovs.at(name), unseen.aovs.at(name)) << c.what << ": layer " << name;
+                for (float v : seen.aovs.at(name)) medium += v;
+            }
+        EXPECT_GT(medium, 0.0) << c.what << ": the medium is lit";
+        double background = 0;
+        for (float v : unseen.aovs.at("background.R")) background += v;
+        EXPECT_EQ(background, 0.0) << c.what << ": no light is seen";
+    }
+}
