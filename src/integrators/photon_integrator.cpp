@@ -176,14 +176,6 @@ double PhotonIntegrator::gatherSpacing(const March &m, const RGB &sigmaT) const 
     return std::clamp(h, 0.25 * m.stepLen, 16.0 * m.stepLen);
 }
 
-double PhotonIntegrator::densityRatio(const Vec3 &x, double r, const RGB &sigmaS,
-                                      Media::Accessor &acc) const {
-    // σ_s averaged over the gather ball at 32 points spread through it (RadianceCache::meanSigmaS).
-    const double mean = RadianceCache::meanSigmaS(scene_.media, x, r, sigmaS.average(), acc, true);
-    if (!(mean > 0)) return 1.0;
-    return std::min(sigmaS.average() / mean, 8.0);
-}
-
 RGB PhotonIntegrator::photonEstimate(const Vec3 &x, const Vec3 &dOut, const PhaseMix &phase,
                                      const RGB &sigmaS, ThreadState &ts, double &r, bool diffusive) const {
     r = 0;
@@ -192,9 +184,10 @@ RGB PhotonIntegrator::photonEstimate(const Vec3 &x, const Vec3 &dOut, const Phas
     const RenderSettings &st = scene_.settings;
     ++ts.acc.counts.photonQueries;
     const int order = diffusive && st.gatherPhaseOrder < 0 ? kDiffusivePhaseOrder : st.gatherPhaseOrder;
-    E = scene_.photons->estimate(x, dOut, phase, st.gatherK, st.maxGatherRadius, ts.scratch, &r, order);
-    if (r > 0 && st.densityNormalizedGather) E *= densityRatio(x, r, sigmaS, ts.acc);
-    return E;
+    if (!st.densityNormalizedGather)
+        return scene_.photons->estimate(x, dOut, phase, st.gatherK, st.maxGatherRadius, ts.scratch, &r, order);
+    return scene_.photons->estimateNormalized(x, dOut, phase, st.gatherK, st.maxGatherRadius, ts.scratch,
+                                              scene_.media, ts.acc, sigmaS, /*localLinear=*/true, &r, order);
 }
 
 RGB PhotonIntegrator::gatherAt(March &m, double a, double h, double weight, double sigma) const {

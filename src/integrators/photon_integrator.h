@@ -57,10 +57,10 @@
 // Density-normalised gather (default on): the kernel estimate blurs σ_s·L over the gather ball,
 // which brightens thin smoke next to dense smoke; multiplying by σ_s(x)/σ̄_s (σ̄_s: mean over 32
 // points spread through the ball) turns it into σ_s(x)·(σ_s-weighted mean of L), exact for uniform L
-// whatever the density gradient. The ratio is capped at 8; with σ̄_s = 0 the estimate is kept.
-// (The earlier 9-point rule — the centre and (±r/2)³ — read 16% low in the one-voxel ramp of a
-// cube's face, white furnace at optical depth 4: 0.84 … 0.91 of the true L within 0.2 voxel of
-// the face; 32 points: 0.99 … 1.06.) A step is halved recursively where σ_t changes (between its
+// whatever the density gradient, and the photons are weighted by the ball's local-linear kernel,
+// which removes the first-order error where L changes across the ball (a medium's face, where
+// the ball's part inside lies deeper than x: photons/ball_kernel.h). The ratio is capped at 8;
+// with σ̄_s = 0 the estimate is kept. A step is halved recursively where σ_t changes (between its
 // two samples, or from the previous step) by more than the threshold in optical depth, or the
 // emission it adds differs from the previous step's by more than that fraction.
 //
@@ -134,7 +134,6 @@ private:
     /// Environment light left to the photon map (no shadow rays towards it): render.
     /// environment_direct resolved, and a photon map to leave it to.
     bool environmentByPhotons() const { return envByPhotons_; }
-    double densityRatio(const Vec3 &x, double r, const RGB &sigmaS, Media::Accessor &acc) const;
     /// The photon estimate at x towards dOut (σ_s·∫p·L_in; × the density ratio when
     /// density-normalised): from the radiance cache where it covers x, else the k-NN estimate.
     /// Writes the gather radius to r (0: no estimate). diffusive: at the end of a long gather

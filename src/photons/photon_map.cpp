@@ -1,6 +1,7 @@
 #include "photons/photon_map.h"
 
 #include "core/error.h"
+#include "photons/ball_kernel.h"
 #include "photons/morton_order.h"
 #include "photons/photon_knn.h"
 
@@ -184,38 +185,81 @@ size_t PhotonMap::memoryBytes() const {
     return bytes;
 }
 
-RGB PhotonMap::estimate(const Vec3 &x, const Vec3 &dOut, const PhaseMix &phase, int k,
-                        double maxRadius, Scratch &scratch, double *radius, int phaseOrder) const {
-    if (radius) *radius = 0;
-    if (!index_ || k < 1) return RGB(0.0);
-    Scratch::Impl &s = *scratch.impl;
-    if (s.k != k) s = Scratch::Impl(k);
-    const size_t n = index_->query(x - origin_, s);  // in double, then to the photons' float frame
-    if (n < 2) return RGB(0.0);
-    const PhotonNeighbour *found = s.result.entries();
+namespace {
 
-    // Gather radius: the farthest photon found (found[0], left out of the sum), or the cap
-    // (then every photon inside it counts).
-    double r2 = double(found[0].dist2);
+/// The ball of a finished query: its squared radius (the farthest photon's, or the cap when
+/// that is nearer; then every photon inside the cap counts) and where the summed photons start.
+/// False when there is no ball (fewer than two photons, or all at one point).
+bool queryBall(const PhotonNeighbour *found, size_t n, double maxRadius, double &r2, bool &capped) {
+    if (n < 2) return false;
+    r2 = double(found[0].dist2);
     const double max2 = maxRadius > 0 ? maxRadius * maxRadius : kInfinity;
-    const bool capped = r2 > max2;
+    capped = r2 > max2;
     if (capped) r2 = max2;
-    if (!(r2 > 0)) return RGB(0.0);  // all photons at one point: no density
+    return r2 > 0;
+}
 
+/// Σ ΔΦ_i p(ω_i → dOut) w(o_i) over the ball's photons (the farthest left out unless capped),
+/// o_i the photon's offset from x; `inside` gets how many were summed.
+template <class Weight>
+RGB ballSum(const std::vector<Photon> &photons, const PhotonNeighbour *found, size_t n, double r2, bool capped,
+            const Vec3 &dOut, const PhaseMix &phase, int phaseOrder, size_t &inside, Weight &&weight) {
     RGB sum(0.0);
-    size_t inside = 0;
+    inside = 0;
     for (size_t i = capped ? 0 : 1; i < n; ++i) {
         if (capped && !(double(found[i].dist2) < r2)) continue;
         ++inside;
-        const Photon &p = photons_[found[i].index];
-        sum += p.flux() * (phaseOrder < 0 ? phase.eval(p.direction(), dOut)
-                                          : phase.evalBandLimited(p.direction(), dOut, phaseOrder));
+        const Photon &p = photons[found[i].index];
+        const double f = phaseOrder < 0 ? phase.eval(p.direction(), dOut)
+                                        : phase.evalBandLimited(p.direction(), dOut, phaseOrder);
+        sum += p.flux() * (f * weight(p));
     }
+    return sum;
+}
+
+double ballVolume(double r2) { return (4.0 / 3.0) * kPi * r2 * std::sqrt(r2); }
+
+}  // namespace
+
+RGB PhotonMap::estimate(const Vec3 &x, const Vec3 &dOut, const PhaseMix &phase, int k,
+                        double maxRadius, Scratch &scratch, double *radius, int phaseOrder) const {
+    if (radius) *radius = 0;
+    const PhotonNeighbour *found = nullptr;
+    const size_t n = nearest(x, k, scratch, found);
+    double r2;
+    bool capped;
+    if (!queryBall(found, n, maxRadius, r2, capped)) return RGB(0.0);
+    size_t inside;
+    RGB sum = ballSum(photons_, found, n, r2, capped, dOut, phase, phaseOrder, inside,
+                      [](const Photon &) { return 1.0; });
     if (inside == 0) return RGB(0.0);
     sum = max(sum, RGB(0.0));  // a band-limited phase function can dip below zero
     if (radius) *radius = std::sqrt(r2);
-    const double volume = (4.0 / 3.0) * kPi * r2 * std::sqrt(r2);
-    return sum / volume;
+    return sum / ballVolume(r2);
+}
+
+RGB PhotonMap::estimateNormalized(const Vec3 &x, const Vec3 &dOut, const PhaseMix &phase, int k,
+                                  double maxRadius, Scratch &scratch, const Media &media,
+                                  Media::Accessor &acc, const RGB &sigmaS, bool localLinear,
+                                  double *radius, int phaseOrder) const {
+    if (radius) *radius = 0;
+    const PhotonNeighbour *found = nullptr;
+    const size_t n = nearest(x, k, scratch, found);
+    double r2;
+    bool capped;
+    if (!queryBall(found, n, maxRadius, r2, capped)) return RGB(0.0);
+    const double r = std::sqrt(r2);
+    const BallKernel kernel(media, x, r, acc, localLinear);
+    const Vec3 rel = x - origin_;  // photon positions are relative to the origin
+    size_t inside;
+    RGB sum = ballSum(photons_, found, n, r2, capped, dOut, phase, phaseOrder, inside,
+                      [&](const Photon &p) { return kernel.weight(p.position() - rel); });
+    if (inside == 0) return RGB(0.0);
+    sum = max(sum, RGB(0.0));  // negative weights, or a band-limited phase function's dips
+    if (radius) *radius = r;
+    const double mean = kernel.meanSigmaS();
+    const double ratio = mean > 0 ? std::min(sigmaS.average() / mean, BallKernel::kMaxDensityRatio) : 1.0;
+    return sum * (ratio / ballVolume(r2));
 }
 
 void PhotonMap::forSpreadPhotons(size_t samples, int k, double maxRadius,

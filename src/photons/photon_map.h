@@ -18,6 +18,7 @@
 // for a Poisson process.
 #pragma once
 
+#include "media/media.h"
 #include "media/phase_hg.h"
 #include "photons/photon.h"
 
@@ -81,6 +82,15 @@ public:
     RGB estimate(const Vec3 &x, const Vec3 &dOut, const PhaseMix &phase, int k,
                  double maxRadius, Scratch &scratch, double *radius = nullptr,
                  int phaseOrder = -1) const;
+    /// The density-normalised estimate at x, where the medium's σ_s is `sigmaS` (the
+    /// integrator's default, render.density_normalized_gather): the ball's photons weighted by
+    /// its local-linear kernel (photons/ball_kernel.h; weights 1 when `localLinear` is false),
+    /// times min(σ_s(x) / ⟨σ_s⟩, BallKernel::kMaxDensityRatio) (the estimate is kept as it is
+    /// where the ball holds no scattering medium). Clamped at 0 per channel.
+    RGB estimateNormalized(const Vec3 &x, const Vec3 &dOut, const PhaseMix &phase, int k,
+                           double maxRadius, Scratch &scratch, const Media &media, Media::Accessor &acc,
+                           const RGB &sigmaS, bool localLinear, double *radius = nullptr,
+                           int phaseOrder = -1) const;
 
     /// The k nearest photons to x (fewer in a smaller map), held in `scratch` until its next
     /// query: `found[0]` is the farthest (of equally far ones, the last the search found: the

@@ -1,5 +1,7 @@
 #include "photons/radiance_cache.h"
 
+#include "photons/ball_kernel.h"
+
 #include <algorithm>
 #include <cmath>
 #include <thread>
@@ -10,8 +12,6 @@ namespace {
 constexpr int kMaxOrder = 3, kMaxCoeffs = (kMaxOrder + 1) * (kMaxOrder + 1);
 /// Gather radii sampled to size the lattice.
 constexpr size_t kRadiusSamples = 256;
-/// The density ratio's cap (as PhotonIntegrator::densityRatio).
-constexpr double kMaxDensityRatio = 8.0;
 /// Bricks the lattice's box may span (the table costs 4 bytes each, filled or not).
 constexpr size_t kMaxBrickTable = size_t(1) << 24;
 
@@ -136,34 +136,6 @@ bool RadianceCache::layOut(double h, uint64_t budget) {
     return true;
 }
 
-double RadianceCache::meanSigmaS(const Media &media, const Vec3 &x, double r, double sigmaSAtX,
-                                 Media::Accessor &acc, bool fine) {
-    if (!fine) {
-        double sum = sigmaSAtX;
-        const double h = 0.5 * r;
-        for (int i = 0; i < 8; ++i) {
-            const Vec3 q = x + Vec3(i & 1 ? h : -h, i & 2 ? h : -h, i & 4 ? h : -h);
-            sum += media.sample(q, acc, false).sigmaS.average();
-        }
-        return sum / 9.0;
-    }
-    // The centres of the 4×4×4 cells of the ball's bounding cube that lie inside the ball:
-    // 32 points of equal weight (offsets ±r/4, ±3r/4 with |q| < r). Where the ball straddles
-    // the medium's face their mean follows the fraction of the ball inside it closely (the
-    // 9-point rule jumps in steps of 1/9 as the face moves by r/2).
-    double sum = 0;
-    int n = 0;
-    const double o[4] = {-0.75 * r, -0.25 * r, 0.25 * r, 0.75 * r};
-    for (int i = 0; i < 4; ++i)
-        for (int j = 0; j < 4; ++j)
-            for (int k = 0; k < 4; ++k) {
-                if (o[i] * o[i] + o[j] * o[j] + o[k] * o[k] >= r * r) continue;
-                sum += media.sample(x + Vec3(o[i], o[j], o[k]), acc, false).sigmaS.average();
-                ++n;
-            }
-    return sum / n;
-}
-
 void RadianceCache::fill(const Vec3 &p, float *out, Media::Accessor &acc,
                          PhotonMap::Scratch &scratch) const {
     std::fill(out, out + stride(), 0.0f);
@@ -178,6 +150,12 @@ void RadianceCache::fill(const Vec3 &p, float *out, Media::Accessor &acc,
     const bool capped = r2 > max2;
     if (capped) r2 = max2;
     if (!(r2 > 0)) return;
+    const double r = std::sqrt(r2);
+    // Density-normalised: the photons weighted by the ball's local-linear kernel (as
+    // PhotonMap::estimateNormalized), and the ball's mean σ_s for the lookup's density ratio.
+    BallKernel kernel;
+    if (params_.densityNormalized) kernel = BallKernel(media_, p, r, acc, /*localLinear=*/true);
+    const Vec3 rel = p - map_.origin();
     double C[3][kMaxCoeffs] = {};
     double Y[kMaxCoeffs];
     size_t inside = 0;
@@ -186,16 +164,15 @@ void RadianceCache::fill(const Vec3 &p, float *out, Media::Accessor &acc,
         ++inside;
         const Photon &ph = map_.photons()[found[i].index];
         realSH(ph.direction(), order_, Y);
-        const RGB f = ph.flux();
+        const RGB f = ph.flux() * kernel.weight(ph.position() - rel);
         for (int c = 0; c < 3; ++c)
             for (int j = 0; j < coeffs_; ++j) C[c][j] += f[c] * Y[j];
     }
     if (inside == 0) return;
-    const double r = std::sqrt(r2), inv = 1.0 / ((4.0 / 3.0) * kPi * r2 * r);
+    const double inv = 1.0 / ((4.0 / 3.0) * kPi * r2 * r);
     for (int c = 0; c < 3; ++c)
         for (int j = 0; j < coeffs_; ++j) out[c * coeffs_ + j] = float(C[c][j] * inv);
-    if (params_.densityNormalized)
-        out[3 * coeffs_] = float(meanSigmaS(media_, p, r, 0.0, acc, true));
+    if (params_.densityNormalized) out[3 * coeffs_] = float(kernel.meanSigmaS());
     out[3 * coeffs_ + 1] = float(r);
 }
 
@@ -263,7 +240,7 @@ bool RadianceCache::lookup(const Vec3 &x, const Vec3 &dOut, const PhaseMix &phas
     radius = acc8[3 * coeffs_ + 1];
     const double mean = acc8[3 * coeffs_];
     if (params_.densityNormalized && mean > 0)
-        E *= std::min(sigmaS.average() / mean, kMaxDensityRatio);
+        E *= std::min(sigmaS.average() / mean, BallKernel::kMaxDensityRatio);
     return true;
 }
 

@@ -12,7 +12,8 @@
 // addition theorem, Σ_l G_l Σ_m Y_lm(dOut) C_lm with C_lm = Σ_i ΔΦ_i Y_lm(ω_i) / V (real
 // spherical harmonics) and G_l = g^l (a mixture: the lobes' weighted g^l). So a point stores the
 // (L+1)² moments C_lm per channel, whatever g, plus the gather radius r and the mean σ_s over
-// the gather ball (the density-normalised gather's 32-point mean). A lookup interpolates the
+// the gather ball (the density-normalised gather's 32-point mean; its photons weighted by the
+// ball's local-linear kernel, photons/ball_kernel.h, as the direct estimate's). A lookup interpolates the
 // moments and the mean σ_s, evaluates the moments towards dOut with the phase function there and
 // scales by σ_s(x)/σ̄_s (capped at 8), as the direct estimate does: both factors are smooth at
 // the scale r, so interpolating them at spacing r/2 adds little blur, while the sharp σ_s(x)
@@ -69,13 +70,6 @@ public:
     /// False when x's lattice cell is outside the cache (then take the direct estimate).
     bool lookup(const Vec3 &x, const Vec3 &dOut, const PhaseMix &phase, const RGB &sigmaS,
                 Media::Accessor &acc, PhotonMap::Scratch &scratch, RGB &E, double &radius) const;
-
-    /// The density-normalised gather's σ̄_s, the mean of σ_s.average() over the ball of radius r
-    /// at x: at x and the 8 points (±r/2, ±r/2, ±r/2) around it (9 lookups, the direct
-    /// estimate's), or `fine`, at 32 points spread through the ball (the cache's; `sigmaSAtX`
-    /// unused).
-    static double meanSigmaS(const Media &media, const Vec3 &x, double r, double sigmaSAtX,
-                             Media::Accessor &acc, bool fine = false);
 
 private:
     static constexpr int kBrickSide = 4, kBrickPoints = kBrickSide * kBrickSide * kBrickSide;

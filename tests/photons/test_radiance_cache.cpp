@@ -53,14 +53,12 @@ struct CacheFixture {
     }
 };
 
-/// The direct estimate the cache replaces: band-limited k-NN estimate × σ_s(x)/σ̄_s.
+/// The direct estimate the cache replaces: the band-limited, density-normalised k-NN estimate
+/// (local-linear weights, × σ_s(x)/σ̄_s).
 RGB directEstimate(const CacheFixture &f, const Vec3 &x, const Vec3 &dOut, const PhaseMix &phase,
                    int order, Media::Accessor &acc, PhotonMap::Scratch &scratch, double &r) {
-    RGB E = f.map.estimate(x, dOut, phase, 32, 0.0, scratch, &r, order);
-    const double s = f.media.sample(x, acc, false).sigmaS.average();
-    const double mean = RadianceCache::meanSigmaS(f.media, x, r, s, acc, true);
-    if (r > 0 && mean > 0) E *= std::min(s / mean, 8.0);
-    return E;
+    const RGB s = f.media.sample(x, acc, false).sigmaS;
+    return f.map.estimateNormalized(x, dOut, phase, 32, 0.0, scratch, f.media, acc, s, true, &r, order);
 }
 
 }  // namespace
