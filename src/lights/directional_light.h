@@ -5,7 +5,11 @@
 // | direction  | vec3 | (0,-1,0)  | direction the light travels (normalised)         |
 // | irradiance | RGB  | 1         | W/m² on a surface facing the light               |
 //
-// Photons start on a disk covering the scene's bounding sphere.
+// Photons (light.h, "Aiming") start uniformly on a disk across the light's direction that
+// covers the bounding sphere of prepare()'s box, each carrying E·πR² (power()): aimed at the
+// bounds already, and kept. (The box's own outline is tighter — for a cube the disk is 1.4×
+// its outline seen along a diagonal, 2.4× face on — but needs a polygon sampler; the Blender
+// smoke lit by the sun stores 1.23 photons an emitted photon as it is.)
 #pragma once
 
 #include "lights/light.h"

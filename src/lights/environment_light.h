@@ -6,8 +6,9 @@
 // | visible  | bool | true    | camera rays that leave the scene see it        |
 //
 // Shadow rays sample the phase function (exact importance sampling for a constant
-// environment); photons start on a disk covering the scene's bounding sphere, in a uniformly
-// chosen direction.
+// environment). Photons (light.h, "Aiming") come from a uniformly chosen direction and start on
+// a disk across it covering the bounding sphere of prepare()'s box, each carrying L·4π·πR²
+// (power()): aimed at the bounds already, kept as it is.
 #pragma once
 
 #include "lights/light.h"

@@ -3,6 +3,15 @@
 //
 // Directions: `wi` points from the shading point towards the light; photon rays carry the
 // direction the light travels.
+//
+// Aiming (pass 1): prepare() gives each light the bounds of what its photons must reach (the media
+// and the bounded surfaces that are not occluders, scene.cpp). A light emits only towards them: a
+// point light into a cone that holds their box (coneTowards), a spot light into that cone or its
+// own, whichever is smaller, a quad from each of its points into the cone towards the box, distant
+// lights from a disk covering the box's bounding sphere. Photons that could reach the bounds keep
+// exactly the power they carried before (each light's weight is its radiance or intensity over the
+// pdf of what it samples), so the power carried into the bounds does not change; power() is what is
+// emitted towards them, and the tracer shares the photons out by it.
 #pragma once
 
 #include "core/rng.h"
@@ -41,14 +50,17 @@ struct EmissionSample {
 class Light {
 public:
     virtual ~Light() = default;
-    /// Prepare with the bounds of everything the light must cover (directional/environment).
-    virtual void prepare(const Box3 &sceneBounds) { (void)sceneBounds; }
+    /// Prepare with the bounds of everything the light's photons must reach (see the file
+    /// comment). Empty or unbounded bounds (a plane that is not an occluder) make a light at a
+    /// finite distance emit into every direction it has.
+    virtual void prepare(const Box3 &bounds) = 0;
     /// Sample incident light at p. dOut is the direction the scattered light leaves p in
     /// (towards the viewer) and `phase` the phase function there, for phase-sampled lights.
     /// Returns false when the sample carries no light.
     virtual bool sampleLi(const Vec3 &p, const Vec3 &dOut, const PhaseMix &phase, Rng &rng,
                           LiSample &s) const = 0;
-    /// Total emitted power towards the scene bounds, W (RGB).
+    /// Power emitted towards prepare()'s bounds, W (RGB): the mean power of emitPhotonAt's
+    /// photons, by which the photon tracer shares its photons out among the lights.
     virtual RGB power() const = 0;
     /// The light arriving at p from all directions, unshadowed: its fluence rate there (W/m²,
     /// the channels' mean), exact for point, spot, directional and environment lights and an
@@ -106,5 +118,31 @@ bool hasNonEnvironmentLight(const std::vector<std::unique_ptr<Light>> &lights);
 Ray diskPhotonRay(const Vec3 &center, double radius, const Vec3 &dir, double u1, double u2);
 /// Uniform direction on the sphere.
 Vec3 uniformSphere(double u1, double u2);
+
+/// Whether prepare()'s bounds give a light something to aim at (not empty, finite).
+bool aimable(const Box3 &bounds);
+
+/// @brief A cone of directions about a unit axis, sampled uniformly.
+struct DirectionCone {
+    Vec3 axis{0, 0, 1};
+    double cosHalf = -1;  ///< cosine of the half-angle; −1 holds every direction
+    bool everywhere() const { return cosHalf <= -1; }
+    double solidAngle() const { return 2.0 * kPi * (1.0 - cosHalf); }
+    bool contains(const Vec3 &dir) const { return cosHalf <= -1 || dir.dot(axis) >= cosHalf; }
+    /// Uniform within the cone (pdf 1 / solidAngle()).
+    Vec3 sample(double u1, double u2) const {
+        return directionAround(axis, 1.0 - u1 * (1.0 - cosHalf), u2);
+    }
+};
+/// A cone from `from` holding every direction towards the box: of the cones about three axes
+/// (towards the centre, the mean direction to the corners, the sum of the normals of the faces
+/// `from` lies outside) that hold the eight corners, the narrowest — a cone narrower than a
+/// hemisphere is convex, so holding the corners it holds the box. Every direction when `from`
+/// is inside the box, none of the three is narrower than a hemisphere, or the box is not
+/// aimable(). About the centre, the cone is never wider than the one that holds the box's
+/// bounding sphere (whose surface the corners lie on).
+DirectionCone coneTowards(const Vec3 &from, const Box3 &box);
+/// The angle between two unit vectors, accurate near 0 and π.
+double angleBetween(const Vec3 &a, const Vec3 &b);
 
 }  // namespace vdbp

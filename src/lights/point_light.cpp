@@ -14,7 +14,7 @@ bool PointLight::sampleLi(const Vec3 &p, const Vec3 &, const PhaseMix &, Rng &, 
 }
 
 PhotonEmission PointLight::emitPhotonAt(const EmissionSample &s) const {
-    return {{pos_, uniformSphere(s.u[0], s.u[1])}, power()};
+    return {{pos_, cone_.sample(s.u[0], s.u[1])}, power()};
 }
 
 }  // namespace vdbp

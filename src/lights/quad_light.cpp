@@ -10,6 +10,34 @@ QuadLight::QuadLight(const LightDesc &d)
     const Vec3 c = eu_.cross(ev_);
     area_ = c.length();
     n_ = area_ > 0 ? c / area_ : Vec3(0, 0, 1);
+    power_ = L_ * (area_ * kPi);
+}
+
+double sphereCapCosineIntegral(double cosBeta, double sinAlpha2) {
+    if (sinAlpha2 >= 1) return kPi * 0.5 * (1.0 + cosBeta);  // a hemisphere of directions
+    if (cosBeta * cosBeta >= sinAlpha2) return cosBeta > 0 ? kPi * sinAlpha2 * cosBeta : 0.0;
+    const double sinBeta = safeSqrt(1.0 - cosBeta * cosBeta);
+    const double x = std::sqrt(1.0 / sinAlpha2 - 1.0);  // cot α
+    const double y = std::clamp(-x * cosBeta / sinBeta, -1.0, 1.0);
+    const double s = sinBeta * safeSqrt(1.0 - y * y);
+    return std::max(0.0, (cosBeta * std::acos(y) - x * s) * sinAlpha2 + std::atan(s / x));
+}
+
+void QuadLight::prepare(const Box3 &bounds) {
+    aim_ = bounds;
+    power_ = L_ * (area_ * kPi);
+    if (!aimable(aim_)) return;
+    // The mean over the quad of what leaves each point towards the box.
+    constexpr int kN = 64;
+    double sum = 0;
+    for (int i = 0; i < kN; ++i)
+        for (int j = 0; j < kN; ++j) {
+            const Vec3 o = corner_ + eu_ * ((i + 0.5) / kN) + ev_ * ((j + 0.5) / kN);
+            const DirectionCone c = coneTowards(o, aim_);
+            sum += c.everywhere() ? kPi
+                                  : sphereCapCosineIntegral(c.axis.dot(n_), 1.0 - c.cosHalf * c.cosHalf);
+        }
+    power_ = L_ * (area_ * sum / (kN * kN));
 }
 
 bool QuadLight::sampleLi(const Vec3 &p, const Vec3 &, const PhaseMix &, Rng &rng, LiSample &s) const {
@@ -41,10 +69,16 @@ double QuadLight::fluenceAt(const Vec3 &p) const {
 
 PhotonEmission QuadLight::emitPhotonAt(const EmissionSample &s) const {
     const Vec3 o = corner_ + eu_ * s.u[0] + ev_ * s.u[1];
-    // Cosine-weighted hemisphere about the normal: weight = L·A·π.
-    const double u1 = s.u[2], u2 = s.u[3];
-    const Vec3 dir = directionAround(n_, std::sqrt(u1), u2);
-    return {{o, dir}, power()};
+    const DirectionCone cone = coneTowards(o, aim_);
+    if (cone.everywhere()) {
+        // Inside the box, or nothing to aim at: cosine-weighted hemisphere, weight = L·A·π.
+        const Vec3 dir = directionAround(n_, std::sqrt(s.u[2]), s.u[3]);
+        return {{o, dir}, L_ * (area_ * kPi)};
+    }
+    // Uniform in the cone towards the sphere: weight = L·A·cos θ·Ω, 0 behind the quad.
+    const Vec3 dir = cone.sample(s.u[2], s.u[3]);
+    const double cosTheta = dir.dot(n_);
+    return {{o, dir}, cosTheta > 0 ? L_ * (area_ * cosTheta * cone.solidAngle()) : RGB(0.0)};
 }
 
 bool QuadLight::hit(const Ray &ray, double tMax, double &t, RGB &L) const {

@@ -68,11 +68,20 @@ std::unique_ptr<Scene> Scene::load(const SceneDesc &desc, const Mat3 &xyzToRende
         verbose("surfaces: ", desc.surfaces.size(), " in one Embree scene");
     }
 
-    // Lights, prepared with the bounds they must cover (the media and the bounded surfaces
-    // that are not occluders: photons meeting an occluder are lost anyway).
+    // Lights, prepared with the bounds their photons must reach (the media and the bounded
+    // surfaces that are not occluders: photons meeting an occluder are lost anyway); they emit
+    // only towards them (lights/light.h, "Aiming"). A plane that is not an occluder reflects
+    // light back into the media from all of its extent, so with one, lights at a finite distance
+    // emit everywhere (unbounded bounds); distant lights' photons cover the bounded part only,
+    // as their disk always did.
+    Box3 everywhere;
+    everywhere.lo = Vec3(-kInfinity, -kInfinity, -kInfinity);
+    everywhere.hi = Vec3(kInfinity, kInfinity, kInfinity);
+    const bool unboundedLit = scene->surfaces_ && scene->surfaces_->hasUnboundedLit();
     for (const LightDesc &l : desc.lights) {
         scene->lights_.push_back(createLight(l));
-        scene->lights_.back()->prepare(lit);
+        Light &light = *scene->lights_.back();
+        light.prepare(unboundedLit && !light.isDistant() ? everywhere : lit);
     }
     if (scene->media_.hasEmission()) {
         scene->emitter_ = std::make_unique<VolumeEmitter>(scene->media_);

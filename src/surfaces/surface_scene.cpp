@@ -74,8 +74,10 @@ SurfaceScene::SurfaceScene(const std::vector<SurfaceDesc> &surfaces) {
         shapes_.push_back(createShape(d));
         materials_.push_back(createMaterial(d.material));
         bounds_.extend(shapes_.back()->bounds());
-        if (materials_.back()->kind() != Material::Kind::Occluder)
+        if (materials_.back()->kind() != Material::Kind::Occluder) {
             litBounds_.extend(shapes_.back()->bounds());
+            unboundedLit_ |= shapes_.back()->bounds().empty();
+        }
         hasDiffuse_ |= materials_.back()->kind() == Material::Kind::Diffuse;
         hasSpecular_ |= materials_.back()->kind() == Material::Kind::Specular;
     }

@@ -39,6 +39,9 @@ public:
     const Box3 &bounds() const { return bounds_; }
     /// Bounds of the bounded shapes that are not occluders (where photons matter).
     const Box3 &litBounds() const { return litBounds_; }
+    /// Whether an unbounded shape (a plane) is not an occluder: light reaching it anywhere
+    /// may come back (lights at a finite distance then emit everywhere, scene.cpp).
+    bool hasUnboundedLit() const { return unboundedLit_; }
     bool hasDiffuse() const { return hasDiffuse_; }
     bool hasSpecular() const { return hasSpecular_; }
     const Shape &shape(size_t i) const { return *shapes_[i]; }
@@ -54,7 +57,7 @@ private:
     std::vector<std::unique_ptr<Material>> materials_;
     std::vector<unsigned> surfaceOfGeometry_;  ///< Embree geometry id -> surface index
     Box3 bounds_, litBounds_;
-    bool hasDiffuse_ = false, hasSpecular_ = false;
+    bool hasDiffuse_ = false, hasSpecular_ = false, unboundedLit_ = false;
     std::string firstError_;
 };
 

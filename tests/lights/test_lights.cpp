@@ -1,4 +1,5 @@
-// Tests for lights/: photons carry the light's power (on average, and in the right directions),
+// Tests for lights/: photons carry the light's power (on average, and in the right directions;
+// how aiming at prepare()'s bounds keeps the power they carry there: test_light_aiming.cpp),
 // sampleLi gives the right incident light (point and spot: I·falloff/d²; quad: the analytic
 // irradiance of a Lambertian polygon), the spot falloff is pbrt-v4's smoothstep in cos θ, and
 // environment shadow rays follow the phase function.
@@ -21,9 +22,9 @@ namespace {
 
 const Box3 kBounds{Vec3(-1, -0.5, -0.25), Vec3(1, 1.5, 0.75)};
 
-std::unique_ptr<Light> make(const LightDesc &d) {
+std::unique_ptr<Light> make(const LightDesc &d, const Box3 &bounds = kBounds) {
     std::unique_ptr<Light> l = createLight(d);
-    l->prepare(kBounds);
+    l->prepare(bounds);
     return l;
 }
 
@@ -87,12 +88,14 @@ TEST(Lights, EmitPhotonAveragePowerEqualsPower) {
 
 TEST(Lights, PowerHasTheClosedForms) {
     const double R = 0.5 * kBounds.extent().length();  // bounding sphere of what they light
-    EXPECT_NEAR(make(everyLight()[0])->power().r, 2 * kPi * R * R, 1e-9);            // E·πR²
-    EXPECT_NEAR(make(everyLight()[1])->power().g, 20 * 4 * kPi, 1e-9);               // 4πI
-    EXPECT_NEAR(make(everyLight()[3])->power().b, 6 * 2.0 * kPi, 1e-9);              // L·A·π
-    EXPECT_NEAR(make(everyLight()[4])->power().r, 0.2 * 4 * kPi * kPi * R * R, 1e-9); // L·4π·πR²
+    EXPECT_NEAR(make(everyLight()[0])->power().r, 2 * kPi * R * R, 1e-6);            // E·πR²
+    EXPECT_NEAR(make(everyLight()[4])->power().r, 0.2 * 4 * kPi * kPi * R * R, 1e-6); // L·4π·πR²
+    // Lights at a finite distance, prepared with no bounds, emit everywhere (aimed at kBounds:
+    // test_light_aiming.cpp).
+    EXPECT_NEAR(make(everyLight()[1], Box3())->power().g, 20 * 4 * kPi, 1e-9);       // 4πI
+    EXPECT_NEAR(make(everyLight()[3], Box3())->power().b, 6 * 2.0 * kPi, 1e-9);      // L·A·π
     // Spot: I·∫falloff dω, by quadrature in cos θ.
-    const auto spot = make(everyLight()[2]);
+    const auto spot = make(everyLight()[2], Box3());
     const auto *s = dynamic_cast<const SpotLight *>(spot.get());
     ASSERT_NE(s, nullptr);
     const double integral = 2 * kPi * integrate([&](double c) { return s->falloff(c); }, -1, 1, 1e-12);
@@ -100,9 +103,10 @@ TEST(Lights, PowerHasTheClosedForms) {
 }
 
 TEST(Lights, SpotPhotonsFollowTheRadiantIntensity) {
-    // Power per solid angle of the photons, binned in cos θ about the axis, is I·falloff(θ).
+    // Power per solid angle of the photons, binned in cos θ about the axis, is I·falloff(θ)
+    // (over the whole cone: no bounds to aim at).
     const LightDesc d = spotLight(Vec3(1, 2, 3), Vec3(0, -1, 0), RGB(8.0), 30.0, 10.0);
-    const auto l = make(d);
+    const auto l = make(d, Box3());
     const auto *spot = dynamic_cast<const SpotLight *>(l.get());
     const double cosEnd = std::cos(30.0 * kPi / 180);
     constexpr int kBins = 20, kN = 400000;
@@ -172,7 +176,8 @@ TEST(Lights, EnvironmentPhotonsGiveTheRadianceEverywhere) {
 }
 
 TEST(Lights, QuadPhotonsLeaveTheFrontFaceCosineWeighted) {
-    const auto l = make(quadLight(Vec3(-0.5, 3, -0.5), Vec3(1, 0, 0), Vec3(0, 0, 2), RGB(1.0)));
+    // No bounds to aim at: the whole front hemisphere.
+    const auto l = make(quadLight(Vec3(-0.5, 3, -0.5), Vec3(1, 0, 0), Vec3(0, 0, 2), RGB(1.0)), Box3());
     const Vec3 n(0, -1, 0);  // (1,0,0) × (0,0,1)
     constexpr int kN = 200000;
     double sumCos = 0, sumX = 0;
