@@ -86,7 +86,7 @@ void addCompareOptions(CLI::App &cmd, CompareOptions &o) {
                    "Relative error |B-A|/sqrt(A^2+0.01) that makes a pixel count as over")
         ->capture_default_str();
     cmd.add_option("--spp", o.spp, "--scene: camera samples per pixel [scene]");
-    cmd.add_option("--photons", o.photons, "--scene: photons emitted in pass 1 [scene]");
+    cmd.add_option("--photons", o.photons, "--scene: photons stored in pass 1 [scene]");
     cmd.add_option("--seed", o.seed, "--scene: random seed, the same for A and B [scene, else 0]");
     cmd.add_option("--integrator", o.integrator,
                    "--scene: photon, path or single [scene, else photon]");

@@ -34,8 +34,9 @@ bool photonsForFrame(const RenderOptions &o) {
     const RenderSettings &st = desc.render;
     const uint64_t need = PhotonTracer::memoryForPhotons(uint64_t(std::max(0LL, st.photons)));
     if (need > memoryLimitBytes())
-        throw Error(kExitOutOfMemory, "photons: " + std::to_string(st.photons) + " photons need about " +
-                                          formatBytes(need) + ", over " + memoryLimitText() +
+        throw Error(kExitOutOfMemory, "photons: " + std::to_string(st.photons) +
+                                          " stored photons need about " + formatBytes(need) +
+                                          ", over " + memoryLimitText() +
                                           "; lower --photons or raise --max-memory");
     const OutputSetup output = prepareOutput(o, desc);
     const int threads = workerThreads(st);
@@ -78,7 +79,8 @@ CLI::App *addPhotonsCommand(CLI::App &app, RenderOptions &o) {
     cmd->add_option("--frames", o.frames, "Frames, OpenCue syntax: 1-100, 1-100x2, 1,5,10-20 (docs/farm.md)");
     cmd->add_flag("--skip-existing", o.skipExisting, "Leave frames whose map already exists alone");
     cmd->add_option("--missing-frames", o.missingFrames, "error or skip a frame whose .vdb is missing")->capture_default_str();
-    cmd->add_option("--photons", o.photons, "Photons emitted [scene]");
+    cmd->add_option("--photons", o.photons,
+                    "Photons stored (the pass emits what it takes) [scene]");
     cmd->add_option("--seed", o.seed, "Random seed [scene, else 0]");
     addThreadsOption(*cmd, o.threads);
     cmd->add_option("--set", o.sets, "Override a scene value: key.path=JSON (repeatable)");

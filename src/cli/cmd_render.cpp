@@ -80,7 +80,7 @@ uint64_t imageBufferBytes(const RenderOptions &o, const SceneDesc &d) {
 
 /// Refuses (kExitOutOfMemory) a render whose image buffers and photon map, on top of the
 /// `resident` bytes in use after loading the scene (0 before), would exceed the memory limit.
-/// The photon map is estimated from the photons emitted, one stored photon each
+/// The photon map is estimated from render.photons, the photons pass 1 stores
 /// (PhotonTracer::memoryForPhotons); the tracer itself stops a map that outgrows what is left.
 void checkMemory(const SceneDesc &d, uint64_t imageBytes, bool photonPass, uint64_t resident) {
     const uint64_t limit = memoryLimitBytes();
@@ -90,7 +90,7 @@ void checkMemory(const SceneDesc &d, uint64_t imageBytes, bool photonPass, uint6
     const std::string image = formatBytes(imageBytes) + " of image buffers for " +
                               std::to_string(d.camera.width) + "x" +
                               std::to_string(d.camera.height);
-    const std::string photons = std::to_string(d.render.photons) + " photons need about " +
+    const std::string photons = std::to_string(d.render.photons) + " stored photons need about " +
                                 formatBytes(photonBytes) + " for the photon map (" +
                                 std::to_string(PhotonTracer::kBytesPerStoredPhoton) +
                                 " bytes a stored photon)";
@@ -279,6 +279,14 @@ bool renderFrame(const RenderOptions &o) {
         if (pstats.storeProbability < 1 || !pstats.storeProbabilityAuto)
             sum << "; store probability " << pstats.storeProbability
                 << (pstats.storeProbabilityAuto ? " (auto)" : "");
+        if (pstats.emissionCapped)
+            sum << "; " << pstats.target << " asked, emission capped at "
+                << PhotonTracer::kMaxEmittedPerStored << " a photon asked (the pilot found "
+                << pstats.pilotStoresPerPhoton << " stored a photon emitted)";
+        else if (pstats.emissionFloored)
+            sum << "; " << pstats.target << " asked, emission raised to the floor of "
+                << PhotonTracer::kMinEmitted << " (the pilot found "
+                << pstats.pilotStoresPerPhoton << " stored a photon emitted)";
         sum << "\n";
     }
     sum << "  pass 2      " << rstats.seconds << " s: " << rstats.cameraSamples << " camera samples\n";

@@ -123,9 +123,16 @@ std::string photonExtra(const RenderOptions &o, const OutputSetup &out) {
 
 std::vector<Photon> tracePhotonPass(const RenderOptions &o, const Scene &scene, const RenderSettings &st,
                                     PhotonPassStats &stats, SurfacePhotonLists *surface) {
-    Progress bar("frame " + std::to_string(o.frame) + " photons", uint64_t(st.photons), !o.quiet, 0, kPhotonShare);
-    std::vector<Photon> photons =
-        scene.tracePhotons(st, stats, [&](uint64_t d, uint64_t) { bar.update(d); }, surface);
+    // The bar counts photons emitted, a number the pass's pilot decides (render.photons is the
+    // count stored): the tracer gives it with every report, the first before the pass starts.
+    Progress bar("frame " + std::to_string(o.frame) + " photons", 0, !o.quiet, 0, kPhotonShare);
+    std::vector<Photon> photons = scene.tracePhotons(
+        st, stats,
+        [&](uint64_t d, uint64_t total) {
+            bar.setTotal(total);
+            bar.update(d);
+        },
+        surface);
     throwIfCancelled();
     bar.finish();
     return photons;

@@ -43,8 +43,9 @@ void addRenderOptions(CLI::App &cmd, vdbp::RenderOptions &o) {
     cmd.add_option("--photon-map", o.photonMap,
                    "Read pass 1 from a file written by `vdb_photon photons` (refused, exit 3, unless it was "
                    "made for this scene, lights, photon count and seed)");
-    cmd.add_option("--photons", o.photons, "Photons emitted in pass 1 [scene, else " +
-                                               std::to_string(defaults.photons) + "]");
+    cmd.add_option("--photons", o.photons,
+                   "Photons stored in pass 1 (the pass emits what it takes) [scene, else " +
+                       std::to_string(defaults.photons) + "]");
     cmd.add_option("--spp", o.spp, "Camera samples per pixel [scene, else " + std::to_string(defaults.spp) + "]");
     vdbp::addThreadsOption(cmd, o.threads);
     cmd.add_option("--seed", o.seed, "Random seed [scene, else 0]");

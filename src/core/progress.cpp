@@ -21,9 +21,10 @@ Progress::Progress(std::string label, uint64_t total, bool enabled, int from, in
 Progress::~Progress() { finish(); }
 
 void Progress::update(uint64_t done) {
-    if (!enabled_ || total_ == 0) return;
+    const uint64_t total = total_.load(std::memory_order_relaxed);
+    if (!enabled_ || total == 0) return;
     const int percent =
-        from_ + int(std::min<uint64_t>(100, done * 100 / total_)) * (to_ - from_) / 100;
+        from_ + int(std::min<uint64_t>(100, done * 100 / total)) * (to_ - from_) / 100;
     int last = lastPercent_.load();
     if (percent <= last) return;
     if (!lastPercent_.compare_exchange_strong(last, percent)) return;
@@ -39,20 +40,23 @@ void Progress::draw(int percent, uint64_t done) {
     const double elapsed =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
     // The ETA is the pass's own, not the frame's.
-    const double eta = done > 0 ? elapsed * double(total_ - std::min(done, total_)) / double(done) : 0;
+    const uint64_t total = total_.load(std::memory_order_relaxed);
+    const double eta =
+        done > 0 ? elapsed * double(total - std::min(done, total)) / double(done) : 0;
     constexpr int kWidth = 30;
     char bar[kWidth + 1];
     for (int i = 0; i < kWidth; ++i) bar[i] = i < percent * kWidth / 100 ? '#' : '-';
     bar[kWidth] = 0;
     std::fprintf(stderr, "\r%-16s [%s] %3d%%  ETA %5.0fs ", label_.c_str(), bar, percent, eta);
-    if (done >= total_) std::fprintf(stderr, "\n");
+    if (done >= total) std::fprintf(stderr, "\n");
     std::fflush(stderr);
 }
 
 void Progress::finish() {
     if (finished_) return;
     finished_ = true;
-    if (enabled_ && total_ > 0 && lastPercent_.load() < to_) draw(to_, total_);
+    const uint64_t total = total_.load(std::memory_order_relaxed);
+    if (enabled_ && total > 0 && lastPercent_.load() < to_) draw(to_, total);
 }
 
 }  // namespace vdbp

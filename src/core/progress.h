@@ -21,12 +21,15 @@ public:
     ~Progress();
     /// Thread-safe; cheap when the percentage did not change.
     void update(uint64_t done);
+    /// A pass that learns its size once it starts (pass 1 emits what its pilot decides):
+    /// thread-safe, before or between updates.
+    void setTotal(uint64_t total) { total_.store(total, std::memory_order_relaxed); }
     void finish();
 
 private:
     void draw(int percent, uint64_t done);
     std::string label_;
-    uint64_t total_;
+    std::atomic<uint64_t> total_;
     bool enabled_, tty_, finished_ = false;
     int from_, to_;
     std::atomic<int> lastPercent_{-1};

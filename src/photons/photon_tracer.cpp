@@ -41,6 +41,10 @@ RGB PhotonTracer::totalPower() const {
     return p;
 }
 
+bool PhotonTracer::hasWork() const {
+    return !sourceCdf_.empty() && totalWeight_ > 0 && !(media_.empty() && !surfaces_);
+}
+
 namespace {
 uint64_t ditherKey(uint64_t photon, int bounce, int map) {
     return photon * 0x9e3779b97f4a7c15ULL + uint64_t(bounce) * 4 + uint64_t(map);
@@ -63,7 +67,7 @@ Photon PhotonTracer::makePhoton(const Vec3 &pos, const Vec3 &dir, const RGB &pow
 
 void PhotonTracer::traceOne(uint64_t index, uint64_t count, uint64_t seed, EmissionSequence *sequence,
                             Media::Accessor &acc, std::vector<Photon> *out, SurfacePhotonLists &surface,
-                            double storeQ, uint64_t *countOnly) const {
+                            double storeQ, PilotCounts *counts) const {
     Rng rng(seed, 0x9407'0000'0000ULL + index);
     // The source, then where on it and towards where: point `index` of the sequence, or draws.
     double u[EmissionSequence::kDims];
@@ -109,7 +113,7 @@ void PhotonTracer::traceOne(uint64_t index, uint64_t count, uint64_t seed, Emiss
             // Store all but the first scattering of a light's photon (pass 2 does direct light).
             if (!direct || storeFirst) {
                 const uint64_t key = ditherKey(index, bounce, 0);
-                if (!out) ++*countOnly;
+                if (!out) ++counts->volume;
                 else if (storeQ >= 1) out->push_back(makePhoton(rc.position, ray.dir, beta, key));
                 else if (storeCoin(seed, key) < storeQ)
                     out->push_back(makePhoton(rc.position, ray.dir, beta / storeQ, key));
@@ -127,10 +131,12 @@ void PhotonTracer::traceOne(uint64_t index, uint64_t count, uint64_t seed, Emiss
         const double u1 = rng.uniform(), u2 = rng.uniform();
         if (mat.kind() == Material::Kind::Occluder) return;
         if (mat.kind() == Material::Kind::Diffuse) {
-            if (out) {  // (the pilot counts volume stores only)
-                if (specularOnly) surface.caustic.push_back(makePhoton(hit.p, ray.dir, beta, ditherKey(index, bounce, 1)));
-                else if (!direct || storeFirst) surface.global.push_back(makePhoton(hit.p, ray.dir, beta, ditherKey(index, bounce, 2)));
-            }
+            if (!out)
+                counts->surface += specularOnly || !direct || storeFirst;  // the pilot counts
+            else if (specularOnly)
+                surface.caustic.push_back(makePhoton(hit.p, ray.dir, beta, ditherKey(index, bounce, 1)));
+            else if (!direct || storeFirst)
+                surface.global.push_back(makePhoton(hit.p, ray.dir, beta, ditherKey(index, bounce, 2)));
             const double q = std::min(1.0, mat.albedo().maxComponent());
             if (!(q > 0) || rng.uniform() >= q) return;
             if (!mat.sample(ray.dir, hit.n, u1, u2, s)) return;
@@ -146,28 +152,142 @@ void PhotonTracer::traceOne(uint64_t index, uint64_t count, uint64_t seed, Emiss
     }
 }
 
+double PhotonTracer::storeProbabilityFor(double volumePerPhoton) const {
+    if (storeProbability_ > 0) return std::min(1.0, storeProbability_);
+    return volumePerPhoton > kAutoStoresPerPhoton ? kAutoStoresPerPhoton / volumePerPhoton : 1.0;
+}
+
+double PhotonTracer::PilotCounts::relativeError() const {
+    if (photons < 2 || volume + surface == 0) return kInfinity;
+    const double n = double(photons), mean = double(volume + surface) / n;
+    const double var = std::max(0.0, (sumSquares - n * mean * mean) / (n - 1));
+    return std::sqrt(var / n) / mean;
+}
+
+PhotonTracer::PilotCounts PhotonTracer::pilot(uint64_t maxPhotons, uint64_t chunk, uint64_t stored,
+                                              uint64_t seed) const {
+    // The first photons of the pass itself (the same streams), traced without storing, in
+    // chunks that every thread count splits alike; integer counts (and the squares of each
+    // photon's, exact in a double below 2^53) summed, so the counts do not depend on the split,
+    // and every decision to go on is taken between chunks.
+    PilotCounts all;
+    const uint64_t streamCount = std::max<uint64_t>(maxPhotons, 1);  // scales the power only
+    chunk = std::max<uint64_t>(chunk, 1);
+    while (all.photons < maxPhotons && !cancelled()) {
+        if (all.volume >= kPilotCollisions) break;
+        if (stored > 0 && all.photons > 0) {
+            if (all.photons >= kPilotMinPhotons && all.relativeError() <= kPilotRelError) break;
+            if (all.photons >= budgetCount(stored, all).emit) break;  // no more pilot than pass
+        }
+        const uint64_t begin = all.photons, end = std::min(maxPhotons, begin + chunk);
+        std::atomic<uint64_t> volume{0}, surface{0}, squares{0};
+        tbb::parallel_for(tbb::blocked_range<uint64_t>(begin, end, 8), [&](const auto &r) {
+            Media::Accessor acc = media_.accessor();
+            std::unique_ptr<EmissionSequence> sequence(sobol_ ? new EmissionSequence(seed)
+                                                              : nullptr);
+            SurfacePhotonLists scratch;
+            uint64_t v = 0, f = 0, sq = 0;
+            for (uint64_t i = r.begin(); i != r.end(); ++i) {
+                if (cancelled()) break;
+                PilotCounts one;
+                traceOne(i, streamCount, seed, sequence.get(), acc, nullptr, scratch, 1.0, &one);
+                v += one.volume;
+                f += one.surface;
+                sq += (one.volume + one.surface) * (one.volume + one.surface);
+            }
+            volume.fetch_add(v, std::memory_order_relaxed);
+            surface.fetch_add(f, std::memory_order_relaxed);
+            squares.fetch_add(sq, std::memory_order_relaxed);
+        });
+        if (cancelled()) break;
+        all.photons = end;
+        all.volume += volume;
+        all.surface += surface;
+        all.sumSquares += double(squares.load());
+    }
+    return all;
+}
+
+PhotonBudget PhotonTracer::budgetCount(uint64_t stored, const PilotCounts &c) const {
+    PhotonBudget b;
+    b.pilotPhotons = c.photons;
+    b.volumePerPhoton = c.volumePerPhoton();
+    b.surfacePerPhoton = c.surfacePerPhoton();
+    b.storeProbability = storeProbabilityFor(b.volumePerPhoton);
+    // At most kMaxEmittedPerStored a photon asked for, at least kMinEmitted (or what is asked).
+    const double cap =
+        std::max(1.0, std::floor(std::min(kMaxEmittedPerStored * double(stored), 4e18)));
+    const double floor = double(std::min<uint64_t>(stored, kMinEmitted));
+    const double m = b.storesPerPhoton();
+    const double want = m > 0 ? std::round(double(stored) / m) : kInfinity;
+    b.capped = !(want <= cap);
+    b.floored = want < floor;
+    b.emit = uint64_t(b.capped ? cap : b.floored ? floor : want);
+    return b;
+}
+
+PhotonBudget PhotonTracer::budgetForStored(uint64_t stored, uint64_t seed) const {
+    if (stored == 0 || !hasWork()) return PhotonBudget{};
+    // The pilot: within the cap; its chunks no bigger than the pass would be in a medium where
+    // every photon keeps kAutoStoresPerPhoton (a budget of a few photons in a dense medium).
+    const uint64_t cap = budgetCount(stored, PilotCounts{}).emit;
+    const uint64_t chunk =
+        std::min<uint64_t>(kPilotChunk, uint64_t(std::ceil(double(stored) / kAutoStoresPerPhoton)));
+    return budgetCount(stored, pilot(std::min(kPilotMaxPhotons, cap), chunk, stored, seed));
+}
+
+std::vector<Photon> PhotonTracer::traceStored(
+    uint64_t stored, uint64_t seed, PhotonPassStats &stats,
+    const std::function<void(uint64_t, uint64_t)> &progress, SurfacePhotonLists *surface) const {
+    const auto start = std::chrono::steady_clock::now();
+    const PhotonBudget b = budgetForStored(stored, seed);
+    std::vector<Photon> out = traceEmitted(b, seed, stats, progress, surface);
+    stats.target = stored;
+    stats.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    return out;
+}
+
 std::vector<Photon> PhotonTracer::trace(uint64_t count, uint64_t seed, PhotonPassStats &stats,
                                         const std::function<void(uint64_t, uint64_t)> &progress,
                                         SurfacePhotonLists *surface) const {
     const auto start = std::chrono::steady_clock::now();
+    // Thinning of the volume map's stores: q given, or "auto" from a pilot.
+    PilotCounts c;
+    if (!(storeProbability_ > 0) && count > 0 && hasWork())
+        c = pilot(pilotPhotons(count), kPilotChunk, 0, seed);
+    PhotonBudget b;
+    b.emit = count;
+    b.pilotPhotons = c.photons;
+    b.volumePerPhoton = c.volumePerPhoton();
+    b.surfacePerPhoton = c.surfacePerPhoton();
+    b.storeProbability = storeProbabilityFor(b.volumePerPhoton);
+    std::vector<Photon> out = traceEmitted(b, seed, stats, progress, surface);
+    stats.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    return out;
+}
+
+std::vector<Photon> PhotonTracer::traceEmitted(
+    const PhotonBudget &b, uint64_t seed, PhotonPassStats &stats,
+    const std::function<void(uint64_t, uint64_t)> &progress, SurfacePhotonLists *surface) const {
     stats = PhotonPassStats{};
+    stats.storeProbability = b.storeProbability;
+    stats.storeProbabilityAuto = !(storeProbability_ > 0);
+    stats.pilotPhotons = b.pilotPhotons;
+    stats.pilotStoresPerPhoton = b.storesPerPhoton();
+    stats.emissionCapped = b.capped;
+    stats.emissionFloored = b.floored;
     std::vector<Photon> all;
     if (surface) *surface = SurfacePhotonLists{};
-    if (count == 0 || sourceCdf_.empty() || !(totalWeight_ > 0) || (media_.empty() && !surfaces_))
-        return all;
+    const uint64_t count = b.emit;
+    const double storeQ = b.storeProbability;
+    if (count == 0 || !hasWork() || cancelled()) return all;
 
-    // Thinning of the volume map's stores: q given, or "auto" from a pilot.
-    double pilotPerPhoton = 0;
-    const double storeQ = storeProbability_ > 0 ? std::min(1.0, storeProbability_)
-                                                : autoStoreProbability(count, seed, pilotPerPhoton);
-    stats.storeProbability = storeQ;
-    stats.storeProbabilityAuto = !(storeProbability_ > 0);
-    if (cancelled()) return all;
+    // A pass the pilot shows would far outgrow the memory left is refused before it starts.
     const uint64_t available = availableMemoryBytes();
     const uint64_t maxStored = available / kBytesPerStoredPhoton;
-    if (double(count) * pilotPerPhoton * storeQ > kPilotRefusalFactor * double(maxStored))
-        throw Error(kExitOutOfMemory,
-                    pilotOutOfMemoryMessage(pilotPerPhoton, storeQ, count, available));
+    if (double(count) * b.storesPerPhoton() > kPilotRefusalFactor * double(maxStored))
+        throw Error(kExitOutOfMemory, pilotOutOfMemoryMessage(b, available));
+    if (progress) progress(0, count);
 
     // Step 1: per-block buffers, no locks.
     constexpr uint64_t kBlock = 4096;
@@ -219,50 +339,18 @@ std::vector<Photon> PhotonTracer::trace(uint64_t count, uint64_t seed, PhotonPas
         }
     stats.emitted = traced;
     stats.stored = all.size() + (surface ? surface->caustic.size() + surface->global.size() : 0);
-    stats.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     return all;
 }
 
-double PhotonTracer::autoStoreProbability(uint64_t count, uint64_t seed, double &perPhotonOut) const {
-    perPhotonOut = 0;
-    // The first photons of the pass itself (the same streams), traced without storing; the sum
-    // of integer counts does not depend on how the threads split them.
-    // In chunks of 64 photons, stopping after the chunk that reaches kPilotCollisions (walks of
-    // max_bounces in a very dense medium): the same chunks whatever the threads.
-    const uint64_t pilot = pilotPhotons(count);
-    if (pilot == 0) return 1.0;
-    constexpr uint64_t kChunk = 64;
-    std::atomic<uint64_t> events{0};
-    uint64_t traced = 0;
-    while (traced < pilot && events.load() < kPilotCollisions && !cancelled()) {
-        const uint64_t end = std::min(pilot, traced + kChunk);
-        tbb::parallel_for(tbb::blocked_range<uint64_t>(traced, end, 8), [&](const tbb::blocked_range<uint64_t> &r) {
-            Media::Accessor acc = media_.accessor();
-            std::unique_ptr<EmissionSequence> sequence(sobol_ ? new EmissionSequence(seed) : nullptr);
-            SurfacePhotonLists scratch;
-            uint64_t n = 0;
-            for (uint64_t i = r.begin(); i != r.end(); ++i) {
-                if (cancelled()) break;
-                traceOne(i, count, seed, sequence.get(), acc, nullptr, scratch, 1.0, &n);
-            }
-            events.fetch_add(n, std::memory_order_relaxed);
-        });
-        traced = end;
-    }
-    if (traced == 0) return 1.0;  // cancelled before the first chunk
-    const double perPhoton = double(events.load()) / double(traced);
-    perPhotonOut = perPhoton;
-    return perPhoton > kAutoStoresPerPhoton ? kAutoStoresPerPhoton / perPhoton : 1.0;
-}
-
-std::string PhotonTracer::pilotOutOfMemoryMessage(double perPhoton, double q, uint64_t count,
-                                                  uint64_t available) {
-    char buf[160];
-    std::snprintf(buf, sizeof buf, "%.1f volume photons stored per photon (%.1f collisions, kept with "
-                  "probability %.3g)", perPhoton * q, perPhoton, q);
-    const uint64_t expected = uint64_t(double(count) * perPhoton * q);
+std::string PhotonTracer::pilotOutOfMemoryMessage(const PhotonBudget &b, uint64_t available) {
+    char buf[200];
+    std::snprintf(buf, sizeof buf,
+                  "%.1f photons stored per photon (%.1f volume collisions kept with probability "
+                  "%.3g, %.1f on surfaces)",
+                  b.storesPerPhoton(), b.volumePerPhoton, b.storeProbability, b.surfacePerPhoton);
+    const uint64_t expected = uint64_t(double(b.emit) * b.storesPerPhoton());
     return std::string("photon pass: the pilot photons found ") + buf + ", so " +
-           std::to_string(count) + " photons would store about " + std::to_string(expected) + " and need " +
+           std::to_string(b.emit) + " photons would store about " + std::to_string(expected) + " and need " +
            formatBytes(memoryForPhotons(expected)) + ", more than the " + formatBytes(available) +
            " left within " + memoryLimitText() + "; lower --photons, set render.photon_store_probability "
            "lower, or raise --max-memory";

@@ -120,12 +120,15 @@ std::vector<Photon> Scene::tracePhotons(const RenderSettings &st, PhotonPassStat
                                 : all.extent().length() + (all.center() - lit.center()).length();
         tracer.setSurfaces(surfaces_.get(), pullBack);
     }
-    return tracer.trace(uint64_t(st.photons), st.seed, stats, progress, surfacePhotons);
+    // render.photons is the stored budget (photons/photon_tracer.h).
+    return tracer.traceStored(uint64_t(st.photons), st.seed, stats, progress, surfacePhotons);
 }
 
 bool Scene::needsPhotons() const {
     const bool scatters = !media_.empty() && media_.hasScattering();
     if (!scatters && !(surfaces_ && surfaces_->hasDiffuse())) return false;
+    // A light's power is what it sends towards the media and the lit surfaces: 0 for a spot
+    // pointing away from them, whose photons could store nothing.
     for (const auto &l : lights_)
         if (!l->power().isBlack()) return true;
     return emitter_ != nullptr;

@@ -40,7 +40,8 @@ public:
     bool runsPhotonPass(const RenderSettings &st) const;
     /// What the stored photons' positions are relative to (pass it to PhotonMap).
     Vec3 photonOrigin() const { return vdbp::photonOrigin(media_.bounds()); }
-    /// Pass 1: traces st.photons photons and stores them (without the index: see PhotonMap).
+    /// Pass 1: stores about st.photons photons, emitting as many as that takes
+    /// (PhotonTracer::traceStored; without the index: see PhotonMap).
     /// Lights that pass 2 leaves to the photons (the environment when
     /// st.environmentByPhotonsOn()) have their photons stored from the first scattering.
     /// Photons stored on diffuse surfaces go to `surfacePhotons` (dropped when null).

@@ -94,7 +94,7 @@ struct RenderSettings {
     /// only (the ray marcher's shadow rays and emission, no photon pass), the quick preview.
     enum class Integrator { Photon, Path, Single };
     Integrator integrator = Integrator::Photon;
-    long long photons = 500000;  ///< photons emitted in pass 1
+    long long photons = 500000;  ///< photons stored in pass 1 (photons/photon_tracer.h: the budget)
     int gatherK = 32;            ///< k nearest photons in the radiance estimate
     double maxGatherRadius = 0;  ///< world units; 0 = unlimited
     bool densityNormalizedGather = true; ///< scale estimates by σ_s(x)/mean σ_s over the ball
@@ -108,10 +108,11 @@ struct RenderSettings {
     enum class EnvironmentDirect { Auto, ShadowRays, Photons, FinalGather };
     EnvironmentDirect environmentDirect = EnvironmentDirect::Auto;
     /// "auto" takes the environment through the map when another light is there (the sky is
-    /// fill light) and at least this many photons are emitted; measured 2-3x less relMSE x
-    /// time on the sun-and-sky lit cloud and Blender smoke at 2e5-2e6 photons (docs/
-    /// performance.md, session 8). Otherwise "auto" is "final_gather" wherever the final gather
-    /// is in use (environmentByFinalGatherOn).
+    /// fill light) and at least this many photons are stored; measured 2-3x less relMSE x
+    /// time on the sun-and-sky lit cloud and Blender smoke at 2e5-2e6 photons emitted (docs/
+    /// performance.md, session 8), where an emitted photon stores 1.2-1.3: 1e5 stored is where
+    /// those measurements put the rule. Otherwise "auto" is "final_gather" wherever
+    /// the final gather is in use (environmentByFinalGatherOn).
     static constexpr long long kEnvironmentByPhotonsMinPhotons = 100000;
     bool environmentByPhotonsOn(bool hasOtherLight) const {
         if (environmentDirect == EnvironmentDirect::Auto)

@@ -110,7 +110,9 @@ long long autoBool(const std::optional<bool> &b) { return b ? (long long)*b : -1
 
 std::string photonSceneHash(const SceneDesc &desc, const std::string &extra) {
     Dump d;
-    d.key("photon_scene") << std::string("1");
+    // 2: render.photons counts the photons stored and lights aim at the bounds (a map made
+    // before, for the same settings, holds other photons: it is refused and made again).
+    d.key("photon_scene") << std::string("2");
     for (const VolumeDesc &v : desc.volumes) dumpVolume(d, v);
     for (const LightDesc &l : desc.lights) dumpLight(d, l);
     const RenderSettings &r = desc.render;

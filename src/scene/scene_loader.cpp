@@ -23,7 +23,7 @@
 //            quad: corner, edge_u [1,0,0], edge_v [0,0,1] (not parallel)   plane: point, normal [0,1,0]
 //            material: type (required) diffuse|dielectric|mirror|occluder;
 //                      diffuse: albedo 0.8 [0,1]   dielectric: ior 1.5 [1.0001, 4]
-//   render   integrator "photon"|"path"  photons 500000 (>= 0)  gather_k 32 (>= 1)
+//   render   integrator "photon"|"path"  photons 500000 (>= 0, stored)  gather_k 32 (>= 1)
 //            max_gather_radius 0 (>= 0)  density_normalized_gather true  spp 16 (>= 1)  seed 0 (>= 0)  step 1.0 (> 0, voxels)
 //            adaptive_threshold 0.05 (>= 0)  max_subdivisions 3 [0,16]
 //            min_transmittance 1e-4 [0,1)  max_bounces 100000 (>= 0)  threads 0 (>= 0)  aovs []

@@ -47,7 +47,7 @@ std::string writeScene(const TempDir &dir, const std::string &vdbPath) {
   "volumes": [{"file": ")" << vdbPath << R"(", "sigma_a": 0.5, "sigma_s": 4, "phase_g": 0.3}],
   "lights": [{"type": "directional", "direction": [-1, -1, -0.5], "irradiance": 2},
              {"type": "environment", "radiance": 0.1}],
-  "render": {"photons": 20000, "spp": 2, "gather_k": 16}
+  "render": {"photons": 9130, "spp": 2, "gather_k": 16}
 })";
     return path;
 }
@@ -232,7 +232,7 @@ TEST(Cli, LevelSetNeedsLevelSetAsFog) {
   "camera": {"position": [0, 0.4, 2], "look_at": [-0.04, 0.4, 0.01], "fov": 20, "resolution": [12, 10]},
   "volumes": [{"file": ")" << file << R"(", "density_grid": "[0]", "sigma_a": 0.5, "sigma_s": 20}],
   "lights": [{"type": "directional", "direction": [-1, -1, -0.5], "irradiance": 2}],
-  "render": {"photons": 5000, "spp": 1}
+  "render": {"photons": 4120, "spp": 1}
 })";
     for (const std::string &input : {scene, file}) {
         const RunResult r = run(dir, "render " + quote(input) + " -o " + quote(out) + " -q");
@@ -246,7 +246,7 @@ TEST(Cli, LevelSetNeedsLevelSetAsFog) {
     }
     for (const std::string &input : {scene, file}) {
         const RunResult r = run(dir, "render " + quote(input) + " -o " + quote(out) +
-                                         " -q --levelset-as-fog --resolution 12 10 --spp 1 --photons 5000");
+                                         " -q --levelset-as-fog --resolution 12 10 --spp 1 --photons 4120");
         ASSERT_EQ(r.exitCode, 0) << r.err;
         int w = 0, h = 0;
         const std::vector<float> px = readRgba(out, w, h);

@@ -328,7 +328,7 @@ TEST(CompareCli, MatchedRendersOfIdenticalCachesAreIdentical) {
   "camera": {"position": [0, 0, 3], "look_at": [0, 0, 0], "fov": 30, "resolution": [24, 16]},
   "volumes": [{"file": "placeholder.vdb", "sigma_a": 0.5, "sigma_s": 4}],
   "lights": [{"type": "directional", "direction": [-1, -1, -0.5], "irradiance": 2}],
-  "render": {"photons": 2000, "spp": 1, "gather_k": 8}
+  "render": {"photons": 240, "spp": 1, "gather_k": 8}
 })";
     const std::string out = dir.file("report");
     RunResult r = runBinary(dir, "compare " + shellQuote(a) + " " + shellQuote(a) + " --scene " +

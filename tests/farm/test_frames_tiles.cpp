@@ -33,7 +33,7 @@ std::string writeScene(const TempDir &dir, const std::string &vdb, const std::st
   "volumes": [{"file": ")" << vdb << R"(", "sigma_a": 0.5, "sigma_s": 4, "phase_g": 0.3}],
   "lights": [{"type": "directional", "direction": [-1, -1, -0.5], "irradiance": 2},
              {"type": "environment", "radiance": 0.1}],
-  "render": {"photons": 5000, "spp": 2, "gather_k": 8}
+  "render": {"photons": 2140, "spp": 2, "gather_k": 8}
 })";
     return path;
 }

@@ -27,7 +27,7 @@ std::string writeScene(const TempDir &dir) {
   "camera": {"position": [0.4, 0.3, 3], "look_at": [0, 0, 0], "fov": 30, "resolution": [20, 12]},
   "volumes": [{"file": "cube.vdb", "sigma_a": 0.3, "sigma_s": 6, "phase_g": 0.3}],
   "lights": [{"type": "directional", "direction": [-1, -1, -0.5], "irradiance": 2}],
-  "render": {"photons": 8000, "spp": 2, "gather_k": 8, "seed": 3}
+  "render": {"photons": 6890, "spp": 2, "gather_k": 8, "seed": 3}
 })";
     return path;
 }

@@ -67,7 +67,7 @@ void killMidRender(int sig, int expectedCode) {
   "camera": {"position": [0.4, 0.3, 3], "look_at": [0, 0, 0], "fov": 30, "resolution": [320, 240]},
   "volumes": [{"file": "cube.vdb", "sigma_a": 0.5, "sigma_s": 4}],
   "lights": [{"type": "directional", "direction": [-1, -1, -0.5], "irradiance": 2}],
-  "render": {"photons": 4000, "spp": 256, "gather_k": 8}
+  "render": {"photons": 2360, "spp": 256, "gather_k": 8}
 })";
     fs::create_directory(dir.file("out"));
     const std::string err = dir.file("stderr.txt");

@@ -113,7 +113,10 @@ TEST(Convergence, PhotonErrorFallsWithPhotonCount) {
               << imageStats(ref).mean << ", own relMSE " << refNoise << ", " << secondsSince(start) << " s"
               << std::endl;
 
-    const long long counts[] = {2500, 10000, 40000, 160000};
+    // Photons stored: what 2500, 10000, 40000 and 160000 emitted stored when the bounds below
+    // were set (the largest then took the sky through the map, RenderSettings::
+    // kEnvironmentByPhotonsMinPhotons; at 53200 stored it takes it by shadow rays).
+    const long long counts[] = {590, 2580, 10300, 53200};
     std::vector<double> logN, logErr, err;
     double lastMeanRatio = 0;
     for (long long n : counts) {

@@ -1,6 +1,6 @@
 // render.environment_direct (scene_desc.h, RenderSettings::environmentByPhotonsOn and
 // environmentByFinalGatherOn): "auto" takes the sky through the photon map when another light is
-// there and at least 1e5 photons are emitted, else by the final gather's escaped rays where the
+// there and at least 1e5 photons are stored, else by the final gather's escaped rays where the
 // final gather is in use, else a shadow ray towards it per step. Checked here: the rule; the
 // loader's four values; that an "auto" render is, bit for bit, the render of the value it
 // resolves to (so the photon pass and the integrator both follow it), and differs from the
@@ -99,13 +99,14 @@ TEST(EnvironmentDirect, AutoRendersWhatItResolvesTo) {
     EXPECT_FALSE(sameImage(autoImg, renderWith(both, Env::ShadowRays)));
     EXPECT_FALSE(sameImage(autoImg, renderWith(both, Env::FinalGather)));
 
-    // Too few photons, or the sky alone: auto is the final gather's escaped rays (20000 photons:
-    // the photon passes are what this test spends its time on, several times over under ASan).
-    const SceneDesc few = sunAndSky(vdb, 20000);
+    // Too few photons, or the sky alone: auto is the final gather's escaped rays (19300 stored,
+    // what 20000 emitted stored: the photon passes are what this test spends its time on, several
+    // times over under ASan).
+    const SceneDesc few = sunAndSky(vdb, 19300);
     const Image fewAuto = renderWith(few, Env::Auto);
     EXPECT_TRUE(sameImage(fewAuto, renderWith(few, Env::FinalGather)));
     EXPECT_FALSE(sameImage(fewAuto, renderWith(few, Env::ShadowRays)));
-    SceneDesc skyOnly = sunAndSky(vdb, 20000);
+    SceneDesc skyOnly = sunAndSky(vdb, 19300);
     skyOnly.lights.erase(skyOnly.lights.begin());
     const Image skyAuto = renderWith(skyOnly, Env::Auto);
     EXPECT_TRUE(sameImage(skyAuto, renderWith(skyOnly, Env::FinalGather)));
@@ -163,7 +164,7 @@ TEST(EnvironmentDirect, VisibleOnlyDecidesWhatCameraRaysSee) {
         {"single", true, RenderSettings::Integrator::Single, Env::Auto, -1},
     };
     for (const Case &c : cases) {
-        SceneDesc d = sunAndSky(vdb, 20000);
+        SceneDesc d = sunAndSky(vdb, 16900);  // stored: what 20000 emitted stored
         if (!c.sun) d.lights.erase(d.lights.begin());
         // A quad beside the cube too, facing it, also seen by the camera when visible.
         d.lights.push_back(quadLight(Vec3(-0.8, -0.4, 0.6), Vec3(0, 0.8, 0), Vec3(0, 0, 0.8), RGB(1.5), true));

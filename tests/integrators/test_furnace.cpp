@@ -8,6 +8,9 @@
 // within the case's bound: 2% (the issue's), for every case. Each case names its gather: final
 // gather (the default, photon_integrator.h) or the plain estimate.
 //
+// Photon counts in the measurements below are photons emitted, as they were measured; the tests
+// ask for the photons those stored (render.photons counts stored photons: photon_tracer.h).
+//
 // Measured (Release, seed 0, 8×8 photon image, 4e6 photons, k = 64, 16 shadow rays per step):
 //   photon g=0    tau=0.01 final  64 spp: mean 1.000, min 0.997, max 1.003
 //   photon g=0    tau=1    final 128 spp: mean 1.000, min 0.986, max 1.015
@@ -121,8 +124,12 @@ struct FurnaceCase {
     bool finalGather = true;  ///< the photon integrator's gather (the path tracer ignores it)
     int spp = 128;            ///< photon integrator
     double perPixel = 0.02;   ///< photon integrator: every pixel within 1 ± this
-    long long photons = 4000000;  ///< photon integrator
+    /// Photon integrator: photons stored, what 4M photons emitted stored when the thresholds were
+    /// set (4.18M at τ 4); where that was less than one photon in 8 (τ ≤ 1), an eighth of the 4M,
+    /// which the budget's cap (kMaxEmittedPerStored) turns back into the same 4M emitted.
+    long long photons = 4181000;
     int shadowRays = 16;          ///< photon integrator, per light and march step
+    long long asanPhotons = 52300;  ///< under AddressSanitizer: what 50000 emitted stored
 };
 void PrintTo(const FurnaceCase &c, std::ostream *os) { *os << "g=" << c.g << " tau=" << c.tau; }
 
@@ -163,7 +170,7 @@ TEST_P(Furnace, PhotonIntegratorEveryPixelIsOne) {
     const bool full = !builtWithAddressSanitizer();
     d.render.spp = full ? c.spp / (kBin * kBin) : 1;
     d.render.finalGather = c.finalGather;
-    d.render.photons = full ? c.photons : 50000;
+    d.render.photons = full ? c.photons : c.asanPhotons;
     d.render.gatherK = 64;
     d.render.shadowRays = c.shadowRays;
     TestRenderer r(d);
@@ -176,7 +183,7 @@ TEST_P(Furnace, PhotonIntegratorEveryPixelIsOne) {
     // over (1 − |g|)²: 12800 at g ±0.9, where the paths leave long before (pass 2 as before).
     // At τ 0.001 no photon scatters twice (the map holds no first scatterings here), the map is
     // empty, and the march takes the sky by shadow rays with no gather at all; at τ 0.01 that
-    // depends on the photon count (50k under ASan: empty for g ±0.9, seed 0).
+    // depends on the photon count (50k emitted under ASan: empty for g ±0.9, seed 0).
     const bool gathers = c.finalGather && r.photonMap() && r.photonMap()->size() > 0;
     if (c.tau >= 1) {
         EXPECT_EQ(gathers, c.finalGather);
@@ -206,7 +213,7 @@ TEST(FurnacePlainGather, IsOneWithinFivePercent) {
     SceneDesc d = furnaceScene(0.0, 4.0, RenderSettings::Integrator::Photon, 20.0, 8);
     const bool full = !builtWithAddressSanitizer();
     d.render.spp = full ? 32 : 4;
-    d.render.photons = full ? 1000000 : 100000;
+    d.render.photons = full ? 1045000 : 104500;  // stored: what 1M (100k) emitted stored
     d.render.gatherK = 64;
     d.render.shadowRays = 16;
     d.render.densityNormalizedGather = false;
@@ -322,6 +329,7 @@ namespace {
 struct DenseRun {
     ImageStats stats;
     size_t stored = 0;
+    uint64_t emitted = 0;
     bool finite = true;
     int denseBounces = -1;        ///< PhotonIntegrator::finalGatherBounces (−1: not a photon integrator)
     double ballScatterings = 0;   ///< PhotonIntegrator::medianBallScatterings
@@ -335,6 +343,7 @@ DenseRun renderDense(double tau, long long photons, int spp, double g = 0.0) {
     TestRenderer r(d);
     DenseRun run;
     run.stored = r.photonMap() ? r.photonMap()->size() : 0;
+    run.emitted = r.photonStats().emitted;
     const auto *photon = dynamic_cast<const PhotonIntegrator *>(&r.integrator());
     if (photon) {
         run.denseBounces = photon->finalGatherBounces();
@@ -344,7 +353,8 @@ DenseRun renderDense(double tau, long long photons, int spp, double g = 0.0) {
     run.stats = imageStats(img);
     for (float v : img.rgba) run.finite = run.finite && std::isfinite(v);
     std::cout << "[ furnace  ] photon g=" << g << " tau=" << tau << ": mean " << run.stats.mean << " min " << run.stats.min
-              << " max " << run.stats.max << " (" << run.stored << " stored of " << photons << "; balls span a median "
+              << " max " << run.stats.max << " (" << run.stored << " stored of " << photons << " asked, " << run.emitted
+              << " emitted; balls span a median "
               << run.ballScatterings << " scattering lengths, " << run.denseBounces << " final-gather vertices more)"
               << std::endl;
     return run;
@@ -354,11 +364,14 @@ DenseRun renderDense(double tau, long long photons, int spp, double g = 0.0) {
 
 TEST(FurnaceDense, PhotonIntegratorAtDepth100) {
     const bool full = !builtWithAddressSanitizer();
-    const long long photons = full ? 240000 : 20000;
+    // Stored: what 240k (20k) photons emitted stored, thinned to ~8 a photon.
+    const long long photons = full ? 1660000 : 138400;
     const DenseRun run = renderDense(100.0, photons, full ? 128 : 8);
-    // Thinned to ~8 stored photons a photon (the pilot's estimate varies by ~±20%).
-    EXPECT_LT(run.stored, size_t(12 * photons));
-    EXPECT_GT(run.stored, size_t(5 * photons));
+    // Thinned to ~8 stored photons a photon emitted, and the budget met (the pilot's estimate
+    // varies by ~±20% in dense media).
+    EXPECT_LT(run.stored, size_t(12 * run.emitted));
+    EXPECT_GT(run.stored, size_t(5 * run.emitted));
+    EXPECT_NEAR(double(run.stored) / double(photons), 1.0, 0.25);
     EXPECT_TRUE(run.finite);
     // The final gather traces on before it reads the map: 128 vertices, the sky being the only
     // light and coming by the gather (kSkyOnlyGatherBounces; the balls span ~2 scattering
@@ -374,9 +387,9 @@ TEST(FurnaceDense, PhotonIntegratorAtDepth100) {
 
 TEST(FurnaceDense, PhotonIntegratorAtDepth1000) {
     const bool full = !builtWithAddressSanitizer();
-    const long long photons = full ? 80000 : 4000;
+    const long long photons = full ? 596000 : 29800;  // stored: what 80k (4k) emitted stored
     const DenseRun run = renderDense(1000.0, photons, full ? 256 : 4);
-    EXPECT_GT(run.stored, size_t(photons));
+    EXPECT_GT(run.stored, size_t(run.emitted));
     EXPECT_TRUE(run.finite);
     EXPECT_GT(run.denseBounces, 0);
     if (!full) return;
@@ -397,7 +410,7 @@ TEST(FurnaceDense, PhotonIntegratorAtDepth1000) {
     // 128 vertices, session 13, 32 spp: 0.846 … 1.459, rms 6.8 … 9.1%.)
     EXPECT_EQ(run.denseBounces, skyOnlyAutoBounces(run.ballScatterings));
     EXPECT_GT(run.denseBounces, 4096);
-    EXPECT_LT(run.stored, size_t(16 * photons));
+    EXPECT_LT(run.stored, size_t(16 * run.emitted));
     EXPECT_NEAR(run.stats.mean, 1.0, 0.01);
     EXPECT_GT(run.stats.min, 0.98);
     EXPECT_LT(run.stats.max, 1.02);
@@ -430,15 +443,16 @@ TEST(FurnaceDense, PhotonIntegratorAtDepth1000) {
 // (g 0.9 at τ 1000 with the exact HG at x': 0.990 … 1.029, rms 0.66%, seed 0.)
 struct AnisotropicCase {
     double tau, g;
-    long long photons;  ///< Release (ASan: 4000 photons at 2 spp, finiteness and the rule only)
+    long long photons;  ///< Release, stored: what the 80k (320k) emitted above stored
     int spp;            ///< Release
+    long long asanPhotons;  ///< ASan (2 spp, finiteness and the rule only): what 4000 emitted stored
 };
 class FurnaceDenseAnisotropic : public testing::TestWithParam<AnisotropicCase> {};
 
 TEST_P(FurnaceDenseAnisotropic, PhotonIntegratorEveryPixelWithin2Percent) {
     const AnisotropicCase c = GetParam();
     const bool full = !builtWithAddressSanitizer();
-    const DenseRun run = renderDense(c.tau, full ? c.photons : 4000, full ? c.spp : 2, c.g);
+    const DenseRun run = renderDense(c.tau, full ? c.photons : c.asanPhotons, full ? c.spp : 2, c.g);
     EXPECT_TRUE(run.finite);
     EXPECT_EQ(run.denseBounces, skyOnlyAutoBounces(run.ballScatterings, c.g));
     EXPECT_GT(run.denseBounces, 4096);
@@ -449,9 +463,10 @@ TEST_P(FurnaceDenseAnisotropic, PhotonIntegratorEveryPixelWithin2Percent) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Dense, FurnaceDenseAnisotropic,
-                         testing::Values(AnisotropicCase{100, 0.9, 80000, 64}, AnisotropicCase{100, -0.9, 80000, 64},
-                                         AnisotropicCase{1000, 0.9, 80000, 256},
-                                         AnisotropicCase{1000, -0.9, 320000, 256}),
+                         testing::Values(AnisotropicCase{100, 0.9, 663000, 64, 33200},
+                                         AnisotropicCase{100, -0.9, 746000, 64, 37300},
+                                         AnisotropicCase{1000, 0.9, 591000, 256, 29600},
+                                         AnisotropicCase{1000, -0.9, 3019000, 256, 37700}),
                          [](const testing::TestParamInfo<AnisotropicCase> &info) {
                              std::ostringstream os;
                              os << "tau" << int(info.param.tau) << (info.param.g < 0 ? "_gm" : "_g")
@@ -482,21 +497,22 @@ TEST(FurnaceDense, FinalGatherBouncesResolveFromTheBallsOrAsSet) {
     // The sky alone, by the gather's escaped rays ("auto" here): a vertex is one free flight,
     // and the paths go on for 128, more where the balls span over 2.5 scattering lengths (~16 at
     // τ 300 with 5000 photons: 128 · (16 / 2.5)², ~5400).
-    EXPECT_EQ(resolved(4.0, 20000, std::nullopt, &thin), 128);
-    const int denseAuto = resolved(300.0, 5000, std::nullopt, &dense);
+    // (Photons stored: what 20000 and 5000 emitted stored.)
+    EXPECT_EQ(resolved(4.0, 21200, std::nullopt, &thin), 128);
+    const int denseAuto = resolved(300.0, 40600, std::nullopt, &dense);
     EXPECT_EQ(denseAuto, skyOnlyAutoBounces(dense));
     EXPECT_GT(denseAuto, 128);
     // With the sky's shadow rays a vertex also takes a shadow ray: 8 in the dense cube, 0 where
     // the balls are narrow.
-    EXPECT_EQ(resolved(4.0, 20000, std::nullopt, nullptr, Env::ShadowRays), 0);
-    EXPECT_EQ(resolved(300.0, 5000, std::nullopt, nullptr, Env::ShadowRays), 8);
+    EXPECT_EQ(resolved(4.0, 21200, std::nullopt, nullptr, Env::ShadowRays), 0);
+    EXPECT_EQ(resolved(300.0, 40600, std::nullopt, nullptr, Env::ShadowRays), 8);
     std::cout << "[ furnace  ] balls span a median " << thin << " (tau 4) and " << dense << " (tau 300) scattering lengths"
               << std::endl;
     EXPECT_GT(thin, 0.0);
     EXPECT_LT(thin, 1.0);
     EXPECT_GT(dense, 1.75);
-    EXPECT_EQ(resolved(4.0, 20000, 3), 3);
-    EXPECT_EQ(resolved(300.0, 5000, 0), 0);
+    EXPECT_EQ(resolved(4.0, 21200, 3), 3);
+    EXPECT_EQ(resolved(300.0, 40600, 0), 0);
     SceneDesc d = furnaceScene(0.0, 4.0, RenderSettings::Integrator::Photon, 20.0, 8);
     const std::string autoHash = imageHash(d, "p", "");
     d.render.finalGatherBounces = 0;
@@ -510,7 +526,7 @@ TEST(FurnaceDense, FinalGatherBouncesResolveFromTheBallsOrAsSet) {
 // its settings from the environment, e.g.
 //   VDBP_FURNACE_PHOTONS=2560000 VDBP_FURNACE_SPP=128 build/tests/vdb_photon_tests
 //       --gtest_also_run_disabled_tests --gtest_filter=FurnaceDense.DISABLED_Measure
-// VDBP_FURNACE_{TAU 100, G 0, PHOTONS 20000, Q auto (a number in (0, 1] fixes it), SEED 0,
+// VDBP_FURNACE_{TAU 100, G 0, PHOTONS 20000 (stored), Q auto (a number in (0, 1] fixes it), SEED 0,
 // SPP 32, RES 8, BIN 1 (render RES·BIN at SPP and bin), K 64, SHADOW_RAYS 4, CACHE (0 or 1:
 // radiance_cache; unset: "auto"), SPACING (radiance_cache_spacing; unset: auto), SOBOL (1: photon_sampler
 // "sobol", the default; 0: "independent"), BOUNCES (final_gather_bounces; unset: "auto"), ENV (environment_direct: 0
@@ -567,22 +583,27 @@ TEST(FurnaceDense, DISABLED_Measure) {
     EXPECT_TRUE(finite);
 }
 
+// Photons stored (and under ASan), each what the photons emitted when the thresholds were set
+// stored (200k emitted at τ 10 and 30, 1M at g ±0.9 and τ 1 or 4, 4M otherwise; 50k under ASan):
+// 3.2 a photon at τ 10, 8.1–8.4 at τ 30 (thinned), 1.04 at τ 4; below τ 1.5 fewer than one in
+// 8, so an eighth of the emitted count, which the budget's cap turns back into the same photons.
 INSTANTIATE_TEST_SUITE_P(AlbedoOne, Furnace,
-                         testing::Values(FurnaceCase{0.0, 0.001, true, 64, 0.02, 200000},
-                                         FurnaceCase{-0.9, 0.001, true, 64, 0.02, 200000},
-                                         FurnaceCase{0.9, 0.001, true, 64, 0.02, 200000},
-                                         FurnaceCase{-0.9, 0.01, true, 64, 0.02, 200000},
-                                         FurnaceCase{0.9, 0.01, true, 64, 0.02, 200000},
-                                         FurnaceCase{-0.9, 4.0, true, 512, 0.02, 1000000, 4},
-                                         FurnaceCase{-0.9, 10.0, true, 256, 0.02, 200000, 4},
-                                         FurnaceCase{0.9, 10.0, true, 256, 0.02, 200000, 4},
-                                         FurnaceCase{-0.9, 30.0, true, 256, 0.02, 200000, 4},
-                                         FurnaceCase{0.9, 30.0, true, 256, 0.02, 200000, 4},
-                                         FurnaceCase{0.0, 0.01, true, 64}, FurnaceCase{0.0, 1.0},
+                         testing::Values(FurnaceCase{0.0, 0.001, true, 64, 0.02, 25000, 16, 6250},
+                                         FurnaceCase{-0.9, 0.001, true, 64, 0.02, 25000, 16, 6250},
+                                         FurnaceCase{0.9, 0.001, true, 64, 0.02, 25000, 16, 6250},
+                                         FurnaceCase{-0.9, 0.01, true, 64, 0.02, 25000, 16, 6250},
+                                         FurnaceCase{0.9, 0.01, true, 64, 0.02, 25000, 16, 6250},
+                                         FurnaceCase{-0.9, 4.0, true, 512, 0.02, 1044000, 4, 52200},
+                                         FurnaceCase{-0.9, 10.0, true, 256, 0.02, 646000, 4, 161600},
+                                         FurnaceCase{0.9, 10.0, true, 256, 0.02, 646000, 4, 161600},
+                                         FurnaceCase{-0.9, 30.0, true, 256, 0.02, 1670000, 4, 417600},
+                                         FurnaceCase{0.9, 30.0, true, 256, 0.02, 1626000, 4, 406600},
+                                         FurnaceCase{0.0, 0.01, true, 64, 0.02, 500000, 16, 6250},
+                                         FurnaceCase{0.0, 1.0, true, 128, 0.02, 500000, 16, 6250},
                                          FurnaceCase{0.0, 4.0, false},
-                                         FurnaceCase{-0.9, 1.0, true, 512, 0.02, 1000000},
-                                         FurnaceCase{0.9, 1.0, true, 512, 0.02, 1000000},
-                                         FurnaceCase{0.9, 4.0, true, 512, 0.02, 1000000, 4},
-                                         FurnaceCase{0.0, 10.0, true, 256, 0.02, 200000, 4},
-                                         FurnaceCase{0.0, 30.0, true, 256, 0.02, 200000, 4}),
+                                         FurnaceCase{-0.9, 1.0, true, 512, 0.02, 125000, 16, 6250},
+                                         FurnaceCase{0.9, 1.0, true, 512, 0.02, 125000, 16, 6250},
+                                         FurnaceCase{0.9, 4.0, true, 512, 0.02, 1045000, 4, 52300},
+                                         FurnaceCase{0.0, 10.0, true, 256, 0.02, 648000, 4, 162000},
+                                         FurnaceCase{0.0, 30.0, true, 256, 0.02, 1670000, 4, 417500}),
                          caseName);

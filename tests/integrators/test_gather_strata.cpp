@@ -41,7 +41,7 @@ SceneDesc hazeBeforeBlock(const std::string &vdb) {
     d.volumes.push_back(volumeDesc(vdb, RGB(0.05 * sigmaT), RGB(0.95 * sigmaT), 0.3));
     d.lights.push_back(directionalLight(Vec3(0.3, 0.2, -1.0), RGB(3.0, 2.9, 2.7)));
     d.lights.push_back(environmentLight(RGB(0.2, 0.3, 0.5)));
-    d.render.photons = 100000;
+    d.render.photons = 262000;  // stored: what 100000 emitted stored
     d.render.gatherK = 32;
     return d;
 }

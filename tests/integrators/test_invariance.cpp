@@ -50,7 +50,7 @@ SceneDesc blobScene(const std::string &vdb, RenderSettings::Integrator integrato
         d.render.spp = 16;
     } else {
         d.render.spp = 4;
-        d.render.photons = 50000;
+        d.render.photons = 5440;  // stored: what 50000 emitted stored
     }
     return d;
 }

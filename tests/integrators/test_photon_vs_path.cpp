@@ -6,8 +6,10 @@
 //   full transport:  relMSE = mean((x − ref)² / (ref² + 0.01)) < 0.02, image means within 3%;
 //   single scatter:  the photon integrator without photons against the path tracer stopped
 //                    after one scattering event: relMSE < 0.005, means within 1%.
-// Measured (Release, seed 0; path 256 spp, photon 16 spp, 5e5 photons, k 64), final gather (the
-// default) and, before it, the plain gather:
+// Measured (Release, seed 0; path 256 spp, photon 16 spp, 5e5 photons emitted, k 64), final
+// gather (the default) and, before it, the plain gather (the tests ask for the photons those
+// stored: 168k, 26.6k with the point and quad lights, 475k emissive; render.photons counts
+// stored photons):
 //                         final gather            plain gather
 //   full transport        relMSE 0.0017, 1.003    0.0019, 1.005   (mean ratio photon/path)
 //   single scatter        relMSE 0.00049, 0.9998  (no photons: the same)
@@ -118,7 +120,7 @@ TEST_F(PhotonVsPath, FullTransportAgrees) {
 
     SceneDesc photonDesc = withIntegrator(scene(), RenderSettings::Integrator::Photon);
     photonDesc.render.spp = 16 / sanitizerShare();
-    photonDesc.render.photons = 500000 / sanitizerShare();
+    photonDesc.render.photons = 168000 / sanitizerShare();  // stored: what 500000 emitted stored
     photonDesc.render.gatherK = 64;
     TestRenderer photon(photonDesc);
     ASSERT_NE(photon.photonMap(), nullptr);
@@ -166,7 +168,7 @@ TEST_F(PhotonVsPath, PointAndQuadLightsAgree) {
     d.lights.clear();
     d.lights.push_back(pointLight(Vec3(0.8, 0.7, 0.6), RGB(1.5, 1.2, 1.0)));
     d.lights.push_back(quadLight(Vec3(-0.5, 1.2, -0.5), Vec3(1, 0, 0), Vec3(0, 0, 1), RGB(1.0), false));
-    const Agreement a = compare(d, 256, 500000, "point + quad", 1);
+    const Agreement a = compare(d, 256, 26600, "point + quad", 1);  // stored: what 500000 emitted stored
     EXPECT_GT(a.meanPath, 0.01);
     EXPECT_LT(a.relMSE, 0.02);
     EXPECT_NEAR(a.meanRatio, 1.0, 0.03);
@@ -182,7 +184,7 @@ TEST_F(PhotonVsPath, EmissiveScatteringMediumAgrees) {
     v.sigmaA = RGB(0.25 * sigmaT);
     v.sigmaS = RGB(0.75 * sigmaT);
     setColorEmission(v, "density", RGB(1.0, 0.5, 0.2), 2.0);
-    const Agreement a = compare(d, 256, 500000, "emissive");
+    const Agreement a = compare(d, 256, 475000, "emissive");  // stored: what 500000 emitted stored
     EXPECT_GT(a.meanPath, 0.01);
     EXPECT_LT(a.relMSE, 0.02);
     EXPECT_NEAR(a.meanRatio, 1.0, 0.03);
@@ -194,18 +196,22 @@ TEST_F(PhotonVsPath, FinalGatherWithDirectLightFromPhotonsAgrees) {
     // g = 0.3) instead of a shadow ray per light plus the map's indirect part.
     SceneDesc d = scene();
     d.render.finalGatherDirectByPhotons = true;
-    const Agreement a = compare(d, 256, 500000, "final gather, direct from photons");
+    // Stored: what 500000 emitted stored.
+    const Agreement a = compare(d, 256, 229000, "final gather, direct from photons");
     EXPECT_LT(a.relMSE, 0.02);
     EXPECT_NEAR(a.meanRatio, 1.0, 0.03);
-    // The map holds the first scatterings: more photons stored than with shadow rays there.
+    // The map holds the first scatterings: more photons stored a photon emitted than with
+    // shadow rays there, so the same budget emits fewer (what 20000 emitted stored either way).
     SceneDesc p = withIntegrator(d, RenderSettings::Integrator::Photon);
-    p.render.photons = 20000;
+    p.render.photons = 8930;
     SceneDesc q = p;
     q.render.finalGatherDirectByPhotons = false;
+    q.render.photons = 5100;
     const TestRenderer withFirst(p), without(q);
     ASSERT_NE(withFirst.photonMap(), nullptr);
     ASSERT_NE(without.photonMap(), nullptr);
-    EXPECT_GT(withFirst.photonMap()->size(), without.photonMap()->size());
+    const PhotonPassStats &a1 = withFirst.photonStats(), &a0 = without.photonStats();
+    EXPECT_GT(double(a1.stored) / double(a1.emitted), 1.3 * double(a0.stored) / double(a0.emitted));
     const auto *pi = dynamic_cast<const PhotonIntegrator *>(&withFirst.integrator());
     ASSERT_NE(pi, nullptr);
     EXPECT_NE(pi->radianceCache(), nullptr);

@@ -248,7 +248,7 @@ TEST_F(SingleScatter, PhotonMarcherDirectAovIsSingleScatteringWithPhotons) {
     // single-scattered light of the shadow rays.
     const Geometry &geo = kWithPhotons;
     SceneDesc d = scene(geo, RenderSettings::Integrator::Photon);
-    d.render.photons = 20000;
+    d.render.photons = 4500;  // stored: what 20000 emitted stored
     TestRenderer r(d);
     ASSERT_NE(r.photonMap(), nullptr);
     ASSERT_GT(r.photonMap()->size(), 1000u);

@@ -46,7 +46,7 @@ SceneDesc cubeScene(const std::string &vdb, RenderSettings::Integrator integrato
     d.lights.push_back(environmentLight(RGB(0.1, 0.12, 0.15), true));
     d.render.integrator = integrator;
     d.render.spp = 4;
-    d.render.photons = 20000;
+    d.render.photons = 6740;  // stored: what 20000 emitted stored
     return d;
 }
 
@@ -299,7 +299,7 @@ TEST(SkipWorkCli, ReadsOnlyTheGridsTheSceneNames) {
     std::ofstream(scene) << R"({"camera": {"position": [0, 0, 3], "look_at": [0, 0, 0], "fov": 30,
         "resolution": [8, 8]}, "volumes": [{"file": "cache.vdb", "sigma_s": 1}],
         "lights": [{"type": "directional", "direction": [0, -1, 0]}],
-        "render": {"spp": 1, "photons": 1000}})";
+        "render": {"spp": 1, "photons": 125}})";
     const std::string log = dir.file("log.txt");
     const std::string cmd = std::string(VDBP_BINARY) + " render " + scene + " -o " + dir.file("out.exr") +
                             " -v 2> " + log;

@@ -75,7 +75,7 @@ protected:
         d.surfaces.push_back(
             sphere(Vec3(0, 0.55, 0), 0.4, material(MaterialDesc::Type::Dielectric)));
         d.render.integrator = integrator;
-        d.render.photons = 400000;
+        d.render.photons = 21200;  // stored: what 400000 emitted stored
         d.render.gatherK = 32;
         return d;
     }
@@ -100,7 +100,7 @@ TEST_F(SurfaceTransport, VolumeCausticIsBrightAndMatchesThePathTracer) {
     const double ratio = pf.mean.average() / rf.mean.average();
     std::cout << "[ surfaces ] focus photon / path " << ratio << ", focus / beside (path) "
               << rf.mean.average() / ra.mean.average() << std::endl;
-    // Measured (400k photons, k = 32): focus photon / path 1.06 ± 0.03, the focus 10 times
+    // Measured (400k photons emitted, k = 32): focus photon / path 1.06 ± 0.03, the focus 10 times
     // brighter than beside it; beside it photon / path 0.94 ± 0.04.
     EXPECT_GT(rf.mean.average(), 5.0 * ra.mean.average()) << "the focus is far brighter";
     EXPECT_GT(pf.mean.average(), 5.0 * pa.mean.average()) << "the focus is far brighter";
@@ -118,7 +118,9 @@ TEST_F(SurfaceTransport, ShaftBehindAnOpeningMatchesThePathTracer) {
     const MaterialDesc occluder = material(MaterialDesc::Type::Occluder);
     d.surfaces.push_back(quad(Vec3(-3, 0.4, -3), Vec3(2.85, 0, 0), Vec3(0, 0, 6), occluder));
     d.surfaces.push_back(quad(Vec3(0.15, 0.4, -3), Vec3(2.85, 0, 0), Vec3(0, 0, 6), occluder));
-    d.render.photons = 300000;
+    // 1034 stored of 300000 emitted (the occluders take most): an eighth of those, which the
+    // budget's cap (kMaxEmittedPerStored) turns back into the same 300000 photons.
+    d.render.photons = 37500;
     d.render.integrator = RenderSettings::Integrator::Photon;
     const TestRenderer photon(d);
     d.render.integrator = RenderSettings::Integrator::Path;
@@ -150,11 +152,11 @@ TEST_F(SurfaceTransport, SurfaceCausticMapMatchesThePathTracer) {
     floor.material = material(MaterialDesc::Type::Diffuse, 1.5, RGB(0.5));
     d.surfaces.push_back(floor);
     // The estimate at the caustic's peak is blurred by the gather disc: measured photon / path
-    // 0.81 at 400k photons, 0.92 at 1.6M (k = 32), converging as the radius shrinks. It is one
+    // 0.81 at 400k photons emitted, 0.92 at 1.6M (k = 32), converging as the radius shrinks. It is one
     // k = 32 estimate at one point, so one photon map's realisation: ~18% relative noise
     // (1/√32). gcc's Release build gives 0.92, clang's ASan build (other rounding, so other
     // photon paths) 0.84; hence 30%. (To tighten it: average the estimate over several seeds.)
-    d.render.photons = 1600000;
+    d.render.photons = 111000;  // stored: what 1.6M emitted stored (the floor plane: unaimed)
     const TestRenderer photon(d);
     EXPECT_GT(photon.causticPhotons().size(), 1000u);
     d.render.integrator = RenderSettings::Integrator::Path;
@@ -183,10 +185,10 @@ TEST_F(SurfaceTransport, DielectricSphereConservesEnergyInAFurnace) {
     d.volumes.push_back(volumeDesc(slab_, RGB(0.0), RGB(1.5)));
     d.lights.push_back(environmentLight(RGB(1.0)));
     d.surfaces.push_back(sphere(Vec3(0, -0.3, 0), 0.2, material(MaterialDesc::Type::Dielectric)));
-    // The photon integrator's three rays read one frozen photon map each: at 300k photons they
+    // The photon integrator's three rays read one frozen photon map each: at 300k photons emitted they
     // were 1.021, 1.089, 0.989 with one realisation and within 8% with the previous, at 1M 1.026,
     // 1.041, 0.959, at 2M 1.005, 1.040, 0.984 (the per-sample noise is ±0.4–0.9%).
-    d.render.photons = 1000000;
+    d.render.photons = 135000;  // stored: what 1M emitted stored
     d.render.integrator = RenderSettings::Integrator::Path;
     const TestRenderer path(d);
     // Through the sphere's centre, off-centre (grazing: most of it reflected), and beside it.

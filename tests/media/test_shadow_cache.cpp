@@ -284,7 +284,7 @@ SceneDesc sunlitBlob(const std::string &vdb, RenderSettings::Integrator integrat
     d.lights.push_back(directionalLight(Vec3(-0.5, -1.0, -0.3), RGB(3.0, 2.8, 2.5)));
     d.lights.push_back(pointLight(Vec3(0.8, 0.2, 0.5), RGB(0.1, 0.12, 0.14)));  // keeps its shadow rays
     d.render.integrator = integrator;
-    d.render.photons = 100000;
+    d.render.photons = 39500;  // stored: what 100000 emitted stored
     d.render.spp = 64;
     return d;
 }

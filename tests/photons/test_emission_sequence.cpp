@@ -146,7 +146,7 @@ TEST(EmissionSequence, PhotonPassKeepsThePowerAndTheThreadCountIndependence) {
     SceneDesc d = furnaceScene(0.3, 4.0, RenderSettings::Integrator::Photon, 20.0, 8);
     d.volumes[0].sigmaA = RGB(0.4);
     d.lights.push_back(directionalLight(Vec3(-0.5, -1.0, -0.3), RGB(3.0)));
-    d.render.photons = 10000;
+    d.render.photons = 7700;  // stored: what 10000 emitted stored (three blocks of the pass)
     auto trace = [&](bool sobol, int threads) {
         d.render.photonSobol = sobol;
         tbb::global_control limit(tbb::global_control::max_allowed_parallelism, size_t(threads));

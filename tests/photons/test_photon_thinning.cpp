@@ -3,7 +3,8 @@
 //   - "auto" leaves an ordinary scene's map bit for bit as q = 1 (the pilot finds ~1 store a
 //     photon there), and the paths do not depend on q: a thinned map is a subset of the full one;
 //   - in a dense white cube (optical depth 100, ~37 stores a photon) "auto" keeps ~8 a photon,
-//     and the map's total power matches the full map's within the thinning's own noise;
+//     and the map's total power matches the full map's within the thinning's own noise (both
+//     emit the same photons: PhotonTracer::trace, a count emitted, not the stored budget);
 //   - the map (pilot included) is the same at one and at two threads;
 //   - the scene file's key: a number in (0, 1] or "auto", anything else one line naming it
 //     (exit 3), and the photon-map file's hash changes with it.
@@ -39,6 +40,19 @@ Traced trace(const SceneDesc &d) {
     return t;
 }
 
+/// `count` photons emitted (no stored budget), the scene's lights as Scene::tracePhotons passes
+/// them (none here stores its first scatterings: the sky alone, shadow rays or final gather).
+Traced traceEmitted(const SceneDesc &d, uint64_t count) {
+    const auto scene = Scene::load(d);
+    std::vector<const Light *> lights;
+    for (const auto &l : scene->lights()) lights.push_back(l.get());
+    PhotonTracer tracer(scene->media(), lights, scene->emitter(), d.render.maxBounces);
+    tracer.setStoreProbability(d.render.photonStoreProbability.value_or(0.0));
+    Traced t;
+    t.photons = tracer.trace(count, d.render.seed, t.stats, nullptr);
+    return t;
+}
+
 SceneDesc denseCube(long long photons) {
     SceneDesc d = furnaceScene(0.0, 100.0, RenderSettings::Integrator::Photon, 20.0, 8);
     d.render.photons = photons;
@@ -61,7 +75,7 @@ TEST(PhotonThinning, AutoLeavesAnOrdinarySceneUnchanged) {
     // Optical depth 4, albedo 0.9: 0.77 stores a photon (the samples: 0.03 … 1.4).
     SceneDesc d = furnaceScene(0.3, 4.0, RenderSettings::Integrator::Photon, 20.0, 8);
     d.volumes[0].sigmaA = RGB(0.4);
-    d.render.photons = 20000;
+    d.render.photons = 15800;  // stored: what 20000 emitted stored
     const Traced autoQ = trace(d);
     d.render.photonStoreProbability = 1.0;
     const Traced one = trace(d);
@@ -74,14 +88,17 @@ TEST(PhotonThinning, AutoLeavesAnOrdinarySceneUnchanged) {
 }
 
 TEST(PhotonThinning, AutoThinsADenseMediumWithoutBiasingThePower) {
-    SceneDesc d = denseCube(3000);
+    constexpr uint64_t kEmitted = 3000;
+    SceneDesc d = denseCube(0);
     d.render.photonStoreProbability = 1.0;
-    const Traced full = trace(d);
+    const Traced full = traceEmitted(d, kEmitted);
     d.render.photonStoreProbability.reset();
-    const Traced thin = trace(d);
+    const Traced thin = traceEmitted(d, kEmitted);
+    EXPECT_EQ(full.stats.emitted, kEmitted);
+    EXPECT_EQ(thin.stats.emitted, kEmitted);
 
-    const double perPhotonFull = double(full.photons.size()) / double(d.render.photons);
-    const double perPhotonThin = double(thin.photons.size()) / double(d.render.photons);
+    const double perPhotonFull = double(full.photons.size()) / double(kEmitted);
+    const double perPhotonThin = double(thin.photons.size()) / double(kEmitted);
     const double q = thin.stats.storeProbability;
     std::cout << "[ thinning ] tau 100: " << perPhotonFull << " stores a photon, auto q " << q << ": "
               << perPhotonThin << " kept" << std::endl;
@@ -109,7 +126,7 @@ TEST(PhotonThinning, AutoThinsADenseMediumWithoutBiasingThePower) {
 }
 
 TEST(PhotonThinning, TheMapDoesNotDependOnTheThreadCount) {
-    SceneDesc d = denseCube(6000);  // two blocks of the pass; the pilot 1024 photons
+    SceneDesc d = denseCube(52500);  // stored: what 6000 emitted stored (two blocks of the pass)
     Traced one, two;
     {
         tbb::global_control limit(tbb::global_control::max_allowed_parallelism, 1);

@@ -61,7 +61,7 @@ SceneDesc cubeScene(const TempDir &dir, double size = 1.0, float value = 1.0f) {
     d.volumes.push_back(v);
     d.lights.push_back(directionalLight(Vec3(-1, -1, -0.5), RGB(2.0)));
     d.lights.push_back(environmentLight(RGB(0.1)));
-    d.render.photons = 2000;
+    d.render.photons = 1310;  // stored: what 2000 emitted stored
     d.render.spp = 2;
     d.render.gatherK = 16;
     return d;
@@ -267,7 +267,7 @@ TEST(Stress, OneVoxelGrid) {
     renderChecked(d, "one voxel");
 
     SceneDesc q = quickLookScene(vdb, 'y', kRes, kRes);
-    q.render.photons = 500;
+    q.render.photons = 160;  // stored: what 500 emitted stored
     q.render.spp = 1;
     renderChecked(q, "quick look of one voxel");
 }
@@ -283,7 +283,7 @@ TEST(Stress, OneAbsurdVoxelEndsInBoundedTime) {
              })});
     SceneDesc d = cubeScene(dir);
     d.volumes[0].file = d.volumes[0].fileKey = vdb;
-    d.render.photons = 500;
+    d.render.photons = 63;  // nothing is stored: the cap emits 8 × 63, the 500 emitted before
     renderChecked(d, "one voxel of 1e32");
 }
 
@@ -340,10 +340,12 @@ TEST(Stress, DenseWhiteMediumIsBounded) {
     // ~τ² = 2.5e7 scatterings; max_bounces (1e5) ends it, and the pass stays finite.
     TempDir dir;
     SceneDesc d = denseWhiteScene(dir);
+    // 8 photons asked: "auto" keeps ~8 a photon, and the floor (as many as asked) emits the 8
+    // photons emitted before (~67 stored).
     d.render.photons = 8;
     renderChecked(d, "dense white medium, light inside");
     d.lights = {directionalLight(Vec3(-1, -1, -0.5), RGB(2.0))};
-    d.render.photons = 200;
+    d.render.photons = 1600;  // stored: what 200 emitted stored
     renderChecked(d, "dense white medium, light outside");
 }
 
@@ -366,28 +368,43 @@ std::string photonPassRefusal(const SceneDesc &d) {
 }  // namespace
 
 TEST(Stress, PhotonMapOutgrowingTheBudgetIsRefused) {
-    // 2000 photons of 1e5 scatterings each would store 2e8 photons (15 GiB): the pass stops once
-    // the stored photons would need more than the memory left, with exit code 6.
+    // 2000 photons emitted of 1e5 scatterings each would store 2e8 photons (15 GiB): the pass
+    // stops once the stored photons would need more than the memory left, with exit code 6.
+    // (A count emitted with every collision stored runs no pilot: the stop in the pass itself,
+    // what catches a pilot that underestimated.)
     TempDir dir;
-    SceneDesc d = denseWhiteScene(dir);
-    d.render.photons = 2000;
-    d.render.photonStoreProbability = 1.0;  // every collision stored, no pilot ("auto" keeps ~8 a photon)
-    const std::string msg = photonPassRefusal(d);
-    EXPECT_NE(msg.find("photon pass: "), std::string::npos) << msg;
-    EXPECT_NE(msg.find(" photons stored after "), std::string::npos) << msg;
+    const SceneDesc d = denseWhiteScene(dir);
+    const std::unique_ptr<Scene> scene = Scene::load(d);
+    std::vector<const Light *> lights;
+    for (const auto &l : scene->lights()) lights.push_back(l.get());
+    PhotonTracer tracer(scene->media(), lights, scene->emitter(), d.render.maxBounces);
+    tracer.setStoreProbability(1.0);
+    const MemoryLimitScope limit(residentMemoryBytes() + (uint64_t(32) << 20));
+    PhotonPassStats stats;
+    try {
+        tracer.trace(2000, 0, stats, nullptr);
+        ADD_FAILURE() << "the pass was not stopped";
+    } catch (const Error &e) {
+        const std::string msg = e.what();
+        EXPECT_EQ(e.code(), kExitOutOfMemory) << msg;
+        EXPECT_EQ(msg.find('\n'), std::string::npos) << msg;
+        EXPECT_NE(msg.find("photon pass: "), std::string::npos) << msg;
+        EXPECT_NE(msg.find(" photons stored after "), std::string::npos) << msg;
+        EXPECT_NE(msg.find("--max-memory"), std::string::npos) << msg;
+    }
 }
 
 TEST(Stress, PhotonMapThePilotShowsOverTheBudgetIsRefusedBeforeThePass) {
-    // With "auto" thinning the pilot measures ~1e5 collisions a photon and keeps ~8 of them:
-    // 1M photons would store ~8M (~300 MiB), far over the 32 MiB left, so the pass is refused
-    // before it traces a photon of its own (the budget check before pass 1 assumes one stored
-    // photon an emitted one and lets it through).
+    // With "auto" thinning the pilot measures ~1e5 collisions a photon and keeps ~8 of them: 8M
+    // stored asked for would emit ~1M photons and need ~300 MiB, far over the 32 MiB left, so
+    // the pass is refused before it traces a photon of its own (the render command's check
+    // before pass 1 refuses the 8M directly; this is the pass's own).
     TempDir dir;
     SceneDesc d = denseWhiteScene(dir);
-    d.render.photons = 1000000;
+    d.render.photons = 8000000;
     const std::string msg = photonPassRefusal(d);
     EXPECT_NE(msg.find("photon pass: the pilot photons found "), std::string::npos) << msg;
-    EXPECT_NE(msg.find("1000000 photons would store about "), std::string::npos) << msg;
+    EXPECT_NE(msg.find(" photons would store about "), std::string::npos) << msg;
 }
 
 TEST(Stress, PhotonMapMemoryMatchesTheEstimate) {
@@ -407,7 +424,7 @@ TEST(Stress, PhotonMapMemoryMatchesTheEstimate) {
     if (!(clear << "5" << std::flush)) GTEST_SKIP() << "cannot reset the peak RSS";
     TempDir dir;
     SceneDesc d = denseWhiteScene(dir);
-    d.render.photons = 5000;
+    d.render.photons = 995000;  // stored: what 5000 emitted stored
     d.render.maxBounces = 200;
     d.render.photonStoreProbability = 1.0;  // every collision stored ("auto" would keep ~8 a photon)
     std::unique_ptr<Scene> scene = Scene::load(d);
@@ -467,7 +484,7 @@ TEST(Stress, OneByOnePixel) {
 TEST(Stress, CancellationStopsDenseWalks) {
     TempDir dir;
     SceneDesc d = denseWhiteScene(dir);
-    d.render.photons = 40000;  // ~1e5 scatterings each: about an hour without the signal
+    d.render.photons = 320000;  // ~40000 emitted of ~1e5 scatterings each (8 kept): an hour without the signal
     d.camera = camera(Vec3(0, 0, 0.1), Vec3(0, 0, 1), 60, 64, 64);  // paths start inside
     d.render.spp = 1;
     std::unique_ptr<Scene> scene = Scene::load(d);
@@ -580,7 +597,7 @@ TEST(Stress, PhotonCountOverTheBudgetIsRefused) {
     const std::string scene = writeSceneFile(dir), out = dir.file("out.exr");
     const std::string base = "render " + quote(scene) + " -o " + quote(out) + " -q";
     RunResult r = runCli(dir, base + " --photons 100000000 --max-memory 1G");
-    expectRefused(dir, r, "100000000 photons need about");
+    expectRefused(dir, r, "100000000 stored photons need about");
     EXPECT_NE(r.err.find("--max-memory 1.00 GiB"), std::string::npos) << r.err;
     if (machineMemoryBytes() < (uint64_t(250) << 30)) {
         r = runCli(dir, base + " --photons 4000000000");

@@ -203,9 +203,8 @@ TestRenderer::TestRenderer(const SceneDesc &desc) {
     // Pass 1, as cmd_render does: only for the photon integrator when something scatters.
     photonPass_ = scene_->runsPhotonPass(st);
     if (photonPass_) {
-        PhotonPassStats stats;
         SurfacePhotonLists surface;
-        photons_ = PhotonMap(scene_->tracePhotons(st, stats, nullptr, &surface),
+        photons_ = PhotonMap(scene_->tracePhotons(st, photonStats_, nullptr, &surface),
                              scene_->photonOrigin());
         causticPhotons_ = SurfacePhotonMap(std::move(surface.caustic), scene_->photonOrigin());
         globalPhotons_ = SurfacePhotonMap(std::move(surface.global), scene_->photonOrigin());

@@ -143,6 +143,8 @@ public:
     const RenderSettings &settings() const { return scene_->desc().render; }
     /// Null unless the photon pass ran.
     const PhotonMap *photonMap() const { return photonPass_ ? &photons_ : nullptr; }
+    /// The photon pass's statistics (photons emitted and stored; zeros without a pass).
+    const PhotonPassStats &photonStats() const { return photonStats_; }
     const SurfacePhotonMap &causticPhotons() const { return causticPhotons_; }
     const SurfacePhotonMap &globalPhotons() const { return globalPhotons_; }
     const Integrator &integrator() const { return *integrator_; }
@@ -150,6 +152,7 @@ public:
 private:
     std::unique_ptr<Scene> scene_;
     PhotonMap photons_;
+    PhotonPassStats photonStats_;
     SurfacePhotonMap causticPhotons_, globalPhotons_;  ///< scenes with surfaces
     bool photonPass_ = false;
     std::unique_ptr<SceneView> view_;
