@@ -135,6 +135,11 @@ std::vector<Photon> tracePhotonPass(const RenderOptions &o, const Scene &scene, 
         surface);
     throwIfCancelled();
     bar.finish();
+    if (stats.target > 0)
+        verbose("photon budget: ", stats.target, " stored asked; the pilot traced ", stats.pilotPhotons,
+                " photons, ", stats.pilotStoresPerPhoton, " stored a photon emitted (store probability ",
+                stats.storeProbability, "), so ", stats.emitted, " emitted",
+                stats.emissionCapped ? " (the cap)" : stats.emissionFloored ? " (the floor)" : "");
     return photons;
 }
 
