@@ -25,10 +25,11 @@ using namespace vdbp::test;
 
 namespace {
 
-/// The stored count against the budget. Measured (Release, seed 0, 20000 asked): see
-/// FollowsThePhotonsAsked's output; the pilot's error is ~2% (one sigma, kPilotRelError) where
-/// stores a photon are light-tailed, more in the dense cube, where a few long walks make most
-/// of them.
+/// The stored count against the budget. Measured (Release, seed 0, 20000 asked): thin 19898,
+/// dense 20196, sky-lit 19782, over the floor 19888; the Blender smoke, 500000 asked, seeds 0–5:
+/// −2.0 … +3.2% (docs/performance.md). The pilot's error is ~2% (one sigma, kPilotRelError)
+/// where stores a photon are light-tailed, more in the dense cube, where a few long walks make
+/// most of them (~±20%).
 constexpr double kTolerance = 0.10, kDenseTolerance = 0.25;
 
 long long asked() { return builtWithAddressSanitizer() ? 4000 : 20000; }
