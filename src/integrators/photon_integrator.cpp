@@ -94,11 +94,12 @@ PhotonIntegrator::PhotonIntegrator(const SceneView &scene) : Integrator(scene) {
                                                       st.maxGatherRadius);
         gatherBounces_ = st.finalGatherBounces.value_or(autoGatherBounces());
     }
-    if (!scene_.photons || scene_.photons->size() == 0 || !wantsRadianceCache(st, scene_.media)) return;
+    const int order = radianceCacheOrder(st, scene_.media);
+    if (!scene_.photons || scene_.photons->size() == 0 || order < 0) return;
     RadianceCache::Params p;
     p.k = st.gatherK;
     p.maxRadius = st.maxGatherRadius;
-    p.order = st.gatherPhaseOrder >= 0 ? st.gatherPhaseOrder : 2;
+    p.order = order;
     // Measured on the cloud sample (320×240, 500k photons, 4 spp; relMSE × CPU time against the
     // path reference): final gather 4.7e-3 at 1 radius, 3.8e-3 at 2, 3.7e-3 at 3 (its mean 0.7%
     // low); plain gather (96×72, 200k photons, 2 spp: relMSE) 1.72e-3 at 1 radius, 1.85e-3 at 2
@@ -141,9 +142,12 @@ std::string PhotonIntegrator::statsLine() const {
     return os.str();
 }
 
-bool PhotonIntegrator::wantsRadianceCache(const RenderSettings &st, const Media &media) {
-    if (st.radianceCache) return *st.radianceCache;
-    return media.maxAbsPhaseG() <= 0.5;
+int PhotonIntegrator::radianceCacheOrder(const RenderSettings &st, const Media &media) {
+    const int autoOrder = RadianceCache::autoOrder(media.maxAbsPhaseG());
+    if (st.radianceCache && !*st.radianceCache) return -1;
+    if (!st.radianceCache && autoOrder < 0) return -1;
+    if (st.gatherPhaseOrder >= 0) return std::min(st.gatherPhaseOrder, RadianceCache::kMaxOrder);
+    return autoOrder >= 0 ? autoOrder : RadianceCache::kMaxOrder;
 }
 
 bool PhotonIntegrator::skyOnlyByGather() const {

@@ -9,10 +9,10 @@
 // | gather_k           | int    | 32      | photons per radiance estimate                    |
 // | max_gather_radius  | double | 0       | world units, 0 = no limit                        |
 // | density_normalized_gather | bool | true | estimate × σ_s(x) / mean σ_s over the gather ball |
-// | gather_phase_order | int    | -1      | −1 exact HG in the gather; 0..3 band-limited       |
+// | gather_phase_order | int    | -1      | −1 exact HG in the gather; 0..4 band-limited (and the radiance cache's order) |
 // | environment_direct | string | auto       | "photons": the sky through the photon map; "final_gather": by the gather rays that escape; "shadow_rays"; "auto": photons with another light and >= 1e5 photons, else final_gather (with the final gather), else shadow rays |
 // | shadow_rays        | int    | 1       | shadow rays per light at each step               |
-// | radiance_cache     | bool / "auto" | "auto" | photon estimates from a lattice (photons/radiance_cache.h); auto: every volume |g| ≤ 0.5 |
+// | radiance_cache     | bool / "auto" | "auto" | photon estimates from a lattice (photons/radiance_cache.h); auto: at the lowest order whose first band left out weighs ≤ 0.08 (|g| ≤ 0.6) |
 // | radiance_cache_spacing | double | 0    | its spacing in median gather radii; 0: 2 final gather, 1 plain |
 // | final_gather_direct | string | shadow_rays | or "photons": the far end's light all from the map |
 // | final_gather_bounces | int / "auto" | "auto" | vertices traced on before the map is read, 0..16384; auto: 128 with the sky the only light (by the gather), more (up to 16384) where the balls span > 2.5 scattering lengths or the phase is anisotropic (÷ (1 − |g|)²), else 8 in dense media, else 0 |
@@ -89,10 +89,11 @@ public:
     std::string statsLine() const override;
     /// The radiance cache in use, or null.
     const RadianceCache *radianceCache() const { return cache_.get(); }
-    /// render.radiance_cache, "auto" resolved against the media: on when every volume's
-    /// |g| ≤ 0.5 (the cache band-limits the phase function to order 2 unless
-    /// gather_phase_order says otherwise; at g = 0.5 the first band left out weighs 0.125).
-    static bool wantsRadianceCache(const RenderSettings &st, const Media &media);
+    /// render.radiance_cache resolved against the media: the spherical-harmonic order of its
+    /// lattice, or −1 for no cache. "auto": RadianceCache::autoOrder of the volumes' largest |g|
+    /// (the lowest order whose first band left out weighs ≤ 0.08; none above |g| 0.6); on by
+    /// setting, RadianceCache::kMaxOrder where auto has none; gather_phase_order sets the order.
+    static int radianceCacheOrder(const RenderSettings &st, const Media &media);
     /// Final gather: phase-sampled vertices traced on before the map is read, as resolved for
     /// this scene: render.final_gather_bounces, or for "auto" 128 where the sky is the only
     /// light and comes by the final gather (up to 16384 where the balls span many scattering

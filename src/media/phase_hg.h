@@ -63,18 +63,19 @@ struct PhaseMix {
         for (int i = 0; i < n; ++i) s += w[i] * hgPdf(g[i], cosT);
         return s / total();
     }
-    /// The phase function's Legendre expansion truncated after order `order` (0..3):
+    /// The phase function's Legendre expansion truncated after order `order` (0..4):
     /// Σ_{l≤L} (2l+1)/(4π) g^l P_l(cosθ). Used by the photon gather, where it equals projecting
     /// the photons' directions on spherical harmonics up to order L before convolving with HG.
     double evalBandLimited(const Vec3 &dIn, const Vec3 &dOut, int order) const {
         const double x = std::clamp(dIn.dot(dOut), -1.0, 1.0);
-        const double P[4] = {1.0, x, 0.5 * (3 * x * x - 1), 0.5 * x * (5 * x * x - 3)};
+        const double x2 = x * x;
+        const double P[5] = {1.0, x, 0.5 * (3 * x2 - 1), 0.5 * x * (5 * x2 - 3), 0.125 * ((35 * x2 - 30) * x2 + 3)};
         double s = 0;
         const int lobes = n ? n : 1;
         for (int i = 0; i < lobes; ++i) {
             const double gi = n ? g[i] : 0.0, wi = n > 1 ? w[i] : 1.0;
             double gl = 1, f = 0;
-            for (int l = 0; l <= order && l < 4; ++l, gl *= gi) f += (2 * l + 1) * gl * P[l];
+            for (int l = 0; l <= order && l < 5; ++l, gl *= gi) f += (2 * l + 1) * gl * P[l];
             s += wi * f;
         }
         return s * kInv4Pi / (n > 1 ? total() : 1.0);

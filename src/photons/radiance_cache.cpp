@@ -9,7 +9,7 @@
 namespace vdbp {
 
 namespace {
-constexpr int kMaxOrder = 3, kMaxCoeffs = (kMaxOrder + 1) * (kMaxOrder + 1);
+constexpr int kMaxOrder = RadianceCache::kMaxOrder, kMaxCoeffs = (kMaxOrder + 1) * (kMaxOrder + 1);
 /// Gather radii sampled to size the lattice.
 constexpr size_t kRadiusSamples = 256;
 /// Bricks the lattice's box may span (the table costs 4 bytes each, filled or not).
@@ -40,6 +40,17 @@ void realSH(const Vec3 &d, int order, double *Y) {
     Y[13] = 0.4570457994644658 * x * (5 * z * z - 1);
     Y[14] = 1.445305721320277 * z * (x * x - y * y);
     Y[15] = 0.5900435899266435 * x * (x * x - 3 * y * y);
+    if (order < 4) return;
+    const double x2 = x * x, y2 = y * y, z2 = z * z;
+    Y[16] = 2.5033429417967046 * x * y * (x2 - y2);
+    Y[17] = 1.7701307697799304 * y * z * (3 * x2 - y2);
+    Y[18] = 0.9461746957575601 * x * y * (7 * z2 - 1);
+    Y[19] = 0.6690465435572892 * y * z * (7 * z2 - 3);
+    Y[20] = 0.10578554691520431 * ((35 * z2 - 30) * z2 + 3);
+    Y[21] = 0.6690465435572892 * x * z * (7 * z2 - 3);
+    Y[22] = 0.47308734787878004 * (x2 - y2) * (7 * z2 - 1);
+    Y[23] = 1.7701307697799304 * x * z * (x2 - 3 * y2);
+    Y[24] = 0.6258357354491761 * (x2 * x2 - 6 * x2 * y2 + y2 * y2);
 }
 
 /// G_l of the phase mixture: Σ_j w_j g_j^l / Σ_j w_j (g^l for one lobe, 1 when isotropic).
@@ -64,6 +75,14 @@ struct RadianceCache::Brick {
     std::unique_ptr<std::atomic<uint8_t>[]> state;
     std::unique_ptr<float[]> data;
 };
+
+int RadianceCache::autoOrder(double maxAbsG) {
+    const double g = std::abs(maxAbsG);
+    double omitted = g;  // g^(L+1)
+    for (int L = 0; L <= kMaxOrder; ++L, omitted *= g)
+        if (omitted <= kMaxOmittedBand) return L;
+    return -1;
+}
 
 RadianceCache::RadianceCache(const PhotonMap &map, const Media &media, const Params &params)
     : map_(map), media_(media), params_(params) {

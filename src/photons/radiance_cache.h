@@ -4,8 +4,18 @@
 //
 // | parameter               | type          | default  | meaning                                  |
 // |-------------------------|---------------|----------|------------------------------------------|
-// | radiance_cache          | bool / "auto" | "auto"   | auto: on where every volume has |g| ≤ 0.5 |
+// | radiance_cache          | bool / "auto" | "auto"   | auto: on where the phase function's first band it leaves out weighs ≤ 0.08 (|g| ≤ 0.6), at the lowest such order |
 // | radiance_cache_spacing  | double        | 0 (auto) | lattice spacing, in median gather radii; auto: 2 final gather, 1 plain |
+//
+// "auto" (autoOrder): the lookup band-limits the phase function to order L, leaving out the bands
+// l > L, which weigh g^l; the cache is on at the smallest order L ≤ kMaxOrder whose first band
+// left out, |g|^(L+1) for the most anisotropic volume, is at most kMaxOmittedBand (0.08): order 0
+// for |g| ≤ 0.08, 1 to 0.28, 2 to 0.43, 3 to 0.53, 4 to 0.60, off above. The image's error is a
+// small part of that weight, since the multiply scattered light the map holds carries little of
+// its energy in the high bands: the Blender smoke at g 0.6 (sun, 32×32, 32 spp, 4 maps; image
+// mean against the path tracer) read 0.9920 at order 2 (the band left out weighs 0.22), 0.9984
+// at order 3 (0.13), 0.9986 without the cache. The cache takes 3–4× less pass-2 time there at
+// the same relMSE (photon queries with their 32 density lookups are most of a gather's cost).
 //
 // What a lattice point holds. The estimate towards dOut, Σ_i ΔΦ_i p(ω_i → dOut) / V, with the
 // phase function band-limited to Legendre order L (PhaseMix::evalBandLimited) is, by the
@@ -39,10 +49,18 @@ namespace vdbp {
 
 class RadianceCache {
 public:
+    /// The highest spherical-harmonic order a lattice point holds (25 moments a channel).
+    static constexpr int kMaxOrder = 4;
+    /// The weight of the first band left out that "auto" accepts (see the file comment).
+    static constexpr double kMaxOmittedBand = 0.08;
+    /// render.radiance_cache "auto": the order for media whose largest |g| is `maxAbsG`, or −1
+    /// (no cache) where even kMaxOrder leaves out a band heavier than kMaxOmittedBand.
+    static int autoOrder(double maxAbsG);
+
     struct Params {
         int k = 32;                  ///< photons per estimate (gather_k)
         double maxRadius = 0;        ///< max_gather_radius; 0 = none
-        int order = 2;               ///< Legendre / spherical-harmonic order L, 0..3
+        int order = 2;               ///< Legendre / spherical-harmonic order L, 0..kMaxOrder
         double spacingRadii = 0.5;   ///< lattice spacing in median gather radii
         bool densityNormalized = true;
         uint64_t memoryBudget = 0;   ///< bytes the filled cache may take at most; 0 = no limit

@@ -133,7 +133,7 @@ struct RenderSettings {
     }
     int surfaceGatherK = 64;     ///< photons per estimate of the surface global photon map
     int causticGatherK = 32;     ///< photons per estimate of the surface caustic photon map
-    int gatherPhaseOrder = -1;   ///< −1 exact HG in the gather; 0..3 band-limited (less noise)
+    int gatherPhaseOrder = -1;   ///< −1 exact HG in the gather; 0..4 band-limited (less noise)
     /// Photon integrator: photon estimates one scattering further back. nullopt ("auto"): on,
     /// except in media with emission (photon_integrator.h says why).
     std::optional<bool> finalGather;
@@ -155,7 +155,8 @@ struct RenderSettings {
         return !hasSurfaces && finalGather.value_or(!mediaEmit);
     }
     /// Photon integrator: photon estimates from a lazily filled lattice (photons/radiance_cache.h).
-    /// nullopt ("auto"): on when every volume's |g| ≤ 0.5.
+    /// nullopt ("auto"): on where a low spherical-harmonic order suffices for the volumes' phase
+    /// functions (RadianceCache::autoOrder: |g| ≤ 0.6).
     std::optional<bool> radianceCache;
     /// The cache's lattice spacing, in median gather radii; 0 ("auto"): 2 with the final gather
     /// (whose far-end estimates tolerate the blur), 1 with the plain gather.

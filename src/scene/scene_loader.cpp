@@ -431,7 +431,7 @@ RenderSettings parseRender(ParamDict d) {
                                                         : Env::Auto;
     r.surfaceGatherK = d.getInt("surface_gather_k", r.surfaceGatherK, R::atLeast(1));
     r.causticGatherK = d.getInt("caustic_gather_k", r.causticGatherK, R::atLeast(1));
-    r.gatherPhaseOrder = d.getInt("gather_phase_order", r.gatherPhaseOrder, ParamRange::closed(-1, 3));
+    r.gatherPhaseOrder = d.getInt("gather_phase_order", r.gatherPhaseOrder, ParamRange::closed(-1, 4));
     r.shadowRays = d.getInt("shadow_rays", r.shadowRays, R::closed(1, 1024));
     r.shadowCache = d.getBool("shadow_cache", r.shadowCache);
     r.shadowCacheSpacing = d.getDouble("shadow_cache_spacing", r.shadowCacheSpacing, R::closed(0.05, 64));

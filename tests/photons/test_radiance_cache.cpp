@@ -72,7 +72,7 @@ TEST(RadianceCache, LatticePointsAreTheBandLimitedEstimate) {
     mix.add(-0.3, 1.0);
     PhaseMix single;
     single.add(0.4, 1.0);
-    for (int order = 0; order <= 3; ++order) {
+    for (int order = 0; order <= RadianceCache::kMaxOrder; ++order) {
         const RadianceCache cache(f.map, f.media, f.params(order));
         ASSERT_TRUE(cache.usable());
         const double h = cache.spacing();
@@ -190,4 +190,25 @@ TEST(RadianceCache, SpacingGrowsToFitTheMemoryBudget) {
     EXPECT_LE(tight.capacityBytes(), p.memoryBudget);
     p.memoryBudget = 1;  // nothing fits: not usable, and the integrator takes the direct estimate
     EXPECT_FALSE(RadianceCache(f.map, f.media, p).usable());
+}
+
+// "auto": the lowest order whose first band left out, |g|^(L+1), weighs at most 0.08; none
+// where even the highest order leaves out more.
+TEST(RadianceCache, AutoOrderIsTheLowestWhoseOmittedBandIsLight) {
+    for (int i = 0; i <= 99; ++i) {
+        const double g = i / 100.0;
+        const int L = RadianceCache::autoOrder(g);
+        EXPECT_EQ(L, RadianceCache::autoOrder(-g)) << "g " << g;
+        if (L < 0) {
+            EXPECT_GT(std::pow(g, RadianceCache::kMaxOrder + 1), RadianceCache::kMaxOmittedBand) << "g " << g;
+            continue;
+        }
+        EXPECT_LE(std::pow(g, L + 1), RadianceCache::kMaxOmittedBand) << "g " << g;
+        if (L > 0) EXPECT_GT(std::pow(g, L), RadianceCache::kMaxOmittedBand) << "g " << g;
+    }
+    EXPECT_EQ(RadianceCache::autoOrder(0.0), 0);
+    EXPECT_EQ(RadianceCache::autoOrder(0.3), 2);
+    EXPECT_EQ(RadianceCache::autoOrder(0.5), 3);
+    EXPECT_EQ(RadianceCache::autoOrder(0.6), 4);
+    EXPECT_EQ(RadianceCache::autoOrder(0.65), -1);
 }
