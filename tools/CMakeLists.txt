@@ -73,6 +73,15 @@ if(VDB_PHOTON_BUILD_TESTS)
                      --build ${CMAKE_BINARY_DIR} --out ${CMAKE_BINARY_DIR}/bench-ci
              WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
     set_tests_properties(bench_error_smoke PROPERTIES TIMEOUT 120 LABELS bench)
+    # The light x medium matrix in its smallest form (tools/bench_matrix.py: the sample cloud
+    # under a spot light at 12x12, a 64-spp reference, path runs at 4 and 16 spp; ~10 s): the
+    # CSV, the table and the summary are written and every error finite; never a time's value.
+    add_test(NAME bench_matrix_smoke
+             COMMAND ${VDBP_DEBIAN_PYTHON3} ${PROJECT_SOURCE_DIR}/tools/bench_matrix.py
+                     --media cloud --lights spot --resolution 12 12 --ref-spp 64 --path-spp 4,16
+                     --build ${CMAKE_BINARY_DIR} --out ${CMAKE_BINARY_DIR}/bench-matrix-ci
+             WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+    set_tests_properties(bench_matrix_smoke PROPERTIES TIMEOUT 120 LABELS bench)
     # The peers' translation rules (tools/test_bench_peers.py: which scenes Cycles and Mitsuba
     # may build, the spot light's cosines); needs no peer installed.
     add_test(NAME bench_peers_rules

@@ -50,8 +50,12 @@ CSV_FIELDS = ["scene", "method", "label", "photons", "photons_stored", "gather_k
               "render_s", "peak_rss_mib", "relmse", "rmse", "p99", "mean_ratio", "load_avg"]
 
 
+# The prefix of fail()'s messages; a tool importing this module sets its own.
+PROG = {"name": "bench_error"}
+
+
 def fail(code, msg):
-    print("bench_error: " + msg, file=sys.stderr)
+    print(PROG["name"] + ": " + msg, file=sys.stderr)
     sys.exit(code)
 
 
@@ -267,17 +271,27 @@ def read_exr(tools, exr, pfm):
     return read_pfm(pfm), json.loads(r.stdout or "{}")
 
 
-def errors(img, ref):
+def relmse(img, ref, scale=None):
+    """mean over pixels and channels of (img - ref)^2 / (scale^2 + 0.01); scale is ref unless
+    given (e.g. the mean of two noisy images compared with each other)."""
+    d = img - ref
+    s = ref if scale is None else scale
+    return float(np.mean(d * d / (s * s + 0.01)))
+
+
+def errors(img, ref, medium=None):
+    """relMSE, RMSE, p99 and the mean ratio over the medium's pixels: `medium`, an (H, W) bool
+    mask, or when None those whose reference differs from the background (the median of the
+    image's border), so that a bias in the volume is not hidden by the sky around it."""
     if img.shape != ref.shape:
         raise ValueError("image %s against reference %s" % (img.shape, ref.shape))
     d = img - ref
-    # "Medium" pixels: those whose reference differs from the background (the median of the
-    # image's border), so that a bias in the volume is not hidden by the sky around it.
-    border = np.concatenate([ref[0], ref[-1], ref[:, 0], ref[:, -1]])
-    medium = np.any(np.abs(ref - np.median(border, axis=0)) > 0.02, axis=2)
+    if medium is None:
+        border = np.concatenate([ref[0], ref[-1], ref[:, 0], ref[:, -1]])
+        medium = np.any(np.abs(ref - np.median(border, axis=0)) > 0.02, axis=2)
     if not medium.any():
-        medium[:] = True
-    return {"relmse": float(np.mean(d * d / (ref * ref + 0.01))),
+        medium = np.ones(ref.shape[:2], dtype=bool)
+    return {"relmse": relmse(img, ref),
             "rmse": float(np.sqrt(np.mean(d * d))),
             "p99": float(np.percentile(np.abs(d), 99)),
             "mean_ratio": float(img[medium].mean() / max(ref[medium].mean(), 1e-30))}
@@ -298,9 +312,14 @@ def scene_vdbs(scene_path):
 
 def ours_cmd(tools, scene, res, exr, integrator, spp, photons=None, gather_k=None, step=None,
              seed=1):
-    cmd = [tools["vdb_photon"], "render", scene, "-o", exr, "--integrator", integrator,
-           "--spp", str(spp), "--seed", str(seed), "-q",
-           "--set", "camera.resolution=[%d,%d]" % res]
+    """vdb_photon's render command; an integrator or spp of None is left to the scene (and to
+    its defaults)."""
+    cmd = [tools["vdb_photon"], "render", scene, "-o", exr]
+    if integrator is not None:
+        cmd += ["--integrator", integrator]
+    if spp is not None:
+        cmd += ["--spp", str(spp)]
+    cmd += ["--seed", str(seed), "-q", "--set", "camera.resolution=[%d,%d]" % tuple(res)]
     if photons is not None:
         cmd += ["--photons", str(photons)]
     if gather_k is not None:
@@ -310,20 +329,21 @@ def ours_cmd(tools, scene, res, exr, integrator, spp, photons=None, gather_k=Non
     return cmd
 
 
-def reference_key(version, scene, res, spp):
+def reference_key(version, scene, res, spp, seed=7):
     h = hashlib.sha256()
     file_digest(scene, h)
     for vdb in scene_vdbs(scene)[1]:
         if "#" not in vdb:
             file_digest(vdb, h)
     h.update(version.encode())
-    h.update(json.dumps({"res": res, "spp": spp, "seed": 7, "integrator": "path"}).encode())
+    h.update(json.dumps({"res": res, "spp": spp, "seed": seed, "integrator": "path"}).encode())
     return h.hexdigest()[:20]
 
 
-def reference(tools, cache_dir, name, scene, res, spp):
-    """The path reference at `spp`, rendered once per key; returns the (H, W, 3) array."""
-    key = reference_key("" if REFS["any_version"] else tools["version"], scene, res, spp)
+def reference(tools, cache_dir, name, scene, res, spp, seed=7):
+    """The path reference at `spp` and `seed`, rendered once per key; returns the (H, W, 3)
+    array."""
+    key = reference_key("" if REFS["any_version"] else tools["version"], scene, res, spp, seed)
     pfm = os.path.join(cache_dir, "%s-%s.pfm" % (name, key))
     if os.path.exists(pfm):
         print("  reference: cached %s" % os.path.relpath(pfm), flush=True)
@@ -331,7 +351,8 @@ def reference(tools, cache_dir, name, scene, res, spp):
     exr = pfm[:-4] + ".exr"
     print("  reference: path tracer, %d spp at %dx%d (once; cached by content)..." %
           (spp, res[0], res[1]), flush=True)
-    wall, rss, _, err, rc, _ = run_child(ours_cmd(tools, scene, res, exr, "path", spp, seed=7))
+    wall, rss, _, err, rc, _ = run_child(ours_cmd(tools, scene, res, exr, "path", spp,
+                                                  seed=seed))
     if rc != 0:
         fail(4, "%s: reference render failed (%d): %s" % (name, rc, err.strip()))
     img, _ = read_exr(tools, exr, pfm + ".tmp")
@@ -346,6 +367,19 @@ def load_average():
         return round(os.getloadavg()[0], 2)
     except OSError:
         return ""
+
+
+def run_repeated(cmd, repeat=1, nice=0):
+    """The shortest wall and CPU times of `repeat` runs of cmd (the same seed, so the same image):
+    on a shared machine the minimum is the least disturbed figure. Returns (wall s, CPU s, peak
+    RSS MiB, stderr, exit code); stops at the first failing run."""
+    wall = cpu = math.inf
+    for _ in range(max(1, repeat)):
+        w, rss, _, err, rc, c = run_child(cmd, nice=nice)
+        if rc != 0:
+            return w, c, rss, err, rc
+        wall, cpu = min(wall, w), min(cpu, c)
+    return wall, cpu, rss, err, rc
 
 
 def measure_ours(tools, work, name, scene, res, ref, method, params, repeat=1):
@@ -386,14 +420,9 @@ def measure_ours(tools, work, name, scene, res, ref, method, params, repeat=1):
     else:
         cmd = ours_cmd(tools, scene, res, exr, "path", params["spp"])
         label = "spp=%d" % params["spp"]
-    # The shortest of `repeat` runs (the same seed, so the same image): on a shared machine the
-    # minimum is the least disturbed figure.
-    wall = cpu = math.inf
-    for _ in range(max(1, repeat)):
-        w, rss, _, err, rc, c = run_child(cmd)
-        if rc != 0:
-            fail(4, "%s: %s %s failed (%d): %s" % (name, method, label, rc, err.strip()))
-        wall, cpu = min(wall, w), min(cpu, c)
+    wall, cpu, rss, err, rc = run_repeated(cmd, repeat)
+    if rc != 0:
+        fail(4, "%s: %s %s failed (%d): %s" % (name, method, label, rc, err.strip()))
     img, attrs = read_exr(tools, exr, os.path.join(work, "run.pfm"))
     render_s = sum(float(attrs.get("vdbp/time_%s_s" % k, 0)) for k in ("photons", "render"))
     row = {"scene": name, "method": method, "label": label, "spp": params["spp"],
