@@ -62,8 +62,8 @@ const std::string &spherePath() {
     static TempDir dir;
     static const std::string path = [] {
         const std::string p = dir.file("sphere.vdb");
-        const int n = 49;
-        writeVdb(p, {makeCubeGrid("density", n, 0.025, [n](int i, int j, int k) {
+        constexpr int n = 49;
+        writeVdb(p, {makeCubeGrid("density", n, 0.025, [](int i, int j, int k) {
                       const double c = 0.5 * (n - 1);
                       const double r = std::sqrt((i - c) * (i - c) + (j - c) * (j - c) + (k - c) * (k - c));
                       return r <= 24.0 ? 1.0f : 0.0f;
@@ -213,14 +213,16 @@ TEST_P(LightMatrix, PhotonAtItsDefaultsAgreesWithThePathTracer) {
     const MatrixCase c = GetParam();
     if (c.medium == Medium::Smoke) REQUIRE_SHARED();
     const SceneDesc d = matrixScene(c);
-    // Under AddressSanitizer (several times slower): one seed each, fewer photons and samples,
-    // the mean only, within 5%.
+    // Under AddressSanitizer (several times slower) the memory checks are the point: one seed
+    // each, 100k photons, 8 and 256 spp, and the mean within 8% (three of its standard deviations
+    // there: 2,048 camera samples).
     const bool full = !builtWithAddressSanitizer();
     SceneDesc photonScene = d;
-    if (!full) photonScene.render.photons = 50000, photonScene.render.spp = 2;
-    const PixelStats photon = renderSeeds(photonScene, RenderSettings::Integrator::Photon, full ? kSeeds : 1, 0, full ? kPhotonSpp : 0);
-    const PixelStats path = renderSeeds(d, RenderSettings::Integrator::Path, full ? kSeeds : 1, 1000,
-                                        full ? kPathSpp : 256);
+    if (!full) photonScene.render.photons = 100000;
+    const PixelStats photon =
+        renderSeeds(photonScene, RenderSettings::Integrator::Photon, full ? kSeeds : 1, 0, full ? kPhotonSpp : 8);
+    const PixelStats path =
+        renderSeeds(d, RenderSettings::Integrator::Path, full ? kSeeds : 1, 1000, full ? kPathSpp : 256);
 
     const size_t n = photon.mean.size();
     double sumPhoton = 0, sumPath = 0, varPhotonSum = 0, varPathSum = 0;
@@ -238,7 +240,7 @@ TEST_P(LightMatrix, PhotonAtItsDefaultsAgreesWithThePathTracer) {
               << std::sqrt(varPhotonSum) / sumPath << ", path " << std::sqrt(varPathSum) / sumPath << ")";
     if (!full) {
         std::cout << " (reduced run)\n";
-        EXPECT_NEAR(ratio, 1.0, 0.05) << c.name;
+        EXPECT_NEAR(ratio, 1.0, 0.08) << c.name;
         return;
     }
     const std::vector<double> varPhoton = pooled(photon.varOfMean), varPath = pooled(path.varOfMean);
