@@ -23,7 +23,10 @@ the reference,
     mean ratio  mean of x over the medium's pixels / mean of the reference there; the medium's
                 pixels are those whose camera ray's transmittance through the medium is below
                 0.95 (optical depth above 0.05), from a quick absorbing-only render of the same
-                camera and volume (--integrator single)
+                camera and volume (--integrator single); one photon map's ratio carries the
+                map's own noise (about 0.6% seed to seed on the smoke), so --seeds N also
+                renders the defaults with N - 1 more seeds (untimed) and reports the mean ratio
+                over the N maps with its standard error
 
 then the photon integrator's speed-up over the path tracer at equal relMSE:
 
@@ -90,6 +93,7 @@ is missing (a fresh clone has no ../shared) are skipped with one line saying so.
     tools/bench_matrix.py --build /work/bench-build --out /tmp/matrix-out   # the default star
     tools/bench_matrix.py --media smoke,cloud --lights sun,sky --resolution 16 16 --ref-spp 256
     tools/bench_matrix.py --media 'smoke_a*' --repeat 3
+    tools/bench_matrix.py --seeds 4 --any-version-references   # the figures in docs/performance.md
     tools/bench_matrix.py --full --any-version-references
 
 Writes OUT/matrix.csv (one row per run: the photon integrator's and the path tracer's, with the
@@ -124,7 +128,8 @@ fail = be.fail
 
 CSV_FIELDS = ["medium", "light", "cache", "thickness", "sigma_t", "albedo", "g", "method", "label",
               "spp", "photons_emitted", "photons_stored", "wall_s", "cpu_s", "peak_rss_mib",
-              "relmse", "relmse_net", "rmse", "p99", "mean_ratio", "spp_relmse",
+              "relmse", "relmse_net", "rmse", "p99", "mean_ratio", "maps", "mean_ratio_maps",
+              "mean_ratio_maps_se", "spp_relmse",
               "path_cpu_at_relmse", "speedup", "speedup_bound", "ref_spp", "ref_noise",
               "ref_halves_ratio", "medium_frac", "load_avg"]
 
@@ -434,6 +439,18 @@ def run_row(tools, dirs, med, light, res, args):
         defaults += ["--preview", os.path.join(dirs["previews"], name + ".png")]
     rows.append(measure(tools, dirs["work"], base, scene, res, ref, mask, "photon", "defaults",
                         defaults, args.repeat))
+    # One photon map's mean ratio carries that map's own noise (its seed-to-seed spread); with
+    # --seeds N the defaults also run with seeds SEED + 1 ... SEED + N - 1 (untimed: only their
+    # mean ratios count) and the row reports the mean over the N maps and its standard error.
+    ratios = [rows[0]["mean_ratio"]]
+    for s in range(1, args.seeds):
+        cmd = be.ours_cmd(tools, scene, res, exr, None, None, seed=SEED + s)
+        ratios.append(measure(tools, dirs["work"], base, scene, res, ref, mask, "photon",
+                              "defaults", cmd, 1)["mean_ratio"])
+    rows[0]["maps"] = len(ratios)
+    rows[0]["mean_ratio_maps"] = float(np.mean(ratios))
+    rows[0]["mean_ratio_maps_se"] = (float(np.std(ratios, ddof=1) / math.sqrt(len(ratios)))
+                                     if len(ratios) > 1 else "")
     rows.append(measure(tools, dirs["work"], base, scene, res, ref, mask, "photon", "spp=4",
                         be.ours_cmd(tools, scene, res, exr, None, 4, seed=SEED), args.repeat))
     path = [measure(tools, dirs["work"], base, scene, res, ref, mask, "path", "spp=%d" % spp,
@@ -467,6 +484,14 @@ def fmt_relmse(r):
     return "%.3g" % r["relmse_net"]
 
 
+def fmt_ratio(r):
+    """The mean ratio over the row's photon maps, with its standard error when there are two or
+    more."""
+    if r.get("maps", 1) > 1:
+        return "%.4f ± %.4f" % (r["mean_ratio_maps"], r["mean_ratio_maps_se"])
+    return "%.4f" % r["mean_ratio"]
+
+
 def photon_pairs(rows):
     """[(defaults row, 4-spp row)] in the order measured."""
     out = []
@@ -486,13 +511,14 @@ def write_md(path, rows, res, args, version):
               version.splitlines()[0] if version else "vdb_photon"), "",
              "Speed-up: the path tracer's CPU time for the photon run's relMSE over the photon "
              "run's; mean ratio: photon / reference over the medium's pixels; relMSE and mean "
-             "ratio at the defaults.", "",
+             "ratio at the defaults (over %d photon map%s, ± its standard error)." %
+             (args.seeds, "s" if args.seeds > 1 else ""), "",
              "| medium | light | speed-up (defaults) | speed-up (4 spp) | mean ratio | relMSE | "
              "photon CPU s |",
              "|---|---|---:|---:|---:|---:|---:|"]
     for d, four in photon_pairs(rows):
-        lines.append("| %s | %s | %s | %s | %.4f | %s | %.2f |" %
-                     (d["medium"], d["light"], fmt_up(d), fmt_up(four), d["mean_ratio"],
+        lines.append("| %s | %s | %s | %s | %s | %s | %.2f |" %
+                     (d["medium"], d["light"], fmt_up(d), fmt_up(four), fmt_ratio(d),
                       fmt_relmse(d), d["cpu_s"]))
     with open(path + ".tmp", "w") as f:
         f.write("\n".join(lines) + "\n")
@@ -502,12 +528,12 @@ def write_md(path, rows, res, args, version):
 def summary(rows):
     pairs = photon_pairs(rows)
     lines = []
-    off = [(d, f) for d, f in pairs if abs(d["mean_ratio"] - 1.0) > 0.01]
+    off = [(d, f) for d, f in pairs if abs(d.get("mean_ratio_maps", d["mean_ratio"]) - 1.0) > 0.01]
     lines.append("mean ratio outside 1 +- 1%% at the defaults: %d of %d row(s)" %
                  (len(off), len(pairs)))
     for d, f in off:
-        lines.append("  %-18s %-10s %.4f (4 spp %s; reference halves %.4f)" %
-                     (d["medium"], d["light"], d["mean_ratio"],
+        lines.append("  %-18s %-10s %s (4 spp %s; reference halves %.4f)" %
+                     (d["medium"], d["light"], fmt_ratio(d),
                       "%.4f" % f["mean_ratio"] if f else "n/a", d["ref_halves_ratio"]))
     slow = [(d, f) for d, f in pairs if d["albedo"] >= 0.9 and
             not (d.get("speedup", math.nan) >= 5.0)]
@@ -555,6 +581,9 @@ def parse_args():
                     help="the path reference's spp (two halves of half of it)")
     ap.add_argument("--path-spp", default="16,64,256",
                     help="the path tracer's timed runs (relMSE = c / CPU time is fitted on them)")
+    ap.add_argument("--seeds", type=int, default=1,
+                    help="photon maps (seeds) behind each row's mean ratio at the defaults; the "
+                         "times and relMSE are the first's")
     ap.add_argument("--repeat", type=int, default=1,
                     help="run each timed render N times and keep the shortest times")
     ap.add_argument("--any-version-references", action="store_true",
@@ -569,6 +598,8 @@ def parse_args():
         fail(2, "--ref-spp %d: must be at least 2 (two halves)" % args.ref_spp)
     if args.repeat < 1:
         fail(2, "--repeat %d: must be at least 1" % args.repeat)
+    if args.seeds < 1:
+        fail(2, "--seeds %d: must be at least 1" % args.seeds)
     try:
         args.path_spp = sorted({int(s) for s in args.path_spp.split(",") if s})
     except ValueError:
@@ -621,6 +652,9 @@ def main():
                   (r["method"], r["label"], r["cpu_s"], r["wall_s"], r["relmse_net"],
                    r["mean_ratio"], "  speed-up %s" % fmt_up(r) if r["method"] == "photon"
                    else ""), flush=True)
+        if got[0].get("maps", 1) > 1:
+            print("  photon defaults over %d maps: mean ratio %s" % (got[0]["maps"], fmt_ratio(got[0])),
+                  flush=True)
         print("  (row %.0f s; reference noise %.2g, halves %.4f, medium %.0f%% of pixels)" %
               (time.time() - t_row, got[0]["ref_noise"], got[0]["ref_halves_ratio"],
                100 * got[0]["medium_frac"]), flush=True)
