@@ -51,6 +51,7 @@ struct MatrixCase {
     Lights lights;
     double albedo = 0.99;
     double g = 0.6;
+    bool underSanitizer = false;  ///< also run (reduced) under AddressSanitizer
 };
 
 std::ostream &operator<<(std::ostream &os, const MatrixCase &c) { return os << c.name; }
@@ -213,10 +214,12 @@ TEST_P(LightMatrix, PhotonAtItsDefaultsAgreesWithThePathTracer) {
     const MatrixCase c = GetParam();
     if (c.medium == Medium::Smoke) REQUIRE_SHARED();
     const SceneDesc d = matrixScene(c);
-    // Under AddressSanitizer (several times slower) the memory checks are the point: one seed
-    // each, 100k photons, 8 and 256 spp, and the mean within 8% (three of its standard deviations
-    // there: 2,048 camera samples).
+    // Under AddressSanitizer (several times slower) the memory checks are the point: the cases
+    // with a light or medium of their own (spot, quad, invisible sky, emission, a real cache),
+    // one seed each, 100k photons, 8 and 256 spp, and the mean within 8% (three of its standard
+    // deviations there: 2,048 camera samples).
     const bool full = !builtWithAddressSanitizer();
+    if (!full && !c.underSanitizer) GTEST_SKIP() << "the Release build runs it; its light paths run under ASan in the other cases";
     SceneDesc photonScene = d;
     if (!full) photonScene.render.photons = 100000;
     const PixelStats photon =
@@ -269,12 +272,12 @@ TEST_P(LightMatrix, PhotonAtItsDefaultsAgreesWithThePathTracer) {
 INSTANTIATE_TEST_SUITE_P(
     Lights, LightMatrix,
     testing::Values(MatrixCase{"cloud_sun", Medium::Cloud, Lights::Sun},
-                    MatrixCase{"cloud_spot_albedo_0_9", Medium::Cloud, Lights::Spot, 0.9, 0.6},
-                    MatrixCase{"cloud_quad_albedo_1", Medium::Cloud, Lights::Quad, 1.0, 0.6},
-                    MatrixCase{"cloud_sky_hidden", Medium::Cloud, Lights::SkyHidden},
+                    MatrixCase{"cloud_spot_albedo_0_9", Medium::Cloud, Lights::Spot, 0.9, 0.6, true},
+                    MatrixCase{"cloud_quad_albedo_1", Medium::Cloud, Lights::Quad, 1.0, 0.6, true},
+                    MatrixCase{"cloud_sky_hidden", Medium::Cloud, Lights::SkyHidden, 0.99, 0.6, true},
                     MatrixCase{"cloud_point_sky", Medium::Cloud, Lights::PointSky},
-                    MatrixCase{"fireball_emission", Medium::Fireball, Lights::Emission, 0.9, 0.3},
-                    MatrixCase{"smoke_point_sky", Medium::Smoke, Lights::PointSky}),
+                    MatrixCase{"fireball_emission", Medium::Fireball, Lights::Emission, 0.9, 0.3, true},
+                    MatrixCase{"smoke_point_sky", Medium::Smoke, Lights::PointSky, 0.99, 0.6, true}),
     [](const testing::TestParamInfo<MatrixCase> &i) { return std::string(i.param.name); });
 
 INSTANTIATE_TEST_SUITE_P(
