@@ -3,14 +3,16 @@
 // any renderer's EXR (ours, Blender Cycles', Mitsuba's) from Python with numpy alone. Debian 12
 // has no Python binding of OpenEXR.
 //
-//   vdb_photon_exr_to_pfm IN.exr OUT.pfm    writes OUT.pfm (little-endian "PF", rows bottom-up as
-//                                           PFM wants), prints the header's string attributes as
-//                                           one JSON object on stdout (vdb_photon's pass times
-//                                           and settings are there)
+//   vdb_photon_exr_to_pfm [--layer NAME] IN.exr OUT.pfm
+//       writes OUT.pfm (little-endian "PF", rows bottom-up as PFM wants), prints the header's
+//       string attributes as one JSON object on stdout (vdb_photon's pass times and settings
+//       are there)
 //
 // Channels: R, G, B at the top level, else the first layer that has them (Blender's "View
-// Layer.Combined.R"); missing ones read as 0 (a Y-only image fills R, G, B from Y). Exit codes:
-// 0 ok, 2 usage, 3 unreadable or channel-less input, 5 the output could not be written.
+// Layer.Combined.R"); with --layer, NAME.R, NAME.G, NAME.B (vdb_photon's AOVs: direct,
+// indirect, emission, ...). Missing ones read as 0 (a Y-only image fills R, G, B from Y). Exit
+// codes: 0 ok, 2 usage, 3 unreadable or channel-less input (or no such layer), 5 the output
+// could not be written.
 #include <OpenEXR/ImfChannelList.h>
 #include <OpenEXR/ImfFrameBuffer.h>
 #include <OpenEXR/ImfHeader.h>
@@ -41,8 +43,14 @@ std::string findPrefix(const Imf::ChannelList &ch) {
 }  // namespace
 
 int main(int argc, char **argv) {
-    if (argc != 3) {
-        std::fprintf(stderr, "usage: vdb_photon_exr_to_pfm IN.exr OUT.pfm\n");
+    std::string layer;
+    if (argc == 5 && std::string(argv[1]) == "--layer") {
+        layer = argv[2];
+        argv += 2;
+        argc -= 2;
+    }
+    if (argc != 3 || (layer.empty() && std::string(argv[1]) == "--layer")) {
+        std::fprintf(stderr, "usage: vdb_photon_exr_to_pfm [--layer NAME] IN.exr OUT.pfm\n");
         return 2;
     }
     const std::string in = argv[1], out = argv[2];
@@ -55,7 +63,12 @@ int main(int argc, char **argv) {
         const Imath::Box2i dw = hdr.dataWindow();
         w = dw.max.x - dw.min.x + 1;
         h = dw.max.y - dw.min.y + 1;
-        const std::string prefix = findPrefix(hdr.channels());
+        const std::string prefix = layer.empty() ? findPrefix(hdr.channels()) : layer + ".";
+        if (!layer.empty() && !hdr.channels().findChannel(prefix + "R")) {
+            std::fprintf(stderr, "vdb_photon_exr_to_pfm: %s: no layer '%s' (no channel %sR)\n", in.c_str(),
+                         layer.c_str(), prefix.c_str());
+            return 3;
+        }
         if (prefix == "\x01") {
             std::fprintf(stderr, "vdb_photon_exr_to_pfm: %s: no R/G/B or Y channel\n", in.c_str());
             return 3;
