@@ -4,10 +4,10 @@
 //
 // Each case renders the medium's own light (the direct + indirect + emission layers: the
 // background seen through the medium is the same exact term for both) with the photon
-// integrator at the product's defaults (only the resolution and the seed set) from kSeeds
-// independent photon passes, and with the path tracer from kSeeds independent seeds. Every
-// pixel's variance comes from the spread of its kSeeds renders (pooled over its 3 × 3
-// neighbourhood, so that it has enough degrees of freedom), the photon map's frozen noise
+// integrator at the product's defaults (only the resolution, the seed and the samples a pixel
+// set) from kSeeds independent photon passes, and with the path tracer from kSeeds independent
+// seeds. Every pixel's variance comes from the spread of its kSeeds renders (pooled over its
+// 3 × 3 neighbourhood, so that it has enough degrees of freedom), the photon map's frozen noise
 // included. The case passes when
 //   - the two means over the image agree within 1%, and the test's own standard error on that
 //     ratio is below 0.5% (a 1% bias is two of its standard deviations, a 2% one four);
@@ -16,11 +16,11 @@
 //   - no pixel lies more than 5.5 standard deviations from the reference.
 // Lights: sun, spot, quad (not seen by the camera), an invisible sky, a point light under a dim
 // invisible sky, emission (the sample fireball's flame lighting its own smoke); media: the sample
-// cloud (albedo 0.99, 0.9, 0.5 and 1, g 0.6 and −0.6), a hard-edged homogeneous sphere (g 0), the
-// fireball (albedo 0.9, g 0.3), and the Blender smoke in ../shared/vdb when it is there. The
-// rest of the matrix (g 0.9, whose noise here would need several times these samples to
-// resolve 1%, thin media, every light on every medium, the time to equal error) is
-// tools/bench_matrix.py's.
+// cloud (albedo 0.99, 0.9, 0.5 and 1, g 0.6 and −0.6), a hard-edged homogeneous sphere (at g 0
+// it reads 1.3% high: docs/accuracy.md, "What is not met"), the fireball (albedo 0.9, g 0.3),
+// and the Blender smoke in ../shared/vdb when it is there. The rest of the matrix (g 0.9, whose
+// noise here would need several times these samples to resolve 1%, thin media, every light on
+// every medium, the time to equal error) is tools/bench_matrix.py's (docs/performance.md).
 #include "io/read_sandbox.h"
 #include "support/shared_vdb.h"
 #include "support/test_scenes.h"
