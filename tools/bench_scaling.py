@@ -125,16 +125,22 @@ def scenes_for(config, out):
 # ---------------------------------------------------------------------------------------------
 
 _NUM = r"([0-9.eE+-]+|inf|nan)"
+# The summary's durations: a number and its unit, s or ms (three significant figures).
+_DUR = r"([0-9.eE+-]+|inf|nan) (ms|s)\b"
 PATTERNS = {
-    "load_s": re.compile(r"^  load\s+" + _NUM + r" s", re.M),
-    "pass1": re.compile(r"^  pass 1\s+" + _NUM + r" s: (\d+) photons emitted, (\d+) stored; "
-                        r"kd-tree " + _NUM + r" s", re.M),
-    "pass2_s": re.compile(r"^  pass 2\s+" + _NUM + r" s: (\d+) camera samples", re.M),
-    "total_s": re.compile(r"^  total\s+" + _NUM + r" s", re.M),
+    "load_s": re.compile(r"^  load\s+" + _DUR, re.M),
+    "pass1": re.compile(r"^  pass 1\s+" + _DUR + r": (\d+) photons emitted, (\d+) stored; "
+                        r"kd-tree " + _DUR, re.M),
+    "pass2_s": re.compile(r"^  pass 2\s+" + _DUR + r": (\d+) camera samples", re.M),
+    "total_s": re.compile(r"^  total\s+" + _DUR, re.M),
     "busy": re.compile(r"pass 2 threads: (\d+), (\d+) tiles, busy " + _NUM + r" %"),
     "cpu": re.compile(r"cpu time \(all threads\): load " + _NUM + r" s, pass 1 " + _NUM +
                       r" s, kd-tree " + _NUM + r" s, pass 2 " + _NUM + r" s, frame " + _NUM + r" s"),
 }
+
+
+def _seconds(number, unit):
+    return float(number) / (1000.0 if unit == "ms" else 1.0)
 
 
 def parse_summary(text):
@@ -150,17 +156,17 @@ def parse_summary(text):
             r[k] = float(m.group(i + 1))
     m = PATTERNS["load_s"].search(text)
     if m:
-        r["load_s"] = float(m.group(1))
+        r["load_s"] = _seconds(m.group(1), m.group(2))
     m = PATTERNS["pass1"].search(text)
     if m:
-        r["pass1_s"], r["photons_stored"], r["kdtree_s"] = (float(m.group(1)), int(m.group(3)),
-                                                            float(m.group(4)))
+        r["pass1_s"], r["photons_stored"], r["kdtree_s"] = (
+            _seconds(m.group(1), m.group(2)), int(m.group(4)), _seconds(m.group(5), m.group(6)))
     m = PATTERNS["pass2_s"].search(text)
     if m:
-        r["pass2_s"] = float(m.group(1))
+        r["pass2_s"] = _seconds(m.group(1), m.group(2))
     m = PATTERNS["total_s"].search(text)
     if m:
-        r["total_s"] = float(m.group(1))
+        r["total_s"] = _seconds(m.group(1), m.group(2))
     m = PATTERNS["busy"].search(text)
     if m:
         r["threads_used"], r["tiles"], r["busy_pct"] = (int(m.group(1)), int(m.group(2)),

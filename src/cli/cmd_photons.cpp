@@ -84,7 +84,9 @@ CLI::App *addPhotonsCommand(CLI::App &app, RenderOptions &o) {
     cmd->add_option("--seed", o.seed, "Random seed [scene, else 0]");
     addThreadsOption(*cmd, o.threads);
     cmd->add_option("--set", o.sets, "Override a scene value: key.path=JSON (repeatable)");
-    cmd->add_option("--up", o.up, "Quick look: up axis of the .vdb (y or z)")->capture_default_str();
+    cmd->add_option("--up", o.up, "Quick look: up axis of the .vdb (y or z; either case)")
+        ->capture_default_str()
+        ->transform(lowerCase);
     cmd->add_option("--max-memory", o.maxMemory, "Memory budget, e.g. 8G [the machine's memory]");
     cmd->add_flag("--levelset-as-fog", o.levelSetAsFog, "Render a level set given as density as a fog volume");
     cmd->add_option("--ocio", o.ocio, "OpenColorIO config [$OCIO, else the bundled config]");

@@ -268,13 +268,13 @@ bool renderFrame(const RenderOptions &o) {
     if (window) sum << ", pixels " << window->x0 << "," << window->y0 << " to " << window->x1 << "," << window->y1;
     sum << ", " << st.spp << " spp, "
         << integratorName(st.integrator) << ")\n";
-    sum << "  load        " << loadSeconds << " s\n";
+    sum << "  load        " << formatSeconds(loadSeconds) << "\n";
     if (photonPass && !o.photonMap.empty())
-        sum << "  pass 1      read " << pstats.stored << " photons from " << o.photonMap << " in " << pstats.seconds
-            << " s; kd-tree " << indexSeconds << " s\n";
+        sum << "  pass 1      read " << pstats.stored << " photons from " << o.photonMap << " in "
+            << formatSeconds(pstats.seconds) << "; kd-tree " << formatSeconds(indexSeconds) << "\n";
     else if (photonPass) {
-        sum << "  pass 1      " << pstats.seconds << " s: " << pstats.emitted << " photons emitted, "
-            << pstats.stored << " stored; kd-tree " << indexSeconds << " s";
+        sum << "  pass 1      " << formatSeconds(pstats.seconds) << ": " << pstats.emitted << " photons emitted, "
+            << pstats.stored << " stored; kd-tree " << formatSeconds(indexSeconds);
         // After the kd-tree time (tools/bench_scaling.py parses the line up to it).
         if (pstats.storeProbability < 1 || !pstats.storeProbabilityAuto)
             sum << "; store probability " << pstats.storeProbability
@@ -289,7 +289,7 @@ bool renderFrame(const RenderOptions &o) {
                 << pstats.pilotStoresPerPhoton << " stored a photon emitted)";
         sum << "\n";
     }
-    sum << "  pass 2      " << rstats.seconds << " s: " << rstats.cameraSamples << " camera samples\n";
+    sum << "  pass 2      " << formatSeconds(rstats.seconds) << ": " << rstats.cameraSamples << " camera samples\n";
     const WorkCounts &w = rstats.work;
     verbose("pass 2 work: ", w.marchSteps, " march steps, ", w.densityLookups, " density lookups, ",
             w.emissionLookups, " emission lookups, ", w.shadowRays, " shadow rays (",
@@ -301,7 +301,8 @@ bool renderFrame(const RenderOptions &o) {
                 " % of the threads' wall time (the rest idle at the frame's end or taken by other processes)");
     verbose("cpu time (all threads): load ", cpuLoad, " s, pass 1 ", cpuPass1, " s, kd-tree ", cpuIndex,
             " s, pass 2 ", cpuRender, " s, frame ", processCpuSeconds() - cpuStart, " s");
-    sum << "  total       " << secondsSince(tStart) << " s, peak memory " << formatBytes(peakMemoryBytes()) << "\n";
+    sum << "  total       " << formatSeconds(secondsSince(tStart)) << ", peak memory " << formatBytes(peakMemoryBytes())
+        << "\n";
     // The farm's line: one per frame, last (docs/farm.md).
     char done[64];
     std::snprintf(done, sizeof done, "Finished frame %d in %.3f s: ", o.frame, secondsSince(tStart));

@@ -56,7 +56,9 @@ void addRenderOptions(CLI::App &cmd, vdbp::RenderOptions &o) {
     cmd.add_option("--set", o.sets, "Override a scene value: key.path=JSON, e.g. volumes.0.phase_g=0.5 (repeatable)");
     cmd.add_option("--aov", o.aovs, "Extra EXR layers: direct,indirect,emission,transmittance,background,depth")->delimiter(',');
     cmd.add_option("--resolution", o.resolution, "Image size W H (overrides the scene)")->expected(2);
-    cmd.add_option("--up", o.up, "Quick look: up axis of the .vdb (y, or z for Blender caches)")->capture_default_str();
+    cmd.add_option("--up", o.up, "Quick look: up axis of the .vdb (y, or z for Blender caches; either case)")
+        ->capture_default_str()
+        ->transform(vdbp::lowerCase);
     cmd.add_option("--max-memory", o.maxMemory,
                    "Memory budget, e.g. 8G, 512M or bytes: image buffers and photon map beyond it are refused "
                    "(exit 6) before they are allocated [the machine's memory]");

@@ -26,7 +26,10 @@ bool RenderOptions::parseTile(const std::string &text, int &index, int &count) {
 std::string RenderOptions::validate() const {
     if (input.empty()) return "render: missing the scene file or .vdb file";
     if (output.empty()) return "render: missing -o OUT.exr";
-    if (!endsWith(output, ".exr")) return "render: -o " + output + ": the output must be an .exr file";
+    if (!endsWith(output, ".exr"))
+        return "render: -o " + output + ": the output must be an .exr file" +
+               (endsWith(output, ".png") ? " (an 8-bit display image comes with it: -o OUT.exr --preview " + output + ")"
+                                         : "");
     if (!preview.empty() && !endsWith(preview, ".png"))
         return "render: --preview " + preview + ": the preview must be a .png file";
     if (missingFrames != "error" && missingFrames != "skip")
@@ -46,7 +49,7 @@ std::string RenderOptions::validate() const {
     if (std::string err = checkThreads("render", threads); !err.empty()) return err;
     if (std::string err = checkIntegrator("render", integrator); !err.empty()) return err;
     if (maxDepth && *maxDepth < 0) return "render: --max-depth must be >= 0";
-    if (up != "y" && up != "z") return "render: --up must be 'y' or 'z'";
+    if (up != "y" && up != "z") return "render: --up must be 'y' or 'z' (either case), not '" + up + "'";
     if (std::string err = checkResolution("render", resolution, kMaxResolution); !err.empty()) return err;
     if (!maxMemory.empty() && !parseByteSize(maxMemory))
         return "render: --max-memory " + maxMemory +
@@ -64,6 +67,12 @@ std::string RenderOptions::validate() const {
     for (const std::string &s : sets)
         if (s.find('=') == std::string::npos) return "render: --set " + s + ": expected key.path=value";
     return "";
+}
+
+std::string lowerCase(std::string s) {
+    for (char &c : s)
+        if (c >= 'A' && c <= 'Z') c = char(c - 'A' + 'a');
+    return s;
 }
 
 uint64_t RenderOptions::maxMemoryBytes() const {

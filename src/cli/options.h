@@ -92,4 +92,7 @@ std::string checkIntegrator(const std::string &command, const std::optional<std:
 std::string checkResolution(const std::string &command, const std::optional<std::vector<int>> &resolution,
                             int maxSide);
 
+/// @p s with ASCII letters in lower case (options whose values take either case: --up Z).
+std::string lowerCase(std::string s);
+
 }  // namespace vdbp
