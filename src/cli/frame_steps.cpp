@@ -40,6 +40,7 @@ std::vector<int> framesToRun(const RenderOptions &o, const std::string &command,
 
 RenderOptions optionsForFrame(const RenderOptions &o, int frame) {
     RenderOptions fo = o;
+    fo.inSequence = o.inSequence || !o.frames.empty();
     fo.frames.clear();
     fo.frame = frame;
     fo.input = substituteFrame(o.input, frame);
@@ -101,6 +102,10 @@ bool frameInputsPresent(const RenderOptions &o, const SceneDesc *desc) {
     if (missing.empty()) return true;
     std::string list;
     for (const std::string &m : missing) list += (list.empty() ? "" : ", ") + m;
+    // Frames are mentioned only where there are frames: a single render of a file that is not
+    // there is told so plainly.
+    if (!o.inSequence)
+        throw Error(kExitBadInput, "missing " + list + (missing.size() > 1 ? ": no such files" : ": no such file"));
     if (o.missingFrames == "skip") {
         warn("frame ", o.frame, ": skipped, missing ", list, " (--missing-frames skip)");
         return false;

@@ -20,6 +20,7 @@ struct RenderOptions {
     int frame = 1;
     // Frame sequences (docs/farm.md).
     std::string frames;              ///< --frames 1-100x2,150 ("" = the one --frame)
+    bool inSequence = false;         ///< one frame of --frames (optionsForFrame sets it)
     bool skipExisting = false;       ///< --skip-existing: a frame whose output exists is left alone
     std::string missingFrames = "error"; ///< --missing-frames error|skip: a frame whose .vdb is missing
     // Part of the image (docs/farm.md): at most one of the two.

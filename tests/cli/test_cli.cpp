@@ -3,6 +3,7 @@
 // level sets (refused, or rendered with --levelset-as-fog), the quick look of an empty grid,
 // --max-memory parsing and reads over it (exit 6, a corrupt file still 3), and images that do
 // not depend on the thread count.
+#include "core/log.h"
 #include "core/memory.h"
 #include "io/read_sandbox.h"
 #include "support/run_binary.h"
@@ -16,10 +17,12 @@
 
 #include <sys/wait.h>
 
+#include <algorithm>
 #include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <regex>
 #include <sstream>
 
 namespace fs = std::filesystem;
@@ -114,6 +117,9 @@ TEST(Cli, RenderMissingVdbIsBadInput) {
         EXPECT_EQ(r.exitCode, 3) << r.err;
         EXPECT_EQ(lineCount(r.err), 1) << r.err;
         EXPECT_CONTAINS(r.err, "missing.vdb");
+        EXPECT_CONTAINS(r.err, "no such file");
+        // A single render has no frames to speak of.
+        EXPECT_EQ(r.err.find("frame"), std::string::npos) << r.err;
         EXPECT_FALSE(fs::exists(out));
     }
     EXPECT_EQ(entries(dir), std::vector<std::string>{"scene.json"});
@@ -269,6 +275,63 @@ TEST(Cli, QuickLookOfAnEmptyGridRendersTheSky) {
     ASSERT_EQ(r.exitCode, 0) << r.err;
     EXPECT_CONTAINS(r.err, "has no active voxels; the quick look frames a unit cube at the origin");
     EXPECT_TRUE(fs::exists(out));
+}
+
+// The first hour's rough edges: an option's value in either case, a refused output that says
+// what to do, and the summary's durations at three significant figures with their unit.
+TEST(Cli, UpAxisInEitherCase) {
+    TempDir dir;
+    const std::string vdb = dir.file("cube.vdb");
+    writeCube(vdb);
+    for (const char *up : {"Z", "z", "Y"}) {
+        const std::string out = dir.file(std::string("up_") + up + ".exr");
+        const RunResult r = run(dir, "render " + quote(vdb) + " -o " + quote(out) + " --up " + up +
+                                         " --resolution 8 6 --spp 1 --photons 100");
+        EXPECT_EQ(r.exitCode, 0) << up << ": " << r.err;
+        EXPECT_TRUE(fs::exists(out)) << up;
+    }
+    const RunResult bad = run(dir, "render " + quote(vdb) + " -o " + quote(dir.file("x.exr")) + " --up x");
+    EXPECT_EQ(bad.exitCode, 2);
+    EXPECT_CONTAINS(bad.err, "--up must be 'y' or 'z' (either case), not 'x'");
+}
+
+TEST(Cli, PngOutputIsRefusedSayingToUsePreview) {
+    TempDir dir;
+    const std::string vdb = dir.file("cube.vdb");
+    writeCube(vdb);
+    const RunResult r = run(dir, "render " + quote(vdb) + " -o " + quote(dir.file("out.png")));
+    EXPECT_EQ(r.exitCode, 2);
+    EXPECT_EQ(lineCount(r.err), 1) << r.err;
+    EXPECT_CONTAINS(r.err, "--preview " + dir.file("out.png"));
+    EXPECT_FALSE(fs::exists(dir.file("out.png")));
+}
+
+TEST(Cli, SummaryDurationsHaveThreeFiguresAndAUnit) {
+    EXPECT_EQ(formatSeconds(0.0217012), "21.7 ms");
+    EXPECT_EQ(formatSeconds(0.029), "29.0 ms");
+    EXPECT_EQ(formatSeconds(0.6234), "623 ms");
+    EXPECT_EQ(formatSeconds(0.99971), "1.00 s");
+    EXPECT_EQ(formatSeconds(12.345), "12.3 s");
+    EXPECT_EQ(formatSeconds(1234.6), "1235 s");
+    EXPECT_EQ(formatSeconds(0.0000812), "0.0812 ms");
+    EXPECT_EQ(formatSeconds(0.0), "0 s");
+    // Through the binary: every duration of the summary is a number of at most three
+    // significant figures followed by " ms" or " s".
+    TempDir dir;
+    const std::string vdb = dir.file("cube.vdb"), out = dir.file("out.exr");
+    writeCube(vdb);
+    const RunResult r = run(dir, "render " + quote(vdb) + " -o " + quote(out) + " --resolution 8 6 --spp 1 --photons 1000");
+    ASSERT_EQ(r.exitCode, 0) << r.err;
+    const std::regex duration(R"((load|pass 1|kd-tree|pass 2|total)\s+([0-9.]+) (ms|s)\b)");
+    int found = 0;
+    for (std::sregex_iterator it(r.err.begin(), r.err.end(), duration), end; it != end; ++it) {
+        ++found;
+        std::string digits = (*it)[2].str();
+        digits.erase(std::remove(digits.begin(), digits.end(), '.'), digits.end());
+        digits.erase(0, digits.find_first_not_of('0'));
+        EXPECT_LE(digits.size(), 3u) << (*it)[0].str();
+    }
+    EXPECT_GE(found, 5) << r.err;
 }
 
 TEST(Cli, BadMaxMemoryIsUsageError) {
