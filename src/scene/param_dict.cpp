@@ -45,11 +45,21 @@ size_t editDistance(const std::string &a, const std::string &b) {
     return d[n][m];
 }
 
-/// The candidate closest to `key` (case-insensitive), if it is close enough to be a typo.
+/// The candidate `key` is most likely a slip for (case-insensitive): the shortest one it begins
+/// (a key of 3 or more characters: "phase" for "phase_g"), else the nearest within one edit per
+/// four characters (at least one: "sigmaa" for "sigma_a", "fvo" for "fov"), else none — so that
+/// a key the scene format does not have ("velocity_grid") is not offered one that only shares
+/// its suffix ("density_grid").
 std::string closestKey(const std::string &key, const std::vector<std::string> &candidates) {
     const std::string lower = toLower(key);
-    const size_t limit = std::max<size_t>(1, key.size() / 3);
     std::string best;
+    if (key.size() >= 3)
+        for (const std::string &c : candidates)
+            if (c.size() > key.size() && toLower(c).compare(0, lower.size(), lower) == 0 &&
+                (best.empty() || c.size() < best.size()))
+                best = c;
+    if (!best.empty()) return best;
+    const size_t limit = std::max<size_t>(1, key.size() / 4);
     size_t bestDistance = limit + 1;
     for (const std::string &c : candidates) {
         const size_t d = editDistance(lower, toLower(c));

@@ -300,6 +300,14 @@ TEST(SceneLoader, UnknownKeyNamesPathAndSuggests) {
               "scene.json: camra: unknown key in the scene (did you mean 'camera'?)");
     EXPECT_EQ(parseError(R"({"camera": {"fvo": 30}})"),
               "scene.json: camera.fvo: unknown key in the camera (did you mean 'fov'?)");
+    // A prefix of a key is offered the key; a key that only shares a suffix with one is offered
+    // the list instead.
+    EXPECT_EQ(parseError(R"({"volumes": [{"file": "f.vdb", "phase": 0.5}]})"),
+              "scene.json: volumes[0].phase: unknown key in a volume (did you mean 'phase_g'?)");
+    const std::string vel = parseError(R"({"volumes": [{"file": "f.vdb", "velocity_grid": "vel"}]})");
+    EXPECT_EQ(vel.find("did you mean"), std::string::npos) << vel;
+    EXPECT_NE(vel.find("expected one of: "), std::string::npos) << vel;
+    EXPECT_NE(vel.find("density_grid"), std::string::npos) << vel;
     EXPECT_EQ(parseError(R"({"volumes": [{"file": "f.vdb", "emission": {"mode": "color",
                              "grid": "g", "colour": 1}}]})"),
               "scene.json: volumes[0].emission.colour: unknown key in a color emission "
