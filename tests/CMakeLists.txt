@@ -39,4 +39,10 @@ if(VDBP_PYTHON3)
            COMMAND ${VDBP_PYTHON3} -m unittest discover -s tests -t .
            WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}/pipeline)
   set_tests_properties(pipeline_unit PROPERTIES TIMEOUT 60 LABELS pipeline)
+  # Every --flag README.md and docs/ name is one a command, script or tool takes
+  # (tests/docs/check_flags.py).
+  add_test(NAME docs_flags_exist
+           COMMAND ${VDBP_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/docs/check_flags.py ${PROJECT_BINARY_DIR}
+                   ${PROJECT_SOURCE_DIR})
+  set_tests_properties(docs_flags_exist PROPERTIES TIMEOUT 60 LABELS docs)
 endif()
