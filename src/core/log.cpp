@@ -11,8 +11,8 @@ std::string formatSeconds(double seconds) {
     const bool whole = a >= 0.9995;  // rounds to 1.00 s or more
     const char *unit = whole ? "s" : "ms";
     const double v = whole ? seconds : seconds * 1e3;
-    // Three significant figures with their trailing zeros ("29.0 ms"); whole seconds from 100 on
-    // (%.3g would write 1234 s as 1.23e+03), and %.3g below 1 ms ("0.0812 ms").
+    // Three significant figures with their trailing zeros ("29.0 ms"), no decimals from 100 on
+    // (so that 1234 s keeps its digits, where %.3g would write 1.23e+03), %.3g below 1 ms.
     const double m = std::abs(v);
     const int decimals = m >= 99.95 ? 0 : m >= 9.995 ? 1 : m >= 0.9995 ? 2 : -1;
     char buf[48];

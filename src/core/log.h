@@ -27,7 +27,8 @@ template <class... Args> void verbose(const Args &...a) { logLine(LogLevel::Verb
 template <class... Args> void warn(const Args &...a) { logLine(LogLevel::Quiet, "warning: ", a...); }
 
 /// A duration for people: three significant figures with its unit, "1.23 s", "21.7 ms" below a
-/// second, "0.0812 ms" below a millisecond; whole seconds from 1000 on ("1234 s"); "0 s" for 0.
+/// second, "0.0812 ms" below a millisecond; every digit of the whole seconds from 1000 s on
+/// ("1234 s"); "0 s" for 0.
 std::string formatSeconds(double seconds);
 
 }  // namespace vdbp
