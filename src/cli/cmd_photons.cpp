@@ -43,7 +43,7 @@ bool photonsForFrame(const RenderOptions &o) {
     tbb::global_control threadLimit(tbb::global_control::max_allowed_parallelism, size_t(threads));
 
     setMemoryStage("loading the scene");
-    std::unique_ptr<Scene> scene = Scene::load(desc, output.color.xyzD65To(output.renderingSpace));
+    std::unique_ptr<Scene> scene = Scene::load(desc, output.color.xyzTo(output.renderingSpace));
     throwIfCancelled();
     PhotonMapFile map;
     map.sceneHash = photonSceneHash(desc, photonExtra(o, output));

@@ -167,7 +167,7 @@ bool renderFrame(const RenderOptions &o) {
     const auto tLoad = std::chrono::steady_clock::now();
     const double cpuStart = processCpuSeconds(), cpuLoad0 = cpuStart;
     setMemoryStage("loading the scene");
-    std::unique_ptr<Scene> scene = Scene::load(desc, output.color.xyzD65To(output.renderingSpace));
+    std::unique_ptr<Scene> scene = Scene::load(desc, output.color.xyzTo(output.renderingSpace));
     const double loadSeconds = secondsSince(tLoad);
     const double cpuLoad = processCpuSeconds() - cpuLoad0;
     throwIfCancelled();

@@ -115,7 +115,7 @@ bool frameInputsPresent(const RenderOptions &o, const SceneDesc *desc) {
 }
 
 std::string photonExtra(const RenderOptions &o, const OutputSetup &out) {
-    const Mat3 m = out.color.xyzD65To(out.renderingSpace);
+    const Mat3 m = out.color.xyzTo(out.renderingSpace);
     std::string s = "levelset_as_fog=" + std::to_string(int(o.levelSetAsFog)) + ";xyz_to_rendering=";
     char buf[32];
     for (int i = 0; i < 3; ++i)

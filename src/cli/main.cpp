@@ -93,6 +93,10 @@ int main(int argc, char **argv) {
     std::string infoFile;
     CLI::App *info = app.add_subcommand("info", "List the grids of a .vdb file");
     info->add_option("file", infoFile, "OpenVDB file")->required();
+    bool infoVerbose = false;
+    info->add_flag("-v,--verbose", infoVerbose,
+                   "Say how the file was read (the reader process, its time and peak memory)");
+    info->footer(kExitCodes);
 
     vdbp::CompareOptions compareOpts;
     CLI::App *compare = app.add_subcommand("compare", "Compare two caches: grid statistics and differences per frame, matched renders");
@@ -126,7 +130,10 @@ int main(int argc, char **argv) {
             vdbp::applyVerbosity(renderOpts.verbose, renderOpts.quiet);
             return vdbp::runRender(renderOpts);
         }
-        if (*info) return vdbp::runInfo(infoFile);
+        if (*info) {
+            vdbp::applyVerbosity(infoVerbose, false);
+            return vdbp::runInfo(infoFile);
+        }
         if (*compare) return vdbp::runCompare(compareOpts);
         if (*photons) {
             vdbp::applyVerbosity(photonsOpts.verbose, photonsOpts.quiet);

@@ -1,15 +1,16 @@
 // vdb_photon — blackbody emission colour and intensity.
 //
 // Planck's law B(λ, T) integrated against the CIE 1931 2° colour matching functions (tabulated
-// 360–830 nm every 1 nm, cie1931_cmf.h) gives CIE XYZ; a matrix takes XYZ (D65) to the rendering
-// space (ColorManager::xyzD65To(), or the fixed Rec.709 / ACEScg matrices of mat3.h).
+// 360–830 nm every 1 nm, cie1931_cmf.h) gives CIE XYZ; a matrix takes XYZ to the rendering
+// space by its own primaries and white (ColorManager::xyzTo(), or the fixed Rec.709 / ACEScg
+// matrices of mat3.h), the ones the EXR's `chromaticities` attribute states.
 //
 // | option     | type   | default   | units / meaning                                           |
 // |------------|--------|-----------|-----------------------------------------------------------|
 // | intensity  | enum   | normalized| "normalized": luminance Y = 1 (colour only, as pbrt-v4);  |
 // |            |        |           | "physical": Y = ∫ B(λ,T) ȳ(λ) dλ in W·sr⁻¹·m⁻²             |
 // | cutoff_k   | double | 500       | kelvin; emission is exactly 0 below (and at NaN)          |
-// | xyzToRgb   | Mat3   | Rec.709   | CIE XYZ (D65) → rendering-space RGB                       |
+// | xyzToRgb   | Mat3   | Rec.709   | CIE XYZ → rendering-space RGB                             |
 //
 // B(λ, T) = c1 / (π λ⁵ (exp(c2 / (λ T)) − 1)) in W·sr⁻¹·m⁻²·nm⁻¹ with CIE 15:2004's c1 =
 // 3.741771e-16 W·m², c2 = 1.4388e-2 m·K; X, Y, Z = Σ B x̄, ȳ, z̄ · 1 nm. Physical Y times 683 lm/W
@@ -57,7 +58,7 @@ Xy blackbodyChromaticity(double kelvin);
 class BlackbodyTable {
 public:
     struct Options {
-        Mat3 xyzToRgb = kXyzD65ToRec709;  ///< CIE XYZ (D65) → target RGB
+        Mat3 xyzToRgb = kXyzToRec709;  ///< CIE XYZ → target RGB
         BlackbodyIntensity intensity = BlackbodyIntensity::Normalized;
         double cutoffK = kBlackbodyCutoffK;  ///< > 0 and < 40000
     };

@@ -359,6 +359,22 @@ OCIO::ConstProcessorRcPtr toXyzProcessor(const OCIO::ConstConfigRcPtr &cfg,
 
 }  // namespace
 
+namespace {
+
+/// The known space (ACES AP0, AP1, Rec.709, Rec.2020, P3-D65) whose primaries, Bradford adapted
+/// to D65 as OpenColorIO's XYZ is, are @p derived (to 2e-4 in xy); std::nullopt otherwise.
+std::optional<Chromaticities> knownSpaceOf(const Chromaticities &derived) {
+    for (const Chromaticities &known : {kChromaticitiesAp1, kChromaticitiesAp0,
+                                        kChromaticitiesRec709, kChromaticitiesRec2020,
+                                        kChromaticitiesP3D65}) {
+        const Mat3 adapted = bradfordAdaptation(known.white, kWhiteD65) * rgbToXyzMatrix(known);
+        if (maxXyDiff(chromaticitiesOfColumns(adapted), derived) < 2e-4) return known;
+    }
+    return std::nullopt;
+}
+
+}  // namespace
+
 std::optional<Chromaticities> ColorManager::chromaticities(const std::string &space) const {
     const std::string canonical = requireColorSpace(space, "chromaticities");
     const auto &cfg = impl_->config;
@@ -372,19 +388,11 @@ std::optional<Chromaticities> ColorManager::chromaticities(const std::string &sp
         if (!(std::abs(col.r + col.g + col.b) > 1e-9)) return std::nullopt;
     }
     const Chromaticities derived = chromaticitiesOfColumns(m);
-
     // OpenColorIO's XYZ is adapted to D65: recognise known spaces and restore their own white.
-    for (const Chromaticities &known : {kChromaticitiesAp1, kChromaticitiesAp0,
-                                        kChromaticitiesRec709, kChromaticitiesRec2020,
-                                        kChromaticitiesP3D65}) {
-        const Mat3 adapted =
-            bradfordAdaptation(known.white, kWhiteD65) * rgbToXyzMatrix(known);
-        if (maxXyDiff(chromaticitiesOfColumns(adapted), derived) < 2e-4) return known;
-    }
-    return derived;
+    return knownSpaceOf(derived).value_or(derived);
 }
 
-Mat3 ColorManager::xyzD65To(const std::string &space) const {
+Mat3 ColorManager::xyzTo(const std::string &space) const {
     const std::string canonical = requireColorSpace(space, "blackbody colour space");
     const auto &cfg = impl_->config;
     const std::string where = impl_->path + ": colour space '" + canonical + "'";
@@ -399,6 +407,13 @@ Mat3 ColorManager::xyzD65To(const std::string &space) const {
     if (!isLinear(cpu, m, offset) || !(std::abs(m.determinant()) > 1e-12))
         throw Error(kExitBadInput, where + " is not linear in CIE XYZ; blackbody emission needs "
                                            "a scene-linear rendering space");
+    // A known space by its own primaries and white, without the config's adaptation to D65: the
+    // matrix of the `chromaticities` the EXR carries, so a reader that decodes the pixels by them
+    // gets the blackbody's own xy (ACEScg's white is not D65: through the adapted matrix a
+    // 3000 K blackbody read back 0.0075 off the locus). Any other space: the config's matrix,
+    // which its derived chromaticities (with the D65 white) describe exactly.
+    if (const auto known = knownSpaceOf(chromaticitiesOfColumns(m)))
+        return rgbToXyzMatrix(*known).inverse();
     return m.inverse();
 }
 

@@ -3,7 +3,7 @@
 //
 // Lifecycle (see docs/color.md):
 //   load (--ocio, $OCIO or the bundled config) → requireRenderingSpace / requireColorSpace /
-//   requireDisplayView on the user's names (before rendering) → xyzD65To(rendering) for blackbody
+//   requireDisplayView on the user's names (before rendering) → xyzTo(rendering) for blackbody
 //   tables → render → convertImage(rendering → output) → chromaticities(output) for the EXR
 //   header → toDisplay8(...) for the preview.
 //
@@ -103,11 +103,15 @@ public:
     /// way to reach CIE XYZ (no `cie_xyz_d65_interchange` or `aces_interchange` role).
     std::optional<Chromaticities> chromaticities(const std::string &space) const;
 
-    /// @brief The matrix CIE XYZ (D65) → linear RGB of @p space (for BlackbodyTable), probed
-    /// from the config's processor; XYZ of D65 white maps to RGB (1, 1, 1) in the bundled config.
+    /// @brief The matrix CIE XYZ → linear RGB of @p space for emission given as a spectrum
+    /// (BlackbodyTable): the inverse of the RGB → XYZ matrix of chromaticities(@p space), the
+    /// primaries and white the EXR's `chromaticities` attribute states, so that a reader decoding
+    /// the pixels by them recovers the spectrum's own xy. For a known space that is its primaries
+    /// and white without adaptation (ACEScg: XYZ of the ACES white → (1, 1, 1)); for any other it
+    /// is the config's processor to `cie_xyz_d65_interchange`, probed.
     /// @throw vdbp::Error(kExitBadInput, "<config>: ...") when the space is not linear or the
     ///        config has neither a `cie_xyz_d65_interchange` nor an `aces_interchange` role.
-    Mat3 xyzD65To(const std::string &space) const;
+    Mat3 xyzTo(const std::string &space) const;
 
     /// @brief Display-referred 8-bit RGB of @p img (3 bytes per pixel, row-major from the top
     /// left): beauty RGB in colour space @p from, times 2^@p exposure, through OpenColorIO's

@@ -109,18 +109,20 @@ constexpr Chromaticities kChromaticitiesRec2020{{0.708, 0.292}, {0.170, 0.797}, 
 constexpr Chromaticities kChromaticitiesP3D65{{0.680, 0.320}, {0.265, 0.690}, {0.150, 0.060},
                                               kWhiteD65};
 
-/// @brief CIE XYZ (D65) → linear Rec.709, as OpenColorIO 2.1 computes it in the bundled config
-/// (`CIE-XYZ-D65` → `Linear Rec.709 (sRGB)`; equal to the BT.709 matrix from the xy above).
-/// The matrices below are the default colour path when no OpenColorIO config is involved.
-constexpr Mat3 kXyzD65ToRec709{{{3.2409699419045226, -1.5373831775700939, -0.4986107602930034},
-                                {-0.9692436362808796, 1.8759675015077202, 0.0415550574071756},
-                                {0.0556300796969936, -0.2039769588889765, 1.0569715142428786}}};
+/// @brief CIE XYZ → linear Rec.709 by its primaries and the D65 white (the BT.709 matrix from
+/// the xy above; OpenColorIO 2.1 computes the same for `CIE-XYZ-D65` → `Linear Rec.709 (sRGB)`
+/// in the bundled config). The matrices below are the default colour path when no OpenColorIO
+/// config is involved, and what ColorManager::xyzTo() gives for these spaces.
+constexpr Mat3 kXyzToRec709{{{3.2409699419045226, -1.5373831775700939, -0.4986107602930034},
+                             {-0.9692436362808796, 1.8759675015077202, 0.0415550574071756},
+                             {0.0556300796969936, -0.2039769588889765, 1.0569715142428786}}};
 
-/// @brief CIE XYZ (D65) → ACEScg: the inverse of OpenColorIO 2.1's builtin
-/// `UTILITY - ACES-AP1_to_CIE-XYZ-D65_BFD` (AP1 primaries, Bradford adapted from the ACES white
-/// to D65, so XYZ of D65 white maps to ACEScg (1, 1, 1)).
-constexpr Mat3 kXyzD65ToAcescg{{{1.660585326491185, -0.3152955608258687, -0.2415093276083773},
-                                {-0.6599260632241536, 1.608391469566053, 0.0172985947054455},
-                                {0.009002569137834119, -0.003566876390337292, 0.9136433127631031}}};
+/// @brief CIE XYZ → ACEScg by AP1's primaries and the ACES white, not adapted (the inverse of
+/// rgbToXyzMatrix(kChromaticitiesAp1), as ACES TB-2014-004 gives it): XYZ of the ACES white maps
+/// to (1, 1, 1), so that pixels decoded by the chromaticities an ACEScg EXR states keep the xy
+/// of the emitted spectrum.
+constexpr Mat3 kXyzToAcescg{{{1.6410233796943259, -0.32480329418479004, -0.23642469523761228},
+                             {-0.663662858722983, 1.615331591657338, 0.01675634768553015},
+                             {0.011721894328375372, -0.008284441996237407, 0.9883948585390213}}};
 
 }  // namespace vdbp

@@ -407,8 +407,10 @@ SandboxOutcome runSandboxed(const std::function<std::string()> &work, const Sand
     for (auto &fd : fds)
         if (fd.fd >= 0) ::close(fd.fd);
     int status = 0;
-    while (::waitpid(pid, &status, 0) < 0 && errno == EINTR) {
+    struct rusage usage {};
+    while (::wait4(pid, &status, 0, &usage) < 0 && errno == EINTR) {
     }
+    out.peakBytes = uint64_t(usage.ru_maxrss) * 1024;  // Linux: kibibytes
     out.stderrHead = firstInformativeLine(errText);
     out.execd = execMode;
     out.seconds = secondsSince(start);

@@ -43,6 +43,8 @@ struct SandboxOutcome {
     std::string stderrHead;     ///< the first line of what the child wrote to stderr, one line
     bool execd = false;         ///< the child exec'd this program afresh (else: forked only)
     double seconds = 0.0;       ///< wall time from the fork to the child's end
+    uint64_t peakBytes = 0;     ///< the child's peak resident memory (ru_maxrss; a forked
+                                ///< child counts the parent's pages it maps)
 };
 
 /// @brief Runs @p work in a forked child and reports how it went.

@@ -7,8 +7,11 @@
 //   descriptors int32 grid count, then per grid: string name, string type, string instance parent,
 //               int64 grid, block and end offsets (absent without offsets: grids are streamed)
 //   each grid   at the grid offset: uint32 compression flags, its metadata (as above), then the
-//               transform and topology up to the block offset, voxel buffers up to the end offset
-// A string is a uint32 length and that many bytes.
+//               transform (string map type, then the map's numbers) and topology up to the block
+//               offset, voxel buffers up to the end offset
+// A string is a uint32 length and that many bytes. OpenVDB allocates a string's declared length
+// (filled with spaces) before it reads a byte of it, so every string it would read before the
+// topology is checked against the bytes that hold it here.
 #include "io/vdb_file_check.h"
 
 #include "io/read_sandbox.h"
@@ -79,6 +82,18 @@ private:
     uint64_t fileSize_, limit_;
 };
 
+/// The transform's map type: a registered map's name, read within the current limit (a
+/// damaged length once made OpenVDB allocate and fill 4 GB before it said "Map is not
+/// registered"). Empty when it is sound, else what is wrong.
+std::string checkMapType(LayoutReader &in) {
+    std::string type;
+    if (!in.readString(type)) return "its transform is damaged (the map type's length runs past the grid)";
+    openvdb::initialize();  // registers the map types; idempotent
+    if (!openvdb::math::MapRegistry::isRegistered(type))
+        return "its transform is damaged (unknown map type '" + oneLine(type, 40) + "')";
+    return "";
+}
+
 }  // namespace
 
 std::string checkVdbFileLayout(const std::string &path, uint64_t fileSize) {
@@ -124,6 +139,8 @@ std::string checkVdbFileLayout(const std::string &path, uint64_t fileSize) {
             uint32_t compression = 0;
             if (!in.read(compression) || !in.skipMetadata())
                 return corrupt + "the metadata of grid 1 is damaged";
+            const std::string map = checkMapType(in);
+            if (!map.empty()) return corrupt + "grid 1: " + map;
             break;
         }
         const std::string shown =
@@ -135,11 +152,14 @@ std::string checkVdbFileLayout(const std::string &path, uint64_t fileSize) {
         if (gridPos < int64_t(next) || blockPos < gridPos || endPos < blockPos)
             return corrupt + shown + " has inconsistent offsets";
 
-        // Step 4: the grid's own metadata, which must fit before its topology and voxels.
+        // Step 4: the grid's own metadata and its transform's map type, which must fit before its
+        // topology and voxels.
         in.setLimit(uint64_t(blockPos));
         uint32_t compression = 0;
         if (!in.seek(uint64_t(gridPos)) || !in.read(compression) || !in.skipMetadata())
             return corrupt + "the metadata of " + shown + " is damaged";
+        const std::string map = checkMapType(in);
+        if (!map.empty()) return corrupt + shown + ": " + map;
         if (!in.seek(uint64_t(endPos))) return corrupt + shown + " has inconsistent offsets";
     }
     return "";

@@ -293,6 +293,11 @@ VdbReadPolicy &policyStore() {
     return policy;
 }
 
+ReaderProcessCost &lastCost() {
+    thread_local ReaderProcessCost cost;
+    return cost;
+}
+
 /// The limits for a child reading a file of @p fileBytes bytes (see VdbReadPolicy). @p budget
 /// says what the memory limit is when running out of it means out of memory (the --max-memory
 /// budget, 3/4 of the machine's memory); it is empty when the limit is the automatic bound on
@@ -303,7 +308,7 @@ SandboxLimits limitsFor(const VdbReadPolicy &policy, uint64_t fileBytes, std::st
     const uint64_t machine = ram / 4 * 3;
     limits.memoryBytes = policy.memoryBytes
                              ? policy.memoryBytes
-                             : std::max(uint64_t(4) << 30, std::min(fileBytes * 32, machine));
+                             : std::max(kSandboxMemoryFloor, std::min(fileBytes * 32, machine));
     budget.clear();
     if (policy.memoryBytes && policy.memoryIsBudget)
         budget = "the --max-memory budget; raise --max-memory (or check the file: a corrupt one "
@@ -314,11 +319,6 @@ SandboxLimits limitsFor(const VdbReadPolicy &policy, uint64_t fileBytes, std::st
     return limits;
 }
 
-std::string gibText(uint64_t bytes) {
-    char buf[32];
-    std::snprintf(buf, sizeof(buf), "%.1f GiB", double(bytes) / double(1ull << 30));
-    return buf;
-}
 
 /// What a sandbox child does for @p request: the read, and the payload to report.
 std::string sandboxWork(const std::vector<std::string> &request) {
@@ -346,17 +346,22 @@ std::string sandboxWork(const std::vector<std::string> &request) {
 /// the grid(s) ("grid 'density'").
 std::string readInSandbox(const std::string &file, const std::string &what,
                           const std::vector<std::string> &request) {
+    ReaderProcessCost &cost = lastCost();
+    cost = ReaderProcessCost();
     const uint64_t bytes = checkFile(file);  // cheap refusals need no child
     std::string budget;
     const SandboxLimits limits = limitsFor(vdbReadPolicy(), bytes, budget);
     const SandboxOutcome r = runSandboxed([&] { return sandboxWork(request); }, limits, request);
+    cost = {true, r.seconds, r.peakBytes, limits.memoryBytes};
     const std::string prefix = what.empty() ? std::string() : what + ": ";
     const std::string corrupt = prefix + "corrupt VDB file (the OpenVDB reader ";
     using S = SandboxOutcome::Status;
+    verbose(file, ": ", what.empty() ? "" : what + " ",
+            r.status == S::Ok ? "checked in a reader process (" : "refused by a reader process (",
+            r.execd ? "started afresh" : "forked", ", ", int(r.seconds * 1000.0 + 0.5), " ms, peak ",
+            formatBytes(r.peakBytes), " of a ", formatBytes(limits.memoryBytes), " limit)");
     switch (r.status) {
     case S::Ok:
-        verbose(file, ": ", what.empty() ? "" : what + " ", "checked in a reader process (",
-                r.execd ? "started afresh" : "forked", ", ", int(r.seconds * 1000.0 + 0.5), " ms)");
         return r.payload;
     case S::Error:  // the child's vdbp::Error names the file; anything else gets it here
         throw Error(ExitCode(r.code), r.message.rfind(file + ": ", 0) == 0
@@ -372,9 +377,9 @@ std::string readInSandbox(const std::string &file, const std::string &what,
         if (!budget.empty())
             throw Error(kExitOutOfMemory, file + ": " + prefix + "out of memory: reading needs more than " +
                                               formatBytes(limits.memoryBytes) + ", " + budget);
-        throw inputError(file, corrupt + "needed more than " + gibText(limits.memoryBytes) +
-                                   " of memory; a sound file this large needs a higher limit, "
-                                   "see docs/robustness.md)");
+        throw inputError(file, corrupt + "needed more than " + formatBytes(limits.memoryBytes) +
+                                   " of memory, the limit for a file of this size; if the file "
+                                   "is sound, allow more with --max-memory)");
     case S::TimedOut:
         throw inputError(file, corrupt + "did not finish within " +
                                    std::to_string(int(limits.seconds)) + " s)");
@@ -416,8 +421,11 @@ void setVdbReadPolicy(const VdbReadPolicy &policy) {
     policyStore() = policy;
 }
 
+ReaderProcessCost lastReaderProcessCost() { return lastCost(); }
+
 std::vector<GridInfo> readGridInfo(const std::string &file) {
     initializeOpenVdb();
+    lastCost() = ReaderProcessCost();
     if (inSandboxChild() || !vdbReadPolicy().sandbox) {
         std::shared_lock<std::shared_mutex> lock(forkGuard(), std::defer_lock);
         if (!inSandboxChild()) lock.lock();
@@ -435,6 +443,7 @@ ScalarGrid readScalarGrid(const std::string &file, const std::string &gridName,
 std::vector<ScalarGrid> readScalarGrids(const std::string &file,
                                         const std::vector<ScalarGridRequest> &grids) {
     initializeOpenVdb();
+    lastCost() = ReaderProcessCost();
     const VdbReadPolicy policy = vdbReadPolicy();
     const bool asFog = policy.levelSetAsFog;
     if (!inSandboxChild() && policy.sandbox && !grids.empty()) {
@@ -458,6 +467,7 @@ std::vector<ScalarGrid> readScalarGrids(const std::string &file,
 
 StoredGrids readGridsAsStored(const std::string &file, const std::vector<std::string> &names) {
     initializeOpenVdb();
+    lastCost() = ReaderProcessCost();
     if (!inSandboxChild() && vdbReadPolicy().sandbox) {
         std::vector<std::string> request = {"stored", file};
         request.insert(request.end(), names.begin(), names.end());

@@ -41,12 +41,20 @@ struct GridInfo {
 };
 
 /// @brief How VDB files are read.
+/// @brief The least memory a sandbox child may use when the limit is automatic. Enough for any
+/// sound file under ~12 MB (the real caches under 1.5 MB read within 50–85 MB), and small
+/// enough that a damaged file which makes OpenVDB allocate without bound is refused in well
+/// under a second, with the child under 512 MB resident, instead of the seconds and gigabytes
+/// it takes the allocator to fill a larger limit.
+constexpr uint64_t kSandboxMemoryFloor = uint64_t(384) << 20;
+
 struct VdbReadPolicy {
     /// Read each file in a sandbox child first. Default: on, unless the environment variable
     /// VDBP_NO_SANDBOX is set to anything but "" or "0" when the policy is first used.
     bool sandbox = true;
-    /// The child's memory limit in bytes; 0 = automatic: 32 x the file size, at least 4 GiB and
-    /// otherwise at most 3/4 of physical memory. A front end with a memory budget sets it.
+    /// The child's memory limit in bytes; 0 = automatic: 32 x the file size, at least
+    /// kSandboxMemoryFloor and otherwise at most 3/4 of physical memory. A front end with a
+    /// memory budget sets it (`--max-memory`).
     uint64_t memoryBytes = 0;
     /// memoryBytes is the front end's memory budget (`--max-memory`), not a bound on what a
     /// sound file can need: a child that runs out of it is out of memory (kExitOutOfMemory),
@@ -66,6 +74,17 @@ struct VdbReadPolicy {
 VdbReadPolicy vdbReadPolicy();
 /// Replaces the policy for reads that start afterwards (thread-safe).
 void setVdbReadPolicy(const VdbReadPolicy &policy);
+
+/// @brief What the last read on this thread cost in its reader process (see VdbReadPolicy):
+/// `ran` is false when no process ran (the sandbox is off, or the layout check refused the file
+/// first); `seconds` is the process's wall time, `peakBytes` its peak resident memory.
+struct ReaderProcessCost {
+    bool ran = false;
+    double seconds = 0;
+    uint64_t peakBytes = 0;
+    uint64_t limitBytes = 0;  ///< the memory limit it ran under
+};
+ReaderProcessCost lastReaderProcessCost();
 
 /// @brief Reads every grid of @p file (fully, voxels included) and summarises it. With the
 /// sandbox on, the file is read only in the child, which sends the summaries back.

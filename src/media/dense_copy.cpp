@@ -37,27 +37,59 @@ std::unique_ptr<DenseCopy> DenseCopy::build(const openvdb::FloatGrid &grid, uint
     return d;
 }
 
-bool DenseCopy::sample(const Vec3 &idx, double &out) const {
-    // The same floor, fractions, eight values and interpolation as sampleTree() on the tree, so
-    // the result is bit for bit the tree's. Range first (also rules out NaN and values an int64
-    // cannot hold), then std::floor's exact value by truncation (std::floor itself is a library
-    // call without SSE4.1).
-    if (!(idx[0] >= lo_[0] && idx[0] < hi_[0] + 1.0 && idx[1] >= lo_[1] && idx[1] < hi_[1] + 1.0 &&
-          idx[2] >= lo_[2] && idx[2] < hi_[2] + 1.0))
+namespace {
+
+/// The offset of voxel floor(idx) in the copy's buffer, and the fractions idx − floor(idx);
+/// false when the 2×2×2 stencil there is not inside [lo, hi + 1]. Range first (also rules out
+/// NaN and values an int64 cannot hold), then std::floor's exact value by truncation
+/// (std::floor itself is a library call without SSE4.1).
+inline bool locate(const Vec3 &idx, const double (&lo)[3], const double (&hi)[3],
+                   const openvdb::Coord &min, size_t xs, size_t ys, size_t &offset, double (&f)[3]) {
+    if (!(idx[0] >= lo[0] && idx[0] < hi[0] + 1.0 && idx[1] >= lo[1] && idx[1] < hi[1] + 1.0 &&
+          idx[2] >= lo[2] && idx[2] < hi[2] + 1.0))
         return false;
     auto floorOf = [](double x) {
         const double t = double(int64_t(x));
         return t > x ? t - 1.0 : t;
     };
     const double fx = floorOf(idx[0]), fy = floorOf(idx[1]), fz = floorOf(idx[2]);
-    const openvdb::Coord &m = dense_.bbox().min();
+    offset = size_t(int64_t(fx) - min.x()) * xs + size_t(int64_t(fy) - min.y()) * ys +
+             size_t(int64_t(fz) - min.z());
+    f[0] = idx[0] - fx;
+    f[1] = idx[1] - fy;
+    f[2] = idx[2] - fz;
+    return true;
+}
+
+}  // namespace
+
+bool DenseCopy::sample(const Vec3 &idx, double &out) const {
+    // The same floor, fractions, eight values and interpolation as sampleTree() on the tree, so
+    // the result is bit for bit the tree's.
     const size_t xs = dense_.xStride(), ys = dense_.yStride();
-    const size_t o = size_t(int64_t(fx) - m.x()) * xs + size_t(int64_t(fy) - m.y()) * ys +
-                     size_t(int64_t(fz) - m.z());
+    size_t o;
+    double f[3];
+    if (!locate(idx, lo_, hi_, dense_.bbox().min(), xs, ys, o, f)) return false;
     const float *v = dense_.data() + o;
     const float c[2][2][2] = {{{v[0], v[1]}, {v[ys], v[ys + 1]}},
                               {{v[xs], v[xs + 1]}, {v[xs + ys], v[xs + ys + 1]}}};
-    out = trilinear(c, idx[0] - fx, idx[1] - fy, idx[2] - fz);
+    out = trilinear(c, f[0], f[1], f[2]);
+    return true;
+}
+
+bool DenseCopy::stencil(const Vec3 &idx, Stencil &s) const {
+    const size_t xs = dense_.xStride(), ys = dense_.yStride();
+    size_t o;
+    double f[3];
+    if (!locate(idx, lo_, hi_, dense_.bbox().min(), xs, ys, o, f)) return false;
+    const float *v = dense_.data() + o;
+    for (int x = 0; x < 2; ++x)
+        for (int y = 0; y < 2; ++y)
+            for (int z = 0; z < 2; ++z) s.c[x][y][z] = v[size_t(x) * xs + size_t(y) * ys + size_t(z)];
+    s.u = f[0];
+    s.v = f[1];
+    s.w = f[2];
+    s.uniform = false;
     return true;
 }
 

@@ -26,6 +26,8 @@
 
 namespace vdbp {
 
+struct Stencil;
+
 class DenseCopy {
 public:
     static constexpr uint64_t kMaxBytes = uint64_t(128) << 20;
@@ -37,6 +39,8 @@ public:
     /// Trilinear value at index-space position `idx` into `out`; false (out untouched) when the
     /// 2×2×2 stencil is not inside the copy.
     bool sample(const Vec3 &idx, double &out) const;
+    /// The stencil of that lookup (media/trilinear.h); false (s untouched) as for sample().
+    bool stencil(const Vec3 &idx, Stencil &s) const;
 
     /// The least value over the voxels [lo, hi] (inclusive) into `out`, 0 as soon as one is not
     /// positive (or is NaN); false (out untouched) when they are not all inside the copy. The

@@ -149,13 +149,44 @@ double GridMedium::minDensityIn(const Box3 &world, Accessor &acc, long maxVoxels
 RGB GridMedium::emittedRadiance(const Vec3 &pWorld, Accessor &acc) const {
     if (!emission_) return RGB(0.0);
     const Vec3 idx = emissionWorldToIndex_.apply(pWorld);
-    double v;
-    if (!denseEmission_ || !denseEmission_->sample(idx, v)) v = sampleTree(*acc.emission, idx);
-    if (!(v > 0)) return RGB(0.0);
-    if (emissionDesc_.mode == EmissionDesc::Mode::Color)
-        return emissionDesc_.color * (emissionDesc_.scale * v);
-    const double kelvin = emissionDesc_.temperatureOffset + emissionDesc_.temperatureScale * v;
-    return (blackbody_ ? (*blackbody_)(kelvin) : blackbody()(kelvin)) * emissionDesc_.scale;
+    Stencil s;
+    if (!denseEmission_ || !denseEmission_->stencil(idx, s)) treeStencil(*acc.emission, idx, s);
+    if (emissionDesc_.mode == EmissionDesc::Mode::Color) {
+        const double v = s.value();
+        return v > 0 ? emissionDesc_.color * (emissionDesc_.scale * v) : RGB(0.0);
+    }
+    // Blackbody: the temperature is interpolated over the stencil's voxels that hold one (value
+    // > 0; the others, the background above all, emit nothing), and their share of the
+    // interpolation weight scales the radiance. Interpolating across a voxel without one, as if
+    // it were 0 K, would pass through every cooler colour, each at full luminance in the
+    // normalised mode, and tint the faces of any hot region (a uniform 3000 K box read 0.007 off
+    // the Planckian locus through its faces); this keeps a region's colour to its edge and fades
+    // it to 0 over the last voxel. Where all eight hold a temperature it is plain trilinear
+    // interpolation, the cutoff's isotherm included.
+    const BlackbodyTable &table = blackbody_ ? *blackbody_ : blackbody();
+    const double offset = emissionDesc_.temperatureOffset, perUnit = emissionDesc_.temperatureScale;
+    if (s.uniform) {
+        const double v = s.c[0][0][0];
+        return v > 0 ? table(offset + perUnit * v) * emissionDesc_.scale : RGB(0.0);
+    }
+    float held[2][2][2], value[2][2][2];
+    bool all = true, any = false;
+    for (int x = 0; x < 2; ++x)
+        for (int y = 0; y < 2; ++y)
+            for (int z = 0; z < 2; ++z) {
+                const float v = s.c[x][y][z];
+                const bool h = v > 0;
+                held[x][y][z] = h ? 1.0f : 0.0f;
+                value[x][y][z] = h ? v : 0.0f;
+                all &= h;
+                any |= h;
+            }
+    if (!any) return RGB(0.0);
+    if (all) return table(offset + perUnit * s.value()) * emissionDesc_.scale;
+    const double weight = trilinear(held, s.u, s.v, s.w);
+    if (!(weight > 0)) return RGB(0.0);
+    const double v = trilinear(value, s.u, s.v, s.w) / weight;
+    return table(offset + perUnit * v) * (weight * emissionDesc_.scale);
 }
 
 RGB GridMedium::emissionSource(const Vec3 &pWorld, double density, Accessor &acc) const {

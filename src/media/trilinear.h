@@ -12,16 +12,33 @@
 
 #include <openvdb/openvdb.h>
 
+#include <type_traits>
+
 namespace vdbp {
 
 /// c[x][y][z] at fractions (u, v, w) ∈ [0, 1]³. Exact on a constant stencil; never outside the
-/// range of the eight values (each lerp a + (b − a)·t stays within [a, b]).
-inline double trilinear(const float (&c)[2][2][2], double u, double v, double w) {
-    const auto lerp = [](double a, double b, double t) { return a + (b - a) * t; };
-    const double c00 = lerp(c[0][0][0], c[0][0][1], w), c01 = lerp(c[0][1][0], c[0][1][1], w);
-    const double c10 = lerp(c[1][0][0], c[1][0][1], w), c11 = lerp(c[1][1][0], c[1][1][1], w);
+/// range of the eight values (each lerp a + (b − a)·t stays within [a, b]). T is float (a grid's
+/// values, lerped in double) or RGB (values derived voxel by voxel, e.g. blackbody radiance).
+template <class T>
+inline auto trilinear(const T (&c)[2][2][2], double u, double v, double w) {
+    using V = std::conditional_t<std::is_same_v<T, float>, double, T>;
+    const auto lerp = [](const V &a, const V &b, double t) { return a + (b - a) * t; };
+    const V c00 = lerp(V(c[0][0][0]), V(c[0][0][1]), w), c01 = lerp(V(c[0][1][0]), V(c[0][1][1]), w);
+    const V c10 = lerp(V(c[1][0][0]), V(c[1][0][1]), w), c11 = lerp(V(c[1][1][0]), V(c[1][1][1]), w);
     return lerp(lerp(c00, c01, v), lerp(c10, c11, v), u);
 }
+
+/// @brief The eight voxel values a trilinear lookup reads, and where in the cell it reads them.
+/// `uniform`: every value is c[0][0][0] (a tile or the background), so the lookup is that value.
+struct Stencil {
+    float c[2][2][2];
+    double u = 0, v = 0, w = 0;
+    bool uniform = false;
+    double value() const { return uniform ? double(c[0][0][0]) : trilinear(c, u, v, w); }
+};
+
+/// The stencil of the tree at index-space position @p idx (voxels floor(idx) .. floor(idx) + 1).
+void treeStencil(openvdb::FloatGrid::ConstAccessor &acc, const Vec3 &idx, Stencil &s);
 
 /// Trilinear value of the tree at index-space position @p idx (the stencil floor(idx) ..
 /// floor(idx) + 1). Where the stencil lies inside one 8³ leaf (7 of 8 positions on each axis,

@@ -22,10 +22,10 @@ namespace vdbp {
 
 class Scene {
 public:
-    /// `xyzToRendering` takes CIE XYZ (D65) to the rendering space (blackbody emission).
+    /// `xyzToRendering` takes CIE XYZ to the rendering space (blackbody emission; ColorManager::xyzTo).
     /// @throw vdbp::Error naming the file, grid or key on bad input.
     static std::unique_ptr<Scene> load(const SceneDesc &desc,
-                                       const Mat3 &xyzToRendering = kXyzD65ToAcescg);
+                                       const Mat3 &xyzToRendering = kXyzToAcescg);
 
     const SceneDesc &desc() const { return desc_; }
     const Camera &camera() const { return camera_; }

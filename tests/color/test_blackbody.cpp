@@ -42,7 +42,7 @@ TEST(Blackbody, XyzMatchesColourScience) {
 // ACEScg holds the whole locus from 1000 K to 12000 K: the looked-up colour, taken back to XYZ,
 // lies on the Planckian locus within 0.002 in xy.
 TEST(Blackbody, EmittedColourFollowsThePlanckianLocusInAcescg) {
-    const BlackbodyTable table = tableFor(kXyzD65ToAcescg);
+    const BlackbodyTable table = tableFor(kXyzToAcescg);
     for (const auto &p : kPlanckianLocus) {
         const Xy c = xyOfEmitted(table, table(p.kelvin));
         EXPECT_NEAR(c.x, p.x, 0.002) << p.kelvin;
@@ -64,19 +64,29 @@ TEST(Blackbody, EmittedColourFollowsThePlanckianLocusInRec709) {
 }
 
 // D65 is a daylight, not a blackbody: it sits 0.0054 in xy (Duv +0.0032) above the locus at its
-// correlated colour temperature 6504 K. Tolerance: 0.006 in xy; in RGB within 5 % of grey in
-// both spaces (the bundled config maps D65 to RGB (1,1,1) in each).
-TEST(Blackbody, At6504KIsNearD65White) {
-    const Xy c = blackbodyChromaticity(6504.0);
-    EXPECT_LT(std::hypot(c.x - kWhiteD65.x, c.y - kWhiteD65.y), 0.006);
-    for (const Mat3 &m : {kXyzD65ToRec709, kXyzD65ToAcescg}) {
-        const RGB rgb = tableFor(m)(6504.0);
-        for (int i = 0; i < 3; ++i) EXPECT_NEAR(rgb[i], 1.0, 0.05) << i;
+// correlated colour temperature 6504 K; the ACES white, ~6000 K, likewise. Each space's white is
+// its RGB (1, 1, 1) (no adaptation between them), so a blackbody near a space's white is within
+// 0.006 in xy of it and within 5 % of grey there, and the 6504 K blackbody is bluer than grey
+// in ACEScg.
+TEST(Blackbody, NearEachSpacesWhiteIsNearGrey) {
+    struct Case {
+        Mat3 m;
+        double kelvin;
+        Xy white;
+    };
+    for (const Case &c : {Case{kXyzToRec709, 6504.0, kWhiteD65}, Case{kXyzToAcescg, 6000.0, kWhiteAces}}) {
+        const Xy xy = blackbodyChromaticity(c.kelvin);
+        EXPECT_LT(std::hypot(xy.x - c.white.x, xy.y - c.white.y), 0.006) << c.kelvin;
+        const RGB rgb = tableFor(c.m)(c.kelvin);
+        for (int i = 0; i < 3; ++i) EXPECT_NEAR(rgb[i], 1.0, 0.05) << c.kelvin << " K, channel " << i;
     }
+    const RGB d65InAcescg = tableFor(kXyzToAcescg)(6504.0);
+    EXPECT_GT(d65InAcescg.b, 1.08);
+    EXPECT_LT(d65InAcescg.r, 1.01);
 }
 
 TEST(Blackbody, NormalizedModeHasLuminanceOne) {
-    const BlackbodyTable table = tableFor(kXyzD65ToAcescg);
+    const BlackbodyTable table = tableFor(kXyzToAcescg);
     for (double k = 1000; k <= 20000; k += 250) {
         const RGB xyz = table.options().xyzToRgb.inverse() * table(k);
         EXPECT_NEAR(xyz.g, 1.0, 1e-3) << k;
@@ -84,7 +94,7 @@ TEST(Blackbody, NormalizedModeHasLuminanceOne) {
 }
 
 TEST(Blackbody, PhysicalModeIsSpectralRadianceInWattsPerSteradianPerSquareMetre) {
-    const BlackbodyTable table = tableFor(kXyzD65ToAcescg, BlackbodyIntensity::Physical);
+    const BlackbodyTable table = tableFor(kXyzToAcescg, BlackbodyIntensity::Physical);
     for (const auto &p : kPlanckianLocus) {
         const RGB xyz = table.options().xyzToRgb.inverse() * table(p.kelvin);
         EXPECT_NEAR(xyz.g / p.Y, 1.0, 2e-3) << p.kelvin;
@@ -100,7 +110,7 @@ TEST(Blackbody, PhysicalModeIsSpectralRadianceInWattsPerSteradianPerSquareMetre)
 
 TEST(Blackbody, TableAgreesWithExactEvaluation) {
     for (auto mode : {BlackbodyIntensity::Normalized, BlackbodyIntensity::Physical}) {
-        const BlackbodyTable table = tableFor(kXyzD65ToAcescg, mode);
+        const BlackbodyTable table = tableFor(kXyzToAcescg, mode);
         for (double k = 500; k <= 40000; k += 97.3) {
             const RGB a = table(k), b = table.evaluate(k);
             const double scale = b.maxComponent();
@@ -140,5 +150,5 @@ TEST(Blackbody, DefaultTableIsRec709Normalized) {
     const BlackbodyTable &t = blackbody();
     EXPECT_EQ(t.options().intensity, BlackbodyIntensity::Normalized);
     EXPECT_EQ(t.options().cutoffK, kBlackbodyCutoffK);
-    EXPECT_LT(t.options().xyzToRgb.maxAbsDiff(kXyzD65ToRec709), 1e-15);
+    EXPECT_LT(t.options().xyzToRgb.maxAbsDiff(kXyzToRec709), 1e-15);
 }

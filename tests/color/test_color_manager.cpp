@@ -224,7 +224,7 @@ colorspaces:
               std::string::npos);
     // Neither XYZ nor ACES role: no chromaticities, and no XYZ matrix for blackbody.
     EXPECT_FALSE(cm.chromaticities("lin").has_value());
-    EXPECT_NE(errorOf([&] { cm.xyzD65To("lin"); }).find("aces_interchange"), std::string::npos);
+    EXPECT_NE(errorOf([&] { cm.xyzTo("lin"); }).find("aces_interchange"), std::string::npos);
     fs::remove(path);
 }
 
@@ -293,16 +293,22 @@ TEST(ColorManager, ChromaticitiesOfKnownSpaces) {
     EXPECT_FALSE(cm.chromaticities("Raw").has_value());
 }
 
-// The hand-copied matrices of the OCIO-free path equal what the bundled config computes.
+// The hand-copied matrices of the OCIO-free path equal what the bundled config computes, and
+// both are the matrices of the chromaticities an EXR in that space states.
 TEST(ColorManager, XyzMatricesMatchTheDefaultPath) {
     const ColorManager cm = bundled();
-    EXPECT_LT(cm.xyzD65To("ACEScg").maxAbsDiff(kXyzD65ToAcescg), 1e-5);
-    EXPECT_LT(cm.xyzD65To("lin_rec709").maxAbsDiff(kXyzD65ToRec709), 1e-5);
-    // D65 white → grey in ACEScg (Bradford).
-    const RGB d65{kWhiteD65.x / kWhiteD65.y, 1.0, (1 - kWhiteD65.x - kWhiteD65.y) / kWhiteD65.y};
-    const RGB g = cm.xyzD65To("ACEScg") * d65;
-    for (int c = 0; c < 3; ++c) EXPECT_NEAR(g[c], 1.0, 1e-4);
-    EXPECT_NE(errorOf([&] { cm.xyzD65To("ACEScct"); }).find("not linear"), std::string::npos);
+    EXPECT_LT(cm.xyzTo("ACEScg").maxAbsDiff(kXyzToAcescg), 1e-5);
+    EXPECT_LT(cm.xyzTo("lin_rec709").maxAbsDiff(kXyzToRec709), 1e-5);
+    for (const char *space : {"ACEScg", "lin_rec709", "ACES2065-1"}) {
+        const auto c = cm.chromaticities(space);
+        ASSERT_TRUE(c.has_value()) << space;
+        EXPECT_LT((cm.xyzTo(space) * rgbToXyzMatrix(*c)).maxAbsDiff(Mat3::identity()), 1e-9) << space;
+    }
+    // ACEScg's own white (not D65) is its grey: no adaptation on the way from XYZ.
+    const RGB aces{kWhiteAces.x / kWhiteAces.y, 1.0, (1 - kWhiteAces.x - kWhiteAces.y) / kWhiteAces.y};
+    const RGB g = cm.xyzTo("ACEScg") * aces;
+    for (int c = 0; c < 3; ++c) EXPECT_NEAR(g[c], 1.0, 1e-9);
+    EXPECT_NE(errorOf([&] { cm.xyzTo("ACEScct"); }).find("not linear"), std::string::npos);
 }
 
 TEST(ColorManager, DisplayPreviewMatchesOcioDisplayView) {

@@ -9,6 +9,7 @@
 #include "io/read_sandbox.h"
 #include "io/vdb_reader.h"
 #include "support/shared_vdb.h"
+#include "support/vdb_damage.h"
 
 #include <gtest/gtest.h>
 #include <openvdb/io/File.h>
@@ -30,6 +31,7 @@
 
 namespace fs = std::filesystem;
 using namespace vdbp;
+using vdbp::test::flipCases;
 using vdbp::test::sharedVdb;
 
 namespace {
@@ -71,13 +73,11 @@ private:
     VdbReadPolicy saved_;
 };
 
-/// The policy the corpus runs under: the sandbox on, with limits low enough that a file which
-/// makes OpenVDB allocate without bound fails within a second or two.
+/// The policy the corpus runs under: the product's (the sandbox on, its memory and time limits
+/// derived from each file's size), whatever the environment says.
 VdbReadPolicy corpusPolicy() {
     VdbReadPolicy p;
     p.sandbox = true;
-    p.memoryBytes = uint64_t(1) << 30;
-    p.seconds = 20;
     return p;
 }
 
@@ -103,7 +103,22 @@ struct CaseResult {
     int errors = 0, successes = 0;
     int contained = 0;  ///< errors from a child that crashed, ran out of memory or time
     double seconds = 0;
+    double readerSeconds = 0;   ///< the slower of its two reader processes
+    uint64_t readerPeak = 0;    ///< the larger peak resident memory of the two
 };
+
+/// Records the last read's reader process in @p r and checks the bound every file under 1 MB
+/// must meet whatever it declares (docs/robustness.md): refused or read within 2 s, under
+/// 512 MB resident. Timing and memory under ASan are not the product's, so only Release checks.
+void recordReader(CaseResult &r, const std::string &context) {
+    const ReaderProcessCost c = lastReaderProcessCost();
+    if (!c.ran) return;
+    r.readerSeconds = std::max(r.readerSeconds, c.seconds);
+    r.readerPeak = std::max(r.readerPeak, c.peakBytes);
+    if (builtWithAddressSanitizer()) return;
+    EXPECT_LT(c.seconds, 2.0) << context;
+    EXPECT_LT(c.peakBytes, uint64_t(512) << 20) << context;
+}
 
 /// Reads @p path as readGridInfo and as readScalarGrid(@p grid) and checks both outcomes.
 CaseResult checkCase(const std::string &path, const std::string &grid, const std::string &context) {
@@ -117,7 +132,13 @@ CaseResult checkCase(const std::string &path, const std::string &grid, const std
         ++r.errors;
         r.contained += std::string(e.what()).find("(the OpenVDB reader ") != std::string::npos;
     }
+    recordReader(r, context + " (info)");
     try {
+        struct Record {  // the reader process of the grid read, on every way out
+            CaseResult &r;
+            const std::string &context;
+            ~Record() { recordReader(r, context + " (grid)"); }
+        } record{r, context};
         const ScalarGrid g = readScalarGrid(path, grid, "volumes[0].density_grid");
         ++r.successes;
         EXPECT_TRUE(g.grid) << context;
@@ -140,29 +161,6 @@ CaseResult checkCase(const std::string &path, const std::string &grid, const std
     return r;
 }
 
-/// The corpus's byte changes of @p bytes, cases 0 … count − 1, each given to @p fn with its
-/// description: half in the first 4 KiB (header, metadata, descriptors, topology), half
-/// anywhere; every third case changes eight bytes at once. Fixed seeds: case i is always the
-/// same file.
-void flipCases(const std::vector<char> &bytes, int count,
-               const std::function<void(const std::vector<char> &, const std::string &)> &fn) {
-    const size_t n = bytes.size();
-    std::mt19937_64 rng(0x5eed0000u + n);
-    for (int i = 0; i < count; ++i) {
-        std::vector<char> data = bytes;
-        const size_t region = i % 2 == 0 ? std::min<size_t>(n, 4096) : n;
-        const int changes = i % 3 == 2 ? 8 : 1;
-        std::string what = "flip";
-        for (int k = 0; k < changes; ++k) {
-            const size_t at = size_t(rng() % region);
-            const char value = i % 5 == 4 ? char(0xff) : char(data[at] ^ char(1u << (rng() % 8)));
-            data[at] = value;
-            what += " " + std::to_string(at);
-        }
-        fn(data, what + " (case " + std::to_string(i) + ")");
-    }
-}
-
 /// The damaged copies of one file: truncations at many offsets (dense in the header and grid
 /// descriptors, spread over the rest), each of which must be refused, then single and multiple
 /// byte changes with fixed seeds, which must be refused or read into sound values (a flip in a
@@ -179,7 +177,8 @@ void runCorpus(const std::string &source, const std::string &grid, int flips) {
     const size_t n = bytes.size();
     const std::string name = fs::path(source).stem().string();
     int errors = 0, successes = 0, contained = 0, cases = 0;
-    double slowest = 0;
+    double slowest = 0, slowestReader = 0;
+    uint64_t peak = 0;
     auto run = [&](const std::vector<char> &data, size_t size, const std::string &what) {
         const std::string path = dir.file(name + "_" + std::to_string(cases++) + ".vdb");
         writeBytes(path, data.data(), size);
@@ -189,6 +188,8 @@ void runCorpus(const std::string &source, const std::string &grid, int flips) {
         contained += r.contained;
         if (r.contained) std::cout << "[          ] " << source << " " << what << ": the reader crashed or stopped\n";
         slowest = std::max(slowest, r.seconds);
+        slowestReader = std::max(slowestReader, r.readerSeconds);
+        peak = std::max(peak, r.readerPeak);
         fs::remove(path);
     };
 
@@ -208,7 +209,9 @@ void runCorpus(const std::string &source, const std::string &grid, int flips) {
     flipCases(bytes, flips, [&](const std::vector<char> &data, const std::string &what) { run(data, n, what); });
     std::cout << "[          ] " << source << ": " << cases << " files, " << errors
               << " errors (" << contained << " from a crashed or stopped reader), " << successes
-              << " harmless; slowest " << slowest << " s\n";
+              << " harmless; slowest case " << slowest << " s, slowest reader process "
+              << slowestReader << " s, largest reader peak " << double(peak) / double(1 << 20)
+              << " MiB\n";
 }
 
 
@@ -498,8 +501,7 @@ TEST(BadVdbCorpus, SharedLevelSetFlipThatCrashesOpenVdbIsContained) {
     REQUIRE_SHARED();
     const std::vector<char> bytes = readBytes(sharedVdb("misc/levelset_sphere.vdb"));
     ASSERT_GT(bytes.size(), 1000u);
-    std::vector<char> damaged;
-    flipCases(bytes, 30, [&](const std::vector<char> &data, const std::string &) { damaged = data; });
+    const std::vector<char> damaged = vdbp::test::flipCase(bytes, 29);
     PolicyScope policy(corpusPolicy());
     TempDir dir;
     const std::string path = dir.file("levelset_flip29.vdb");
