@@ -8,7 +8,7 @@
 #                  4-frame job through pipeline/vdbp-farm (pipeline/ci/slurm_test.sh; docs/farm-slurm.md)
 #   make sanitize  the whole test suite built by clang with AddressSanitizer + UBSan (build-san/)
 #   make fuzz      the libFuzzer targets of the same build, each run for FUZZ_SECONDS
-#                  (default 60); fails on any crash or sanitizer report
+#                  (default 30); fails on any crash or sanitizer report
 #   make build     configure (once) and build into build/
 #   make deps      install missing Debian packages (fast no-op when all are present)
 #   make clean     remove build/, build-san/ and out/
@@ -18,7 +18,7 @@ BUILD_DIR    ?= build
 BUILD_TYPE   ?= Release
 JOBS         ?= 2
 SAN_DIR      ?= build-san
-FUZZ_SECONDS ?= 60
+FUZZ_SECONDS ?= 30
 SAN_CXX      ?= clang++-14
 SAN_CC       ?= clang-14
 

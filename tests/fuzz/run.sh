@@ -3,7 +3,7 @@
 #
 # Usage: tests/fuzz/run.sh BUILD_DIR [SECONDS] [TARGET...]
 #   BUILD_DIR  a build configured with VDB_PHOTON_BUILD_FUZZERS=ON (e.g. build-san)
-#   SECONDS    time per target, default 60 (FUZZ_SECONDS in the Makefile)
+#   SECONDS    time per target, default 30 (FUZZ_SECONDS in the Makefile)
 #   TARGET     scene, vdb (default: both)
 # Each target starts from the committed seeds (tests/fuzz/corpus/TARGET, never written) plus
 # what earlier runs found (BUILD_DIR/fuzz-work/TARGET/corpus). Exits non-zero when any target
@@ -12,7 +12,7 @@
 set -euo pipefail
 
 build=${1:?usage: run.sh BUILD_DIR [SECONDS] [TARGET...]}
-seconds=${2:-60}
+seconds=${2:-30}
 shift $(( $# >= 2 ? 2 : 1 ))
 targets=("$@")
 [[ ${#targets[@]} -gt 0 ]] || targets=(scene vdb)

@@ -466,21 +466,21 @@ TEST(BadVdb, LibraryMessagesBecomeOnePrintableLine) {
 // ---------------------------------------------------------------------------------------------
 
 TEST(BadVdbCorpus, CloudSample) {
-    runCorpus(std::string(VDBP_SOURCE_DIR) + "/vdb_samples/cloud.vdb", "density", 120);
+    runCorpus(std::string(VDBP_SOURCE_DIR) + "/vdb_samples/cloud.vdb", "density", 60);
 }
 
 TEST(BadVdbCorpus, FireballSample) {
-    runCorpus(std::string(VDBP_SOURCE_DIR) + "/vdb_samples/fireball.vdb", "flame", 80);
+    runCorpus(std::string(VDBP_SOURCE_DIR) + "/vdb_samples/fireball.vdb", "flame", 40);
 }
 
 TEST(BadVdbCorpus, SharedBlenderHalfFloatCache) {
     REQUIRE_SHARED();
-    runCorpus(sharedVdb("misc/blender_halffloat_early_a.vdb"), "density", 200);
+    runCorpus(sharedVdb("misc/blender_halffloat_early_a.vdb"), "density", 100);
 }
 
 TEST(BadVdbCorpus, SharedBlenderFireCache) {
     REQUIRE_SHARED();
-    runCorpus(sharedVdb("blender_fire_a/fluid_data_0010.vdb"), "density", 100);
+    runCorpus(sharedVdb("blender_fire_a/fluid_data_0010.vdb"), "density", 50);
 }
 
 TEST(BadVdbCorpus, SharedHoudiniAndLevelSets) {

@@ -7,6 +7,7 @@
 //   - the root node's child count, which OpenVDB loops over, allocating an internal node each.
 // Before the layout check read the map type and the reader's memory floor was 384 MiB, the first
 // took 4–6 s and ~4 GB in the reader process (and 20–60 s and 8–17 GB without the sandbox).
+#include "io/read_sandbox.h"
 #include "support/run_binary.h"
 #include "support/shared_vdb.h"
 #include "support/vdb_damage.h"
@@ -87,7 +88,8 @@ Refusal renderOf(const TempDir &dir, const std::string &vdb) {
     const std::string scene = dir.file("scene.json");
     std::ofstream(scene) << R"({"camera": {"position": [0, 0, 3], "look_at": [0, 0, 0], "resolution": [8, 8]},
  "volumes": [{"file": ")" << vdb << R"(", "sigma_s": 2}],
- "lights": [{"type": "directional", "direction": [0, -1, 0], "irradiance": 1}]})";
+ "lights": [{"type": "directional", "direction": [0, -1, 0], "irradiance": 1}],
+ "render": {"integrator": "single", "spp": 1}})";
     return timed(dir, "render " + q(scene) + " -o " + q(dir.file("out.exr")) + " -v");
 }
 
@@ -144,9 +146,12 @@ TEST(DeclaredSizes, FilesThatDeclareBillionsAreRefusedQuicklyAndSmall) {
         EXPECT_CONTAINS(line, path);
         EXPECT_LT(line.size(), 400u) << line;
         EXPECT_FALSE(std::ifstream(dir.file("out.exr")).good()) << c.what << ": an output was written";
-        // Generous for a refusal that takes milliseconds here; the old read took 4–6 s.
-        EXPECT_LT(r.seconds, 2.0) << c.what << ": " << line;
-        if (!r.peak.empty()) EXPECT_LT(r.peakMiB, 512.0) << c.what << ": " << r.peak;
+        // Generous for a refusal that takes milliseconds here; the old read took 4–6 s. (Under
+        // ASan neither the time nor the memory is the product's.)
+        if (!builtWithAddressSanitizer()) {
+            EXPECT_LT(r.seconds, 2.0) << c.what << ": " << line;
+            if (!r.peak.empty()) EXPECT_LT(r.peakMiB, 512.0) << c.what << ": " << r.peak;
+        }
         std::cout << "[          ] " << c.what << ": " << r.seconds << " s, "
                   << (r.peak.empty() ? std::string("no reader process") : r.peak) << "; " << line
                   << "\n";
@@ -169,9 +174,11 @@ TEST(DeclaredSizes, AFuzzFoundHalfFloatFlipIsRefusedQuicklyAndSmall) {
         const Refusal r = timed(dir, "info -v " + q(path));
         EXPECT_EQ(r.run.exitCode, 3) << r.run.err;
         EXPECT_CONTAINS(lastLine(r.run.err), path);
-        EXPECT_LT(r.seconds, 2.0) << r.run.err;
         EXPECT_FALSE(r.peak.empty()) << "no reader process in: " << r.run.err;
-        EXPECT_LT(r.peakMiB, 512.0) << r.peak;
+        if (!builtWithAddressSanitizer()) {
+            EXPECT_LT(r.seconds, 2.0) << r.run.err;
+            EXPECT_LT(r.peakMiB, 512.0) << r.peak;
+        }
         if (attempt == 0)
             std::cout << "[          ] " << r.seconds << " s, " << r.peak << "; " << lastLine(r.run.err) << "\n";
     }
