@@ -25,8 +25,7 @@ SAN_CC       ?= clang-14
 # -O1 keeps the sanitizer builds usable. UBSan findings stay recoverable at compile time so that
 # suppressions work; halt_on_error makes every other finding fatal. (-gline-tables-only instead
 # of -g compiled only a few % faster, src/compare/grid_diff.cpp 32.2 → 31.0 s, and the ASan
-# suite ran 392 s instead of 223 s, PhaseHG's chi-square 11.5–13.8 s instead of 6.7 s: session
-# 11, reverted.)
+# suite ran 392 s instead of 223 s, PhaseHG's chi-square 11.5–13.8 s instead of 6.7 s; so -g.)
 SANITIZE_FLAGS := -O1 -g -fno-omit-frame-pointer -fsanitize=address,undefined
 # Library false positives and library leaks on damaged input: tests/fuzz/{ubsan,lsan}.supp.
 SANITIZE_ENV   := ASAN_OPTIONS=halt_on_error=1:detect_leaks=1 \

@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""vdb_photon time-against-error benchmark (issue 5).
+"""vdb_photon time-against-error benchmark.
 
 For each scene it renders a reference once with the path integrator at high spp (cached on disk,
 keyed by the scene's bytes, the VDB files' bytes, the binary's version with the git tree of src/

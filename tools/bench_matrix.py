@@ -434,7 +434,8 @@ def run_row(tools, dirs, med, light, res, args):
             "medium_frac": round(float(mask.mean()), 4)}
     exr = os.path.join(dirs["work"], "run.exr")
     rows = []
-    defaults = be.ours_cmd(tools, scene, res, exr, None, None, seed=SEED)
+    sets = [a for kv in args.photon_set for a in ("--set", kv)]
+    defaults = be.ours_cmd(tools, scene, res, exr, None, None, seed=SEED) + sets
     if args.previews:
         defaults += ["--preview", os.path.join(dirs["previews"], name + ".png")]
     rows.append(measure(tools, dirs["work"], base, scene, res, ref, mask, "photon", "defaults",
@@ -444,7 +445,7 @@ def run_row(tools, dirs, med, light, res, args):
     # mean ratios count) and the row reports the mean over the N maps and its standard error.
     ratios = [rows[0]["mean_ratio"]]
     for s in range(1, args.seeds):
-        cmd = be.ours_cmd(tools, scene, res, exr, None, None, seed=SEED + s)
+        cmd = be.ours_cmd(tools, scene, res, exr, None, None, seed=SEED + s) + sets
         ratios.append(measure(tools, dirs["work"], base, scene, res, ref, mask, "photon",
                               "defaults", cmd, 1)["mean_ratio"])
     rows[0]["maps"] = len(ratios)
@@ -452,7 +453,8 @@ def run_row(tools, dirs, med, light, res, args):
     rows[0]["mean_ratio_maps_se"] = (float(np.std(ratios, ddof=1) / math.sqrt(len(ratios)))
                                      if len(ratios) > 1 else "")
     rows.append(measure(tools, dirs["work"], base, scene, res, ref, mask, "photon", "spp=4",
-                        be.ours_cmd(tools, scene, res, exr, None, 4, seed=SEED), args.repeat))
+                        be.ours_cmd(tools, scene, res, exr, None, 4, seed=SEED) + sets,
+                        args.repeat))
     path = [measure(tools, dirs["work"], base, scene, res, ref, mask, "path", "spp=%d" % spp,
                     be.ours_cmd(tools, scene, res, exr, "path", spp, seed=SEED), args.repeat)
             for spp in args.path_spp]
@@ -512,7 +514,9 @@ def write_md(path, rows, res, args, version):
              "Speed-up: the path tracer's CPU time for the photon run's relMSE over the photon "
              "run's; mean ratio: photon / reference over the medium's pixels; relMSE and mean "
              "ratio at the defaults (over %d photon map%s, ± its standard error)." %
-             (args.seeds, "s" if args.seeds > 1 else ""), "",
+             (args.seeds, "s" if args.seeds > 1 else "") +
+             ("" if not args.photon_set else " Photon runs with --set " +
+              ", --set ".join(args.photon_set) + "."), "",
              "| medium | light | speed-up (defaults) | speed-up (4 spp) | mean ratio | relMSE | "
              "photon CPU s |",
              "|---|---|---:|---:|---:|---:|---:|"]
@@ -589,6 +593,10 @@ def parse_args():
     ap.add_argument("--any-version-references", action="store_true",
                     help="key the cached references by scene and settings only, not by the "
                          "renderer's version (as bench_error.py's)")
+    ap.add_argument("--photon-set", action="append", default=[], metavar="KEY=VALUE",
+                    help="a scene setting for the photon runs only (vdb_photon --set), e.g. "
+                         "render.final_gather=true, to measure a rule against its alternative; "
+                         "repeatable")
     ap.add_argument("--previews", action="store_true",
                     help="also write each photon run's preview PNG to OUT/previews/")
     args = ap.parse_args()

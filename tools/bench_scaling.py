@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""vdb_photon scaling benchmark (issue 5): threads, pixels, photons, peak memory.
+"""vdb_photon scaling benchmark: threads, pixels, photons, peak memory.
 
 Issue 5's targets: "2 threads at least 1.8x faster than 1; time within 10% of linear in pixel
 count and in photon count", "peak memory is reported by the summary". Three experiments, each run

@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""vdb_photon --integrator single against OpenVDB's vdb_render (issue 5).
+"""vdb_photon --integrator single against OpenVDB's vdb_render.
 
 For each scene (the cloud sample, and the Blender smoke of ../shared/vdb when present, built as
 tools/bench_error.py builds its smoke_a50) it renders two variants:
