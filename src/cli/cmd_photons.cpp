@@ -31,6 +31,10 @@ bool photonsForFrame(const RenderOptions &o) {
     if (!frameInputsPresent(o, &desc)) return false;
     // The photons a render with the photon integrator would trace, whatever the scene's integrator.
     desc.render.integrator = RenderSettings::Integrator::Photon;
+    if (!desc.surfaces.empty())
+        throw Error(kExitUsage, "photons: " + o.input + " has surfaces: a photon-map file holds the "
+                                "volume photons, not the surfaces' caustic and global maps, so "
+                                "its renders must trace their own (render without --photon-map)");
     const RenderSettings &st = desc.render;
     const uint64_t need = PhotonTracer::memoryForPhotons(uint64_t(std::max(0LL, st.photons)));
     if (need > memoryLimitBytes())

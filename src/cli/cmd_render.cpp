@@ -155,6 +155,10 @@ bool renderFrame(const RenderOptions &o) {
     if (!o.photonMap.empty() && !photonIntegrator)
         throw Error(kExitUsage, "render: --photon-map needs the photon integrator, not '" +
                                     std::string(integratorName(st.integrator)) + "'");
+    if (!o.photonMap.empty() && !desc.surfaces.empty())
+        throw Error(kExitUsage, "render: --photon-map cannot serve a scene with surfaces: a "
+                                "photon-map file holds the volume photons, not the surfaces' "
+                                "caustic and global maps; render without --photon-map");
     const uint64_t imageBytes = imageBufferBytes(o, desc);
     checkMemory(desc, imageBytes, photonIntegrator, 0);
     const OutputSetup output = prepareOutput(o, desc);

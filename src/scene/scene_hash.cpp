@@ -53,6 +53,17 @@ void dumpVolume(Dump &d, const VolumeDesc &v) {
         for (double a : *v.transform) d << a << ',';
 }
 
+void dumpSurface(Dump &d, const SurfaceDesc &s) {
+    d.key("surface") << (long long)s.type << ',' << s.center << ',' << s.radius << ',' << s.corner
+                     << ',' << s.edgeU << ',' << s.edgeV << ',' << s.point << ',' << s.normal;
+    if (s.type == SurfaceDesc::Type::Mesh) d.key("mesh") << fileContentHash(s.file);
+    d.key("transform");
+    if (s.transform)
+        for (double a : *s.transform) d << a << ',';
+    const MaterialDesc &m = s.material;
+    d.key("material") << (long long)m.type << ',' << m.albedo << ',' << m.ior;
+}
+
 void dumpLight(Dump &d, const LightDesc &l) {
     d.key("light") << (long long)l.type << ',' << l.direction << ',' << l.position << ','
                    << l.irradiance << ',' << l.intensity << ',' << l.coneAngleDeg << ','
@@ -115,6 +126,9 @@ std::string photonSceneHash(const SceneDesc &desc, const std::string &extra) {
     d.key("photon_scene") << std::string("2");
     for (const VolumeDesc &v : desc.volumes) dumpVolume(d, v);
     for (const LightDesc &l : desc.lights) dumpLight(d, l);
+    // The photons follow mirrors and glass: a glass sphere focuses them into the medium. (Only
+    // with surfaces, so that the maps of scenes without any keep their hashes.)
+    for (const SurfaceDesc &s : desc.surfaces) dumpSurface(d, s);
     const RenderSettings &r = desc.render;
     d.key("photons") << r.photons;
     d.key("seed") << (long long)r.seed;
@@ -160,6 +174,9 @@ std::string imageHash(const SceneDesc &desc, const std::string &photonHash, cons
     // share that map but not the image (only when set, as above).
     if (r.environmentDirect != RenderSettings::EnvironmentDirect::Auto)
         d.key("environment_direct") << (long long)r.environmentDirect;
+    // The surface photon maps' estimates (only with surfaces, where they take effect).
+    if (!desc.surfaces.empty())
+        d.key("surface_gather") << (long long)r.causticGatherK << ',' << (long long)r.surfaceGatherK;
     d.key("aovs");
     for (const std::string &a : r.aovs) d << a << ',';
     d.key("extra") << extra;

@@ -1,7 +1,8 @@
 // vdb_photon — content hashes of a scene: what identifies a photon map and a rendered image.
 //
 // photonSceneHash() covers everything that changes pass 1's photons: the volumes (each .vdb's
-// bytes, grids, coefficients, emission, transforms), the lights, the photon settings (photons,
+// bytes, grids, coefficients, emission, transforms), the lights, the surfaces (shape, mesh
+// bytes, transform, material: the photons follow mirrors and glass), the photon settings (photons,
 // seed, max_bounces, environment_direct, photon_store_probability) and what the caller adds
 // (the rendering space that converts blackbody emission, --levelset-as-fog). Not the camera,
 // the resolution or pass 2's settings: one photon map serves every tile, crop and camera

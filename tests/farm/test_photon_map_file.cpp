@@ -3,6 +3,8 @@
 // photon count, another format version or a corrupt file is refused with exit 3.
 #include "core/error.h"
 #include "photons/photon_map_file.h"
+#include "scene/scene_hash.h"
+#include "scene/scene_loader.h"
 #include "support/run_binary.h"
 #include "support/test_scenes.h"
 
@@ -11,6 +13,7 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 
 namespace fs = std::filesystem;
 using namespace vdbp;
@@ -146,4 +149,53 @@ TEST(PhotonMapFile, MapOfAnotherSceneIsRefused) {
     r = runBinary(dir, "render " + q(scene) + " -q --integrator path --photon-map " + q(dir.file("f.photons")) +
                            " -o " + q(dir.file("o.exr")));
     EXPECT_EQ(r.exitCode, kExitUsage);
+}
+
+// The photons follow mirrors and glass: a glass sphere focuses them into the medium, and the
+// surfaces' own caustic and global maps are not in a photon-map file. So the photon scene hash
+// covers the surfaces, and a scene with surfaces neither writes nor reads a photon-map file
+// (before, a map traced without the sphere was accepted by a render of the scene with it, which
+// then had no surface photons at all).
+TEST(PhotonMapFile, ScenesWithSurfacesDoNotShareMaps) {
+    TempDir dir;
+    const std::string plain = writeScene(dir);
+    const std::string glass = dir.file("glass.json");
+    {
+        std::ifstream in(plain);
+        std::string text((std::istreambuf_iterator<char>(in)), {});
+        const std::string anchor = R"("render":)";
+        text.insert(text.find(anchor), R"("surfaces": [{"type": "sphere", "center": [0, 0.9, 0], "radius": 0.3, "material": {"type": "dielectric", "ior": 1.5}}],
+  )");
+        std::ofstream(glass) << text;
+    }
+    ASSERT_EQ(runBinary(dir, "photons " + q(plain) + " -q -o " + q(dir.file("f.photons"))).exitCode, 0);
+
+    RunResult r = runBinary(dir, "render " + q(glass) + " -q --photon-map " + q(dir.file("f.photons")) +
+                                     " -o " + q(dir.file("o.exr")));
+    EXPECT_EQ(r.exitCode, kExitUsage) << r.err;
+    EXPECT_CONTAINS(r.err, "surfaces");
+    EXPECT_FALSE(fs::exists(dir.file("o.exr")));
+
+    r = runBinary(dir, "photons " + q(glass) + " -q -o " + q(dir.file("g.photons")));
+    EXPECT_EQ(r.exitCode, kExitUsage) << r.err;
+    EXPECT_CONTAINS(r.err, "surfaces");
+    EXPECT_FALSE(fs::exists(dir.file("g.photons")));
+
+    // The hashes themselves: the surfaces are in the photon hash, their gather counts in the
+    // image hash, and a scene without surfaces keeps the hash it had.
+    SceneDesc a = loadSceneFile(plain, 1, {}), b = loadSceneFile(glass, 1, {});
+    const std::string ha = photonSceneHash(a, ""), hb = photonSceneHash(b, "");
+    EXPECT_NE(ha, hb);
+    SceneDesc c = b;
+    c.surfaces[0].material.ior = 1.33;
+    EXPECT_NE(photonSceneHash(c, ""), hb);
+    c = b;
+    c.surfaces[0].radius = 0.31;
+    EXPECT_NE(photonSceneHash(c, ""), hb);
+    c = b;
+    c.render.causticGatherK = 16;
+    EXPECT_EQ(photonSceneHash(c, ""), hb);
+    EXPECT_NE(imageHash(c, hb, ""), imageHash(b, hb, ""));
+    a.render.causticGatherK = 16;  // no surfaces: no effect, no change
+    EXPECT_EQ(imageHash(a, ha, ""), imageHash(loadSceneFile(plain, 1, {}), ha, ""));
 }
