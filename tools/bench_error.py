@@ -146,7 +146,7 @@ def photon_sweep(config):
         runs.append(dict(PHOTON_BASE, spp=spp))
     runs.append(dict(PHOTON_BASE, photons=1000000, spp=4))
     # The low-error end: on the dense smoke the frozen map noise dominates from ~4 spp on at
-    # 200k photons (docs/performance.md, session 6), so the front there needs more photons.
+    # 200k photons (docs/performance.md), so the front there needs more photons.
     for n, spp in ((2000000, 4), (1000000, 8), (2000000, 8)):
         runs.append(dict(PHOTON_BASE, photons=n, spp=spp))
     runs.append(dict(PHOTON_BASE, photons=50000, gather_k=16, step=2.0, spp=1))
@@ -162,11 +162,11 @@ def photon_sweep(config):
     # The sky through the photon map (render.environment_direct "photons": no phase-sampled
     # shadow ray towards it per step; what "auto" picks with a sun and >= 1e5 photons);
     # measured 2-3x less relMSE x CPU time on the sky-lit cloud and smoke at 200k-2M photons
-    # (docs/performance.md, session 8). The other photon runs set "shadow_rays".
+    # (docs/performance.md). The other photon runs set "shadow_rays".
     for extra in ({"spp": 1}, {}, {"spp": 4}, {"photons": 500000}, {"photons": 500000, "spp": 4},
                   {"photons": 1000000, "spp": 4}, {"photons": 2000000, "spp": 8},
                   {"photons": 500000, "direct_by_photons": True},
-                  # The cheap end of the front (session 9: the front's cheapest point was the
+                  # The cheap end of the front (the front's cheapest point was the
                   # 50k-photon, step-2, 1-spp run above with the sky's shadow rays, 1.45x below
                   # Cycles on the smoke).
                   {"photons": 50000, "gather_k": 16, "step": 2.0, "spp": 1},
@@ -179,14 +179,14 @@ def photon_sweep(config):
                   {"photons": 200000, "step": 2.0, "spp": 1, "max_subdivisions": 0},
                   {"photons": 500000, "spp": 4, "max_subdivisions": 0}):
         runs.append(dict(PHOTON_BASE, env_by_photons=True, **extra))
-    # The sun by ratio-tracked shadow rays (render.shadow_cache false; the default is true since
-    # session 11) at a few points of the front, for comparison.
+    # The sun by ratio-tracked shadow rays (render.shadow_cache false; the default is true) at a
+    # few points of the front, for comparison.
     for extra in ({"photons": 50000, "gather_k": 16, "step": 2.0, "spp": 1},
                   {"photons": 200000, "step": 2.0, "spp": 1}, {"photons": 500000, "spp": 4},
                   {"photons": 2000000, "spp": 8}):
         runs.append(dict(PHOTON_BASE, env_by_photons=True, shadow_cache=False, **extra))
     # The sky by the final gather's escaped rays (render.environment_direct "final_gather", what
-    # "auto" picks below 1e5 photons with a sun, and for sky-only scenes; session 13: 7-33% less
+    # "auto" picks below 1e5 photons with a sun, and for sky-only scenes: 7-33% less
     # relMSE at 5-30% less CPU than the sky's shadow rays on these scenes at 20k-50k photons),
     # and at a few points where "photons" is the default, for comparison.
     for extra in ({"photons": 20000}, {"photons": 50000, "spp": 4}, {"photons": 50000, "gather_k": 16,
@@ -396,8 +396,7 @@ def measure_ours(tools, work, name, scene, res, ref, method, params, repeat=1):
             cmd += ["--set", 'render.final_gather_direct="photons"']
             label += " fg-direct=photons"
         # Each way explicitly (the default "auto" resolves by the scene and the photon count):
-        # rows without env=photons or env=final_gather are the sky's shadow rays, as before
-        # session 8.
+        # rows without env=photons or env=final_gather are the sky's shadow rays.
         if params.get("env_by_photons"):
             cmd += ["--set", 'render.environment_direct="photons"']
             label += " env=photons"
@@ -409,8 +408,8 @@ def measure_ours(tools, work, name, scene, res, ref, method, params, repeat=1):
         if "max_subdivisions" in params:
             cmd += ["--set", "render.max_subdivisions=%d" % params["max_subdivisions"]]
             label += " sub=%d" % params["max_subdivisions"]
-        # The sun's shadow rays read the shadow cache (render.shadow_cache, the default since
-        # session 11; 9-35% less CPU at the same relMSE on these scenes, session 10) unless a row
+        # The sun's shadow rays read the shadow cache (render.shadow_cache, the default: 9-35%
+        # less CPU at the same relMSE on these scenes) unless a row
         # turns it off. Passed explicitly so that older binaries measure the same thing.
         if params.get("shadow_cache", True):
             cmd += ["--set", "render.shadow_cache=true"]

@@ -1,4 +1,4 @@
-// vdb_photon_bench_micro — Google Benchmark micro-benchmarks of the hot pieces (issue 5).
+// vdb_photon_bench_micro — Google Benchmark micro-benchmarks of the hot pieces.
 //
 //   build/tools/vdb_photon_bench_micro                        all of them, ~35 s on 2 cores
 //   build/tools/vdb_photon_bench_micro --benchmark_filter=Knn  one family (a regex)

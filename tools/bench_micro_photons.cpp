@@ -56,7 +56,7 @@ const std::vector<Photon> &syntheticPhotons(size_t n) {
 }
 
 /// PhotonMap's `maxTreePhotons` for a benchmark's "forest" argument: 1 the forest (the
-/// renderer's), 0 one kd-tree over all photons (the map before session 16).
+/// renderer's), 0 one kd-tree over all photons (the map before the forest).
 size_t maxTreePhotons(int64_t forest) { return forest ? 0 : std::numeric_limits<size_t>::max(); }
 
 /// A PhotonMap of syntheticPhotons(n), built once (one tree when `forest` is 0).

@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """vdb_photon scaling benchmark: threads, pixels, photons, peak memory.
 
-Issue 5's targets: "2 threads at least 1.8x faster than 1; time within 10% of linear in pixel
+Targets: "2 threads at least 1.8x faster than 1; time within 10% of linear in pixel
 count and in photon count", "peak memory is reported by the summary". Three experiments, each run
 one vdb_photon process (`render -v`), whose summary gives the pass times (load, pass 1 = photon
 tracing, kd-tree = Morton sort + FLANN build, pass 2 = camera rays) and os.wait4 the child's wall

@@ -46,7 +46,7 @@ namespace {
 constexpr double kDenseBallScatterings = 1.75;
 constexpr int kDenseGatherBounces = 8;
 /// When the sky is the only light and its direct light comes by the final gather (render.
-/// environment_direct "final_gather", the "auto" of sky-only scenes since session 13), a vertex
+/// environment_direct "final_gather", the "auto" of sky-only scenes), a vertex
 /// costs one free flight and no shadow ray, and a path that escapes brings back exactly the
 /// sky's radiance, so in any medium the paths go on for this many vertices (or until absorbed):
 /// the map's error then weighs in only by the share of paths still inside, ~1/√N in an albedo-1
@@ -80,7 +80,7 @@ constexpr double kSkyOnlyScatteringsPer128 = 2.5;
 /// size falls steeply with |g| (the radiance cache, which would smooth it, is off above 0.5), so
 /// the readings of the paths still inside are far noisier; and a backscattering walk (g < 0)
 /// diffuses more slowly, so more of them are still inside. White furnace at τ 100 (240k photons,
-/// 128 spp, seed 0; pixels, rms of pixel − 1, pass 2 wall s; session 15):
+/// 128 spp, seed 0; pixels, rms of pixel − 1, pass 2 wall s):
 ///   g  0.9, 128 vertices: 0.949 … 1.072, 2.0%, 1.18 (4.5% at 32 spp, 1.0% at 512: camera
 ///           noise from those readings); 1024: 0.9975 … 1.0011, 0.05%, 1.32; the rule's 12800:
 ///           0.9993 … 1.0007, 0.03%, 1.32 (the paths have all left by 4096)

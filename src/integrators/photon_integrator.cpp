@@ -21,7 +21,7 @@ namespace {
 /// reference): Blender smoke (200k photons) 0.01: 1.31e-2, 0.02: 1.18e-2, 0.03: 1.16e-2, 0.05:
 /// 1.34e-2, 0.1: 1.48e-2; cloud (500k) 0.01: 4.76e-3, 0.02: 4.53e-3, 0.03: 4.92e-3. Kept at 0.01:
 /// the 5–10% gain is near the timing noise, and 0.02 adds per-pixel noise that takes the white
-/// furnace (g 0, τ 4, plain gather, 128 spp) to 1.025, past issue 4's 2% per pixel.
+/// furnace (g 0, τ 4, plain gather, 128 spp) to 1.025, past its 2% per pixel bound.
 constexpr double kRouletteWeight = 0.01;
 /// A gather stratum spans at most this optical depth (at the step where it starts).
 constexpr double kStratumTau = 0.1;
@@ -46,7 +46,7 @@ constexpr int kMaxGlossyBounces = 8;
 /// that order) instead of the exact HG, whose weights leave few of the k photons counting when
 /// |g| is large (unless gather_phase_order is set; the radiance cache, on for |g| ≤ 0.5, is
 /// read as always). Isotropic media are unchanged. White furnace at τ 1000, g 0.9, 80k photons,
-/// 256 spp, 16384 vertices (session 15, seed 0): pixels 0.990 … 1.029, rms of pixel − 1 0.66%
+/// 256 spp, 16384 vertices (seed 0): pixels 0.990 … 1.029, rms of pixel − 1 0.66%
 /// with the exact HG; order 1: 0.995 … 1.007, 0.23%; order 2: 0.996 … 1.012, 0.32%. Where
 /// backscattering walks leave more paths inside (g −0.9: 0.987 … 1.011, 0.55% → 0.990 … 1.021,
 /// 0.57%) or the phase is milder (g 0.7: 0.38% → 0.35%) it changes little: what is left there
@@ -206,7 +206,7 @@ RGB PhotonIntegrator::gatherAt(March &m, double a, double h, double weight, doub
     // (less of it escapes): the white furnace cube at optical depth 10 (σ_t·voxel 0.67), the
     // map's estimate at x' replaced by its exact value, read 0.991 with a uniform point, 1.0012
     // with the σ_t pair, 1.0005 with the pair also following T (below); at depth 30 the last
-    // step took it from 1.0064 to 1.0045 (session 11, docs/accuracy.md). A pair with no medium
+    // step took it from 1.0064 to 1.0045 (docs/accuracy.md). A pair with no medium
     // at all (in front of a dense cloud's edge, which may hold all the light the stratum sends)
     // is drawn again, up to 8 times, then the stratum contributes nothing. Per unit length
     // (density_normalized_gather false) the weight is ∫T: a uniform point, none drawn again.

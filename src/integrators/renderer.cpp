@@ -64,9 +64,9 @@ Image renderImage(const Camera &camera, const Integrator &integrator, const Rend
 
     // Tiles in scanline order, each thread taking the next one: the threads work side by side,
     // so their rays read nearby parts of the grids (TBB's recursive split of the image gave each
-    // thread its own half). Session 9 measured 3-14% more CPU time for the same work at 2
+    // thread its own half). On one 2-core machine it measured 3-14% more CPU time for the same work at 2
     // threads on a machine whose two vCPUs share a core; whether this order helps there is not
-    // measured (session 10's machine showed no such growth either way). The image does not
+    // measured (another showed no such growth either way). The image does not
     // depend on the order: each pixel's streams are keyed by its place in the frame.
     const int tilesX = (IW + kTile - 1) / kTile, tilesY = (IH + kTile - 1) / kTile;
     const int tileCount = tilesX * tilesY;

@@ -18,7 +18,7 @@
 // the benchmark smoke), and without its noise.
 //
 // It is biased across the light: τ between columns is interpolated, so a density edge narrower
-// than a spacing is blurred in the shadow it casts. Bilinear interpolation (session 10)
+// than a spacing is blurred in the shadow it casts. Bilinear interpolation
 // overestimated τ where it is convex across the columns — the lit side of a puff — and on the
 // Blender smoke, whose τ changes by up to ~2 from one column to the next, T weighted by σ_t·T
 // over the medium was 2.3% low at a spacing of one voxel, 0.6% at half (the sun-lit single
@@ -29,7 +29,7 @@
 // Along the light the last stretch is integrated at p itself. Interpolating τ along the column
 // too (the first version) overestimated it just inside a lit surface (τ is 0, then rises:
 // convex) by up to σ_t·spacing/4 and read the smoke's sun-lit single scattering 4.2% dark
-// (σ_t·voxel up to ~2; tools/bench_single.py, session 10). Measured: tests/media/
+// (σ_t·voxel up to ~2; tools/bench_single.py). Measured: tests/media/
 // test_shadow_cache.cpp and docs/accuracy.md. The path tracer, the reference, never uses it.
 // Deterministic: each column is integrated on its own, so the table does not depend on the
 // thread count.

@@ -13,7 +13,7 @@
 // flights, scattering, roulette) stays on the photon's random stream. Each coordinate is
 // XOR-ed with 64 bits from the seed (a random digital shift: every point stays uniform, so the
 // map stays unbiased, and the net structure survives), so seeds give independent maps. Point i
-// depends only on (seed, i): the map does not depend on the thread count. Measured (session 9,
+// depends only on (seed, i): the map does not depend on the thread count. Measured (
 // docs/accuracy.md and performance.md): white furnace at optical depth 100, per-pixel rms
 // 0.073 → 0.058 over 4 seeds; half the error of a 2500-photon map; 1–8% lower relMSE on the
 // benchmark's cloud and smoke at 50k–2M photons, where pass 2's noise and the kernel's blur

@@ -110,7 +110,7 @@ struct RenderSettings {
     /// "auto" takes the environment through the map when another light is there (the sky is
     /// fill light) and at least this many photons are stored; measured 2-3x less relMSE x
     /// time on the sun-and-sky lit cloud and Blender smoke at 2e5-2e6 photons emitted (docs/
-    /// performance.md, session 8), where an emitted photon stores 1.2-1.3: 1e5 stored is where
+    /// performance.md), where an emitted photon stores 1.2-1.3: 1e5 stored is where
     /// those measurements put the rule. Otherwise "auto" is "final_gather" wherever
     /// the final gather is in use (environmentByFinalGatherOn).
     static constexpr long long kEnvironmentByPhotonsMinPhotons = 100000;
@@ -121,7 +121,7 @@ struct RenderSettings {
     }
     /// The sky's direct light from the final gather's escaped rays: "final_gather", or "auto"
     /// where it does not resolve to "photons", and only with the final gather in use. Measured
-    /// (session 13, docs/accuracy.md): the white-furnace cube's noise per camera sample at
+    /// (docs/accuracy.md): the white-furnace cube's noise per camera sample at
     /// optical depth 1 / 4 / 100, 0.080 / 0.128 / 0.41 with shadow rays, 0.033 / 0.070 / 0.057,
     /// in less time (the gather's one flight stands for both the direct and the indirect light,
     /// and in an albedo-1 medium the two add up to the sky's radiance whichever it finds); on

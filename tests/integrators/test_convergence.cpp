@@ -26,7 +26,7 @@
 // cells, 4³ majorant blocks; 2026-12-15): stored 702, 2744, 10522, 41964; relMSE (raw) 0.0114,
 // 0.00202, 0.00141, 0.00084; mean 1.061, 1.017, 1.019, 1.007; slope −0.31 — another
 // realisation of the same frozen errors, which is why the bound on the slope is loose.
-// Since environment_direct "auto" (session 8; this scene has a sun, so from 1e5 photons the sky
+// Since environment_direct "auto" (this scene has a sun, so from 1e5 photons the sky
 // comes from the map): 160000 photons stored 53024, relMSE (raw) 0.00073, mean 1.004; the three
 // smaller sizes are unchanged (shadow rays); slope −0.32. With the map's sky at every size (tried
 // as a default, not kept) 10000 photons read mean 1.018 and the final gather's check failed.
@@ -39,16 +39,16 @@
 // (measured with three photon-stream realisations, final against plain: 0.00052 / 0.0041,
 // 0.00063 / 0.0023, 0.00064 / 0.0019 — the plain gather's frozen error varies, the final
 // gather's does not).
-// Since environment_direct "auto" → "final_gather" below 1e5 photons (session 13: the sky's direct
+// Since environment_direct "auto" → "final_gather" below 1e5 photons (the sky's direct
 // light by the final gather's escaped rays), the final gather at 1e4 photons reads 0.00050 (mean
 // ratio 1.0047); the plain gather keeps the sky's shadow rays and its figures.
-// Since render.photon_sampler "sobol" (session 9; photons/emission_sequence.h): relMSE (raw)
+// Since render.photon_sampler "sobol" (photons/emission_sequence.h): relMSE (raw)
 // 0.00413, 0.00231, 0.00114, 0.00063; mean 1.022, 1.019, 1.012, 1.006; slope −0.251, flatter
 // because the smallest size gained most. Over seeds 0–5 (mean of e, this test's plain gather):
 // sobol 0.00542, 0.00270, 0.00131, 0.00051 (slope −0.28); independent streams 0.0109, 0.00295,
 // 0.00117, 0.00046 (−0.38): the sequence halves the error at 2500 photons and is even from
 // 10000 on, where the kernel's bias and pass 2's noise, not where photons start, set it.
-// Session 11 (the gather point drawn ∝ σ_t, photon_integrator.cpp gatherAt): 0.00400, 0.00234,
+// With the gather point drawn ∝ σ_t (photon_integrator.cpp gatherAt): 0.00400, 0.00234,
 // 0.00114, 0.00064; mean 1.021, 1.020, 1.012, 1.006; slope −0.248. The bound on the slope was
 // −0.25 until then, with no margin at seed 0: its slope is flatter than the six seeds' (−0.28)
 // because seed 0's smallest map happens to be good (0.0041 against the seeds' mean 0.0054), so

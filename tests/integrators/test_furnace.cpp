@@ -3,9 +3,9 @@
 // function: every path eventually leaves and sees radiance 1. Checked for both integrators at
 // optical depths 1 and 4 across the box, isotropic and strongly forward scattering.
 //
-// Tolerances: path tracer, image mean within 1% (the issue's bound; tests/integrators/
+// Tolerances: path tracer, image mean within 1% (tests/integrators/
 // test_path_furnace.cpp sweeps g and optical depths 1e-3 … 1e3). Photon integrator, every pixel
-// within the case's bound: 2% (the issue's), for every case. Each case names its gather: final
+// within the case's bound: 2%, for every case. Each case names its gather: final
 // gather (the default, photon_integrator.h) or the plain estimate.
 //
 // Photon counts in the measurements below are photons emitted, as they were measured; the tests
@@ -31,13 +31,13 @@
 // g = ±0.9 cases at 1e6 photons and 512 spp (about the time the 4e6 / 128 spp runs took):
 //   photon g=-0.9 tau=1    0.990 … 1.007;  g=0.9 tau=1: 0.991 … 1.009 (per-pixel sd 0.4%)
 //   photon g=0.9  tau=4    0.982 … 1.019 (another camera seed 0.972 … 1.018; sd 0.92%, no
-//                          photon-map part left): held to 4% until session 9
+//                          photon-map part left): held to 4% before the Sobol photons
 //                          (plain 64 spp: 0.923 … 1.107)
-// Session 9 (photons from the Sobol sequence), g = 0.9 at depth 4, seeds 0–5 at 512 spp:
+// With photons from the Sobol sequence, g = 0.9 at depth 4, seeds 0–5 at 512 spp:
 // 0.978 … 1.025 (independent photon streams: 0.978 … 1.021) — camera noise at the extremes of
 // 64 pixels; at 2048 spp, seeds 0–3: 0.990 … 1.010, 0.993 … 1.013, 0.990 … 1.010, 0.983 …
-// 1.012 (7–10 s each). So the case now runs at 2048 spp and is held to the issue's 2%.
-// Session 13: the sky by the final gather's escaped rays (environment_direct "auto" →
+// 1.012 (7–10 s each). So the case now runs at 2048 spp and is held to 2%.
+// With the sky by the final gather's escaped rays (environment_direct "auto" →
 // "final_gather" here; the march and the gather vertices take no shadow ray towards the sky, a
 // gather ray that leaves the cube brings it back, so direct and multiply scattered light add up
 // to 1 whichever the ray finds). Seed 0: g 0 τ 0.01 0.998 … 1.003; τ 1 0.993 … 1.007 (was
@@ -49,7 +49,7 @@
 // where the map read at the first vertex left 0.981 … 1.031 at τ 10 and 0.967 … 1.059 at τ 30,
 // 1e6 photons, 512 spp): 200k photons, 256 spp, seeds 0–3, τ 10 0.9977 … 1.0025, τ 30 0.9966 …
 // 1.0063. (The seed-0 figures above for τ ≤ 4 were taken before the 128 vertices.)
-// Session 15: the rest of the g × τ grid the issue names (g −0.9, 0, 0.9 from τ 0.001), seed 0,
+// The rest of the g × τ grid (g −0.9, 0, 0.9 from τ 0.001), seed 0,
 // with the sky-only count over (1 − |g|)² (12800 at g ±0.9): τ 0.001 (200k photons, 64 spp; no
 // photon scatters twice, so the map is empty and the sky comes by shadow rays) 0.9991 …
 // 1.0009 for every g; τ 0.01 g ±0.9 0.9980 … 1.0025 (a gather ray that escapes brings exactly
@@ -261,7 +261,7 @@ TEST(FurnaceDirect, MarchedSingleScatteringMatchesThePathTracerInADenseCube) {
     }
 }
 
-// Optical depths 100 and 1000 (the issue sweeps densities to 1e3): photons random-walk in an
+// Optical depths 100 and 1000 (the densities go to 1e3): photons random-walk in an
 // albedo-1 cube, ~37 (τ 100) and ~330 (τ 1000) collisions each, one mean free path apart, and the
 // camera sees only the first mean free path (1/6 and 1/60 voxel) below the surface. Every
 // collision stored, 20k photons at τ 100 made 0.74M stored photons, and the pixels strayed by
@@ -290,14 +290,14 @@ TEST(FurnaceDirect, MarchedSingleScatteringMatchesThePathTracerInADenseCube) {
 //           kept a photon (q 0.003 fixed, ~1 kept a photon: mean 1.067 … 1.135, pixels
 //           0.591 … 2.618); pass 1 3.2–3.5 CPU s (~80 µs a photon), where every collision
 //           stored would keep ~13M photons
-// Since render.photon_sampler "sobol" (the default since session 9: photons start from a Sobol
+// Since render.photon_sampler "sobol" (the default: photons start from a Sobol
 // sequence, photons/emission_sequence.h), seeds 0–3 (rms is of pixel − 1; independent streams,
 // the same runs, in brackets):
 //   τ 100, 240k photons, 128 spp (the test): mean 1.022 / 1.036 / 1.039 / 1.026 (1.052 / 1.037 /
 //           1.056 / 1.046), pixels 0.902 … 1.179 (0.907 … 1.219), rms 0.051 … 0.067 (0.066 … 0.080)
 //   τ 1000, 40k photons, 32 spp (the test): mean 0.959 / 1.040 / 1.115 / 0.993 (1.128 / 1.082 /
 //           1.155 / 1.183), pixels 0.486 … 2.372 (0.553 … 2.319), rms 0.22 … 0.33 (0.29 … 0.40)
-// Since session 12 the final gather traces 8 more vertices before it reads the map when the
+// Since the final gather traces 8 more vertices before it reads the map when the
 // median gather ball spans > 1.75 scattering lengths (photon_integrator.cpp, kDenseGatherBounces;
 // here 2.03 at τ 100, ~25 at τ 1000), which removes the face bias above and the map's frozen
 // noise; what is left is camera noise. Seeds 0–3:
@@ -305,7 +305,7 @@ TEST(FurnaceDirect, MarchedSingleScatteringMatchesThePathTracerInADenseCube) {
 //           0.898 … 1.108, rms 0.035 … 0.048
 //   τ 1000, 40k photons, 32 spp (the test): mean 0.996 / 0.999 / 1.082 / 0.996, pixels
 //           0.598 … 1.901, rms 0.18 … 0.24
-// Since session 13 the sky's direct light comes by the final gather's escaped rays
+// Since the sky's direct light comes by the final gather's escaped rays
 // (environment_direct "auto" → "final_gather" in a sky-only scene): the march and the gather
 // vertices take no shadow ray towards the sky, and a gather ray that leaves the cube brings the
 // sky's radiance back. In an albedo-1 cube the direct and the multiply scattered light then add
@@ -320,8 +320,8 @@ TEST(FurnaceDirect, MarchedSingleScatteringMatchesThePathTracerInADenseCube) {
 //           0.846 … 1.459, rms 0.068 … 0.091 (one-offs, seed 0 / 1: 128 spp, 512 vertices
 //           0.941 … 1.100; 160k photons, 2048 vertices 0.971 … 1.030, rms 1.0%: the map's
 //           error at the survivors' x', falling slowly with the vertices and the photons)
-// Checked: finite, the dense rule on, the mean within 1% and every pixel within the issue's 2%,
-// bounds that hold for seeds 0–3 (τ 100) and 0–7 (τ 1000, since session 15 at 80k photons and
+// Checked: finite, the dense rule on, the mean within 1% and every pixel within 2%,
+// bounds that hold for seeds 0–3 (τ 100) and 0–7 (τ 1000, at 80k photons and
 // 256 spp; see its test) with a margin for the seed the test runs.
 namespace {
 
@@ -379,7 +379,7 @@ TEST(FurnaceDense, PhotonIntegratorAtDepth100) {
     EXPECT_GT(run.denseBounces, 0);
     EXPECT_NEAR(run.stats.mean, 1.0, full ? 0.01 : 0.15);
     if (!full) return;
-    // The issue's bound: every pixel within 2%.
+    // The bound: every pixel within 2%.
     EXPECT_GT(run.stats.min, 0.98);
     EXPECT_LT(run.stats.max, 1.02);
 }
@@ -395,7 +395,7 @@ TEST(FurnaceDense, PhotonIntegratorAtDepth1000) {
     if (!full) return;
     // The balls span ~25 scattering lengths: ~12400 vertices (integrators/gather_depth.cpp).
     // What is left is the map's reading at the x' of the gather paths still inside after them
-    // (session 15, seed 2, 128 spp: 411 of the 8192 camera samples had one; mean 0.90 and sd
+    // (seed 2, 128 spp: 411 of the 8192 camera samples had one; mean 0.90 and sd
     // 0.63 over those readings, down to 0.03, and 0.74 … 0.86 more than 100 mean free paths deep;
     // with p = 1 the cube's first gather stratum carries a camera sample's whole light, so one
     // such reading makes the sample 0.17 … 2.1), camera noise with a heavy tail, and a frozen
@@ -406,8 +406,8 @@ TEST(FurnaceDense, PhotonIntegratorAtDepth1000) {
     //   40k photons, 512 spp: 0.988 … 1.020 (0.33 … 0.52%; ~2 s, 13.6–15.8 s)
     //   80k photons, 256 spp (the test): mean 0.997 … 1.000, 0.983 … 1.018 (0.36 … 0.63%;
     //   3.5–3.8 s, 6.0–7.5 s); seed 0 0.988 … 1.009.
-    // So every pixel is held to the issue's 2%. (Session 14, 40k photons, 128 spp: 0.95 … 1.05;
-    // 128 vertices, session 13, 32 spp: 0.846 … 1.459, rms 6.8 … 9.1%.)
+    // So every pixel is held to 2%. (With 40k photons at 128 spp: 0.95 … 1.05;
+    // with 128 vertices at 32 spp: 0.846 … 1.459, rms 6.8 … 9.1%.)
     EXPECT_EQ(run.denseBounces, skyOnlyAutoBounces(run.ballScatterings));
     EXPECT_GT(run.denseBounces, 4096);
     EXPECT_LT(run.stored, size_t(16 * run.emitted));
@@ -416,7 +416,7 @@ TEST(FurnaceDense, PhotonIntegratorAtDepth1000) {
     EXPECT_LT(run.stats.max, 1.02);
 }
 
-// The dense cube with g = ±0.9 (session 15). The sky-only count grows by 1/(1 − |g|)² (at x'
+// The dense cube with g = ±0.9. The sky-only count grows by 1/(1 − |g|)² (at x'
 // the map weighs its photons by the phase function, so the readings of the paths still inside
 // are far noisier; and backscattering walks stay inside longer), and a path still inside after
 // 128 vertices reads the map band-limited to order 1 (photon_integrator.cpp, kDiffusiveVertices).

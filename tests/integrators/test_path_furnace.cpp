@@ -5,7 +5,7 @@
 // and 4; this file is the path tracer's sweep.)
 //
 // The camera is close enough that every pixel sees the cube, so the image mean is the mean over
-// the cube. Checks: image mean within 1% of 1 (the bound), and within 5 standard errors
+// the cube. Checks: image mean within 1% of 1 (the furnace's bound), and within 5 standard errors
 // of 1 (the stderr from the spread of the pixel values, each pixel an independent estimate); the
 // scattered part (direct + indirect AOVs) equals 1 − transmittance within 5 standard errors
 // where enough paths scatter for that to mean something (τ ≥ 0.1); no pixel is NaN or negative.
@@ -46,7 +46,7 @@ constexpr int kRes = 8;
 struct FurnaceCase {
     double g, tau;
     int spp;
-    double tolerance;  ///< on |image mean − 1|: the issue's 1% where it is affordable
+    double tolerance;  ///< on |image mean − 1|: 1% where it is affordable
 };
 void PrintTo(const FurnaceCase &c, std::ostream *os) { *os << "g=" << c.g << " tau=" << c.tau; }
 

@@ -264,7 +264,7 @@ TEST_F(SingleScatter, PhotonMarcherDirectAovIsSingleScatteringWithPhotons) {
 }
 
 TEST_F(SingleScatter, SingleIntegratorSkipsThePhotonPassAndMatchesTheIntegral) {
-    // `integrator: single` (issue 5's quick preview): no photon pass even with photons asked
+    // `integrator: single` (the quick preview): no photon pass even with photons asked
     // for, no indirect light, and the single-scattering integral.
     const Geometry &geo = kWithPhotons;
     SceneDesc d = scene(geo, RenderSettings::Integrator::Single);

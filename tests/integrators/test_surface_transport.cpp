@@ -1,4 +1,4 @@
-// vdb_photon — light transport with surfaces (issue 7): the volume caustic of a glass sphere,
+// vdb_photon — light transport with surfaces: the volume caustic of a glass sphere,
 // the shaft behind an occluder's opening, and energy through a dielectric in a white furnace;
 // each checked against the path tracer (the unbiased reference) at matched settings.
 //

@@ -150,7 +150,9 @@ TEST(DeclaredSizes, FilesThatDeclareBillionsAreRefusedQuicklyAndSmall) {
         // ASan neither the time nor the memory is the product's.)
         if (!builtWithAddressSanitizer()) {
             EXPECT_LT(r.seconds, 2.0) << c.what << ": " << line;
-            if (!r.peak.empty()) EXPECT_LT(r.peakMiB, 512.0) << c.what << ": " << r.peak;
+            if (!r.peak.empty()) {
+                EXPECT_LT(r.peakMiB, 512.0) << c.what << ": " << r.peak;
+            }
         }
         std::cout << "[          ] " << c.what << ": " << r.seconds << " s, "
                   << (r.peak.empty() ? std::string("no reader process") : r.peak) << "; " << line

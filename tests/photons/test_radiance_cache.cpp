@@ -204,7 +204,9 @@ TEST(RadianceCache, AutoOrderIsTheLowestWhoseOmittedBandIsLight) {
             continue;
         }
         EXPECT_LE(std::pow(g, L + 1), RadianceCache::kMaxOmittedBand) << "g " << g;
-        if (L > 0) EXPECT_GT(std::pow(g, L), RadianceCache::kMaxOmittedBand) << "g " << g;
+        if (L > 0) {
+            EXPECT_GT(std::pow(g, L), RadianceCache::kMaxOmittedBand) << "g " << g;
+        }
     }
     EXPECT_EQ(RadianceCache::autoOrder(0.0), 0);
     EXPECT_EQ(RadianceCache::autoOrder(0.3), 2);

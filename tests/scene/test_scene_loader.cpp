@@ -180,7 +180,7 @@ TEST(SceneLoader, FullCameraRenderAndVolume) {
     EXPECT_EQ(r.aovs, (std::vector<std::string>{"direct", "indirect"}));
     EXPECT_FALSE(r.shadowCache);
     EXPECT_DOUBLE_EQ(r.shadowCacheSpacing, 0.5);
-    EXPECT_TRUE(RenderSettings{}.shadowCache) << "on by default (session 11)";
+    EXPECT_TRUE(RenderSettings{}.shadowCache) << "on by default";
 }
 
 TEST(SceneLoader, ColorEmission) {

@@ -1,4 +1,4 @@
-// Stress cases of issue 4: none may crash, hang, or produce NaN/Inf. Each case is tiny (a few
+// Stress cases: none may crash, hang, or produce NaN/Inf. Each case is tiny (a few
 // pixels, a few thousand photons) and runs through both integrators where that makes sense;
 // docs/robustness.md ("Stress cases") lists what each yields.
 //
@@ -413,10 +413,10 @@ TEST(Stress, PhotonMapMemoryMatchesTheEstimate) {
     // photons, peak growth 31.3–34.3 MiB = 33–36 bytes a photon from run to run, 0.83–0.91 of the
     // estimate (40 bytes; 37 of
     // 48 with 20-byte photons, 84 with 36-byte photons and FLANN's reordered copy). Since the
-    // map is a forest built on two threads (session 16): 36.3–36.5 MiB, 0.96 of the estimate
+    // map is a forest built on two threads: 36.3–36.5 MiB, 0.96 of the estimate
     // (38.8 MiB, over it, before photon_map.cpp handed the sort's freed memory back). The
     // finished map holds 31.5 bytes a photon (PhotonMap::memoryBytes, checked below against
-    // issue 5's 32).
+    // the 32 bytes a stored photon may take).
     // ASan's allocator adds redzones and keeps freed memory in quarantine (hundreds of MiB):
     // its peak says nothing about a Release build.
     if (builtWithAddressSanitizer()) GTEST_SKIP() << "memory use under AddressSanitizer is not representative";
