@@ -357,10 +357,6 @@ OCIO::ConstProcessorRcPtr toXyzProcessor(const OCIO::ConstConfigRcPtr &cfg,
     return cfg->getProcessor(group);
 }
 
-}  // namespace
-
-namespace {
-
 /// The known space (ACES AP0, AP1, Rec.709, Rec.2020, P3-D65) whose primaries, Bradford adapted
 /// to D65 as OpenColorIO's XYZ is, are @p derived (to 2e-4 in xy); std::nullopt otherwise.
 std::optional<Chromaticities> knownSpaceOf(const Chromaticities &derived) {

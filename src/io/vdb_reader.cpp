@@ -319,7 +319,6 @@ SandboxLimits limitsFor(const VdbReadPolicy &policy, uint64_t fileBytes, std::st
     return limits;
 }
 
-
 /// What a sandbox child does for @p request: the read, and the payload to report.
 std::string sandboxWork(const std::vector<std::string> &request) {
     initializeOpenVdb();

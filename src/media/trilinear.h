@@ -18,7 +18,7 @@ namespace vdbp {
 
 /// c[x][y][z] at fractions (u, v, w) ∈ [0, 1]³. Exact on a constant stencil; never outside the
 /// range of the eight values (each lerp a + (b − a)·t stays within [a, b]). T is float (a grid's
-/// values, lerped in double) or RGB (values derived voxel by voxel, e.g. blackbody radiance).
+/// values, lerped in double) or any value type with + and × by a double, lerped as itself.
 template <class T>
 inline auto trilinear(const T (&c)[2][2][2], double u, double v, double w) {
     using V = std::conditional_t<std::is_same_v<T, float>, double, T>;

@@ -5,8 +5,8 @@
 //   - the transform's map-type name, which OpenVDB allocates (and fills with spaces) at its
 //     declared length before reading it: 3.75 GiB;
 //   - the root node's child count, which OpenVDB loops over, allocating an internal node each.
-// Before the layout check read the map type and the reader's memory floor was 384 MiB, the first
-// took 4–6 s and ~4 GB in the reader process (and 20–60 s and 8–17 GB without the sandbox).
+// Without the layout check's reading of the map type, and with a 4 GiB memory floor for the
+// reader process, the first costs 4–6 s and ~4 GB there.
 #include "io/read_sandbox.h"
 #include "support/run_binary.h"
 #include "support/shared_vdb.h"
@@ -146,8 +146,8 @@ TEST(DeclaredSizes, FilesThatDeclareBillionsAreRefusedQuicklyAndSmall) {
         EXPECT_CONTAINS(line, path);
         EXPECT_LT(line.size(), 400u) << line;
         EXPECT_FALSE(std::ifstream(dir.file("out.exr")).good()) << c.what << ": an output was written";
-        // Generous for a refusal that takes milliseconds here; the old read took 4–6 s. (Under
-        // ASan neither the time nor the memory is the product's.)
+        // Generous for a refusal that takes milliseconds here; without the map-type check the
+        // first takes 4–6 s. (Under ASan neither the time nor the memory is the product's.)
         if (!builtWithAddressSanitizer()) {
             EXPECT_LT(r.seconds, 2.0) << c.what << ": " << line;
             if (!r.peak.empty()) {
