@@ -12,19 +12,14 @@
 
 #include <openvdb/openvdb.h>
 
-#include <type_traits>
-
 namespace vdbp {
 
 /// c[x][y][z] at fractions (u, v, w) ∈ [0, 1]³. Exact on a constant stencil; never outside the
-/// range of the eight values (each lerp a + (b − a)·t stays within [a, b]). T is float (a grid's
-/// values, lerped in double) or any value type with + and × by a double, lerped as itself.
-template <class T>
-inline auto trilinear(const T (&c)[2][2][2], double u, double v, double w) {
-    using V = std::conditional_t<std::is_same_v<T, float>, double, T>;
-    const auto lerp = [](const V &a, const V &b, double t) { return a + (b - a) * t; };
-    const V c00 = lerp(V(c[0][0][0]), V(c[0][0][1]), w), c01 = lerp(V(c[0][1][0]), V(c[0][1][1]), w);
-    const V c10 = lerp(V(c[1][0][0]), V(c[1][0][1]), w), c11 = lerp(V(c[1][1][0]), V(c[1][1][1]), w);
+/// range of the eight values (each lerp a + (b − a)·t stays within [a, b]).
+inline double trilinear(const float (&c)[2][2][2], double u, double v, double w) {
+    const auto lerp = [](double a, double b, double t) { return a + (b - a) * t; };
+    const double c00 = lerp(c[0][0][0], c[0][0][1], w), c01 = lerp(c[0][1][0], c[0][1][1], w);
+    const double c10 = lerp(c[1][0][0], c[1][0][1], w), c11 = lerp(c[1][1][0], c[1][1][1], w);
     return lerp(lerp(c00, c01, v), lerp(c10, c11, v), u);
 }
 
