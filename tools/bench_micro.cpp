@@ -167,6 +167,7 @@ std::unique_ptr<BenchScene> makeScene(Which which) {
     PhotonPassStats stats;
     s->photons = PhotonMap(s->scene->tracePhotons(s->photonSettings, stats, nullptr),
                            s->scene->photonOrigin());
+    s->photons.setMultipleScatteringShare(stats.multipleScatteringShare());
     const Scene &sc = *s->scene;
     s->photonView.reset(new SceneView{sc.media(), sc.lights(), &s->photons, s->photonSettings});
     s->pathView.reset(new SceneView{sc.media(), sc.lights(), nullptr, s->pathSettings});

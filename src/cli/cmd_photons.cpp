@@ -63,6 +63,7 @@ bool photonsForFrame(const RenderOptions &o) {
     setMemoryStage("writing the photon map");
     map.emitted = stats.emitted;
     map.seconds = stats.seconds;
+    map.multipleScatteringShare = stats.multipleScatteringShare();
     writePhotonMapFile(o.output, map);
 
     char done[64];

@@ -114,7 +114,7 @@ void checkMemory(const SceneDesc &d, uint64_t imageBytes, bool photonPass, uint6
 /// Pass 1 from a photon-map file (render --photon-map): refused unless it was made for this
 /// scene's media, lights and photon settings.
 std::vector<Photon> loadPhotonMap(const RenderOptions &o, const Scene &scene, const std::string &expectedHash,
-                                  PhotonPassStats &stats) {
+                                  PhotonPassStats &stats, double &shareOut) {
     const auto t = std::chrono::steady_clock::now();
     PhotonMapFile f = readPhotonMapFile(o.photonMap);
     if (f.sceneHash != expectedHash)
@@ -126,6 +126,7 @@ std::vector<Photon> loadPhotonMap(const RenderOptions &o, const Scene &scene, co
         throw inputError(o.photonMap, "photon origin differs from the scene's: made for other media");
     stats.emitted = f.emitted;
     stats.stored = f.photons.size();
+    shareOut = f.multipleScatteringShare;
     stats.seconds = secondsSince(t);
     verbose("photon map: read ", f.photons.size(), " photons from ", o.photonMap, " (traced in ", f.seconds, " s)");
     return std::move(f.photons);
@@ -192,15 +193,20 @@ bool renderFrame(const RenderOptions &o) {
         SurfacePhotonLists surfacePhotons;
         const double cpu0 = processCpuSeconds();
         setMemoryStage(o.photonMap.empty() ? "the photon pass" : "reading the photon map");
-        std::vector<Photon> photons =
-            o.photonMap.empty()
-                ? tracePhotonPass(o, *scene, st, pstats, scene->surfaces() ? &surfacePhotons : nullptr)
-                : loadPhotonMap(o, *scene, photonHash, pstats);
+        double share = -1;  // the pass's multiple-scattering share, which decides the final gather
+        std::vector<Photon> photons;
+        if (o.photonMap.empty()) {
+            photons = tracePhotonPass(o, *scene, st, pstats, scene->surfaces() ? &surfacePhotons : nullptr);
+            share = pstats.multipleScatteringShare();
+        } else {
+            photons = loadPhotonMap(o, *scene, photonHash, pstats, share);
+        }
         const auto tIndex = std::chrono::steady_clock::now();
         const double cpu1 = processCpuSeconds();
         cpuPass1 = cpu1 - cpu0;
         setMemoryStage("building the photon map's kd-tree");
         photonMap = PhotonMap(std::move(photons), scene->photonOrigin());
+        photonMap.setMultipleScatteringShare(share);
         if (scene->surfaces()) {
             verbose("surface photons: ", surfacePhotons.caustic.size(), " caustic, ",
                     surfacePhotons.global.size(), " global");

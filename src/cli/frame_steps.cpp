@@ -145,6 +145,8 @@ std::vector<Photon> tracePhotonPass(const RenderOptions &o, const Scene &scene, 
                 " photons, ", stats.pilotStoresPerPhoton, " stored a photon emitted (store probability ",
                 stats.storeProbability, "), so ", stats.emitted, " emitted",
                 stats.emissionCapped ? " (the cap)" : stats.emissionFloored ? " (the floor)" : "");
+    verbose("photon pass: ", stats.firstScatterings + stats.laterScatterings, " scatterings in the media, ",
+            100.0 * stats.multipleScatteringShare(), "% of them after a photon's first");
     return photons;
 }
 

@@ -123,7 +123,7 @@ int autoGatherBounces(double medianBallScatterings, bool skyOnlyByGather, double
 std::string autoGatherBouncesRule(bool skyOnlyByGather) {
     std::ostringstream os;
     if (skyOnlyByGather)
-        os << kSkyOnlyGatherBounces << " with the sky the only light, by the final gather, times (median / "
+        os << kSkyOnlyGatherBounces << " with no light taking shadow rays (the sky, if any, by the final gather), times (median / "
            << kSkyOnlyScatteringsPer128 << ")² above " << kSkyOnlyScatteringsPer128 << ", over (1 - |g|)², up to "
            << kSkyOnlyMaxGatherBounces;
     else

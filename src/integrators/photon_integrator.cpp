@@ -87,6 +87,11 @@ PhotonIntegrator::PhotonIntegrator(const SceneView &scene) : Integrator(scene) {
     // Resolved once: it is asked at every march step and final gather.
     const bool otherLight = hasNonEnvironmentLight(scene_.lights);
     const bool haveMap = scene_.photons && scene_.photons->size();
+    bool hasSky = false;
+    for (const auto &light : scene_.lights) hasSky = hasSky || light->isEnvironment();
+    multipleShare_ = scene_.photons ? scene_.photons->multipleScatteringShare() : -1;
+    finalGather_ = st.finalGatherOn(multipleShare_, scene_.media.hasEmission(), hasSky && !otherLight,
+                                    scene_.surfaces != nullptr);
     envByPhotons_ = st.environmentByPhotonsOn(otherLight) && haveMap;
     envByGather_ = envByPhotons_ || (haveMap && st.environmentByFinalGatherOn(otherLight, useFinalGather()));
     if (scene_.photons && useFinalGather()) {
@@ -121,6 +126,19 @@ std::string PhotonIntegrator::statsLine() const {
     if (sky && scene_.photons)
         head += std::string(head.empty() ? "" : "\n") + "environment_direct: " + environmentDirectName() +
                 (scene_.settings.environmentDirect == RenderSettings::EnvironmentDirect::Auto ? " (\"auto\")" : "");
+    if (scene_.photons && scene_.photons->size()) {
+        // How "auto" decided (RenderSettings::finalGatherOn), for a render that is slower or
+        // noisier than expected.
+        std::ostringstream os;
+        if (!head.empty()) os << head << "\n";
+        os << "final gather: " << (finalGather_ ? "on" : "off");
+        if (!scene_.settings.finalGather && scene_.surfaces == nullptr && multipleShare_ >= 0)
+            os << " (\"auto\": " << std::lround(100 * multipleShare_) << "% of the photon pass's scatterings came "
+               << "after a photon's first; in emitting media on from "
+               << std::lround(100 * RenderSettings::kFinalGatherMinMultipleShare) << "% or with the sky the only light, "
+               << "else always)";
+        head = os.str();
+    }
     if (medianBallScatterings_ > 0) {
         std::ostringstream os;
         if (!head.empty()) os << head << "\n";
@@ -160,15 +178,6 @@ int PhotonIntegrator::autoGatherBounces() const {
 
 const char *PhotonIntegrator::environmentDirectName() const {
     return envByPhotons_ ? "photons" : envByGather_ ? "final_gather" : "shadow_rays";
-}
-
-bool PhotonIntegrator::useFinalGather() const {
-    // Not with surfaces: final-gather rays do not follow mirrors and glass, so they would miss
-    // the volume caustics the direct estimate holds. "auto": not in emitting media, where the
-    // back ray's collision estimate of the emission along it is far noisier than the emitted
-    // photons in the map (the fireball sample, 200k photons, 2 spp: relMSE 1.0e-2 final-gathered,
-    // 1.5e-3 plain).
-    return scene_.settings.finalGatherOn(scene_.media.hasEmission(), scene_.surfaces != nullptr);
 }
 
 double PhotonIntegrator::gatherSpacing(const March &m, const RGB &sigmaT) const {

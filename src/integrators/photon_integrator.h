@@ -10,6 +10,7 @@
 // | max_gather_radius  | double | 0       | world units, 0 = no limit                        |
 // | density_normalized_gather | bool | true | estimate × σ_s(x) / mean σ_s over the gather ball |
 // | gather_phase_order | int    | -1      | −1 exact HG in the gather; 0..4 band-limited (and the radiance cache's order) |
+// | final_gather       | bool / "auto" | "auto" | photon estimates one scattering back; auto: on, except in emitting media where < 60% of the photon pass's scatterings came after a photon's first (unless the sky is the only light, by the gather); never with surfaces |
 // | environment_direct | string | auto       | "photons": the sky through the photon map; "final_gather": by the gather rays that escape; "shadow_rays"; "auto": photons with another light and >= 1e5 photons, else final_gather (with the final gather), else shadow rays |
 // | shadow_rays        | int    | 1       | shadow rays per light at each step               |
 // | radiance_cache     | bool / "auto" | "auto" | photon estimates from a lattice (photons/radiance_cache.h); auto: at the lowest order whose first band left out weighs ≤ 0.08 (|g| ≤ 0.6) |
@@ -42,10 +43,14 @@
 // (tests/integrators/test_convergence.cpp) relMSE against the path reference 0.0043 → 0.0007 at
 // 1e4 photons. It costs one spectral-tracking flight per gather; its camera-sample noise is
 // higher (isotropic cube at depth 4: 0.971 … 1.025 against 0.986 … 1.011 plain at 128 spp).
-// `final_gather: false` is Jensen & Christensen's direct estimate; the default, "auto", is the
-// final gather except in emitting media: there the back ray gathers the emission along it by
-// spectral tracking's collision estimate, which is far noisier than the emitted photons the
-// plain estimate reads (fireball sample, 200k photons, 2 spp: relMSE 1.0e-2 against 1.5e-3).
+// `final_gather: false` is Jensen & Christensen's direct estimate. "auto" is the final gather
+// except where the media emit and most of the light scatters only once: the gather's back ray
+// gathers the emission along it by spectral tracking's collision estimate, far noisier than
+// the emitted photons the plain estimate reads, and pays only where the map carries most of the
+// light. The photon pass counts each photon's first scattering and those after it; in emitting
+// media the gather is on from 60% after the first (the fire, albedo 0.9: 78–82%), off below
+// (the fireball sample, albedo 0.55: 41%) (RenderSettings::finalGatherOn; docs/performance.md,
+// "The final gather's rule").
 // The gather path goes on past x' (direct light at each vertex) in strongly anisotropic media
 // (kGlossyMemory) and, for 8 vertices, in media too dense for the map's balls: when the median
 // gather ball spans more than 1.75 scattering lengths, where a ball at the face reads the
@@ -108,6 +113,9 @@ public:
     bool environmentByGather() const { return envByGather_; }
     /// environment_direct as resolved for this scene: "photons", "final_gather" or "shadow_rays".
     const char *environmentDirectName() const;
+    /// render.final_gather as resolved for this scene (RenderSettings::finalGatherOn, "auto" by
+    /// the photon map's multipleScatteringShare()).
+    bool useFinalGather() const { return finalGather_; }
 
 private:
     /// Mirror and glass bounces a camera ray follows at most.
@@ -130,8 +138,6 @@ private:
     /// render.final_gather: ∫p(dIn → dOut)·L_in(x, dIn) dIn from one phase-sampled ray back to the
     /// next scattering x', where the direct light and the photon estimate are taken.
     RGB finalGather(March &m, const Vec3 &x, const PhaseMix &phase) const;
-    /// render.final_gather, "auto" resolved: on unless the media emit; never with surfaces.
-    bool useFinalGather() const;
     /// Environment light left to the photon map (no shadow rays towards it): render.
     /// environment_direct resolved, and a photon map to leave it to.
     bool environmentByPhotons() const { return envByPhotons_; }
@@ -146,10 +152,13 @@ private:
     std::unique_ptr<RadianceCache> cache_;
     bool envByPhotons_ = false;
     bool envByGather_ = false;  ///< environmentByGather()
+    bool finalGather_ = false;  ///< useFinalGather()
+    double multipleShare_ = -1; ///< the map's multiple-scattering share (−1: no map, or not measured)
     /// Phase-sampled vertices the final gather traces on before it reads the map in a medium
     /// too dense for the map's gather balls (kDenseGatherBounces in the .cpp), or as set; else 0.
-    /// autoGatherBounces: that count for "auto"; skyOnlyByGather: the sky is the only light and
-    /// comes by the gather's escaped rays (then a vertex costs only a flight, and "auto" is 128 or more).
+    /// autoGatherBounces: that count for "auto"; skyOnlyByGather: no light but the sky, which
+    /// comes by the gather's escaped rays, or no light at all (emission only): a vertex then
+    /// costs only a flight, and "auto" is 128 or more.
     int autoGatherBounces() const;
     bool skyOnlyByGather() const;
     int gatherBounces_ = 0;

@@ -68,6 +68,11 @@ public:
     const std::vector<Photon> &photons() const { return photons_; }
     /// What the photons' positions are relative to (world = position() + origin()).
     const Vec3 &origin() const { return origin_; }
+    /// The share of the pass's scatterings that came after a photon's first
+    /// (PhotonPassStats::multipleScatteringShare, or the photon-map file's), which decides the
+    /// final gather; −1: not measured (a map built from photons alone), which takes the gather.
+    double multipleScatteringShare() const { return multipleShare_; }
+    void setMultipleScatteringShare(double share) { multipleShare_ = share; }
     /// What the map holds: the photons, FLANN's row pointers (8 bytes a photon), its index
     /// permutation (4) and its node pool (48-byte nodes, ~1.4 bytes a photon at kLeafSize).
     size_t memoryBytes() const;
@@ -111,6 +116,7 @@ private:
     struct Index;
     std::vector<Photon> photons_;
     Vec3 origin_{0, 0, 0};
+    double multipleShare_ = -1;
     std::unique_ptr<Index> index_;
 };
 

@@ -17,7 +17,7 @@ namespace {
 constexpr char kMagic[8] = {'V', 'D', 'B', 'P', 'P', 'M', 'A', 'P'};
 constexpr uint64_t kByteOrderMark = 0x0102030405060708ULL;
 constexpr size_t kHashBytes = 64;
-constexpr size_t kHeaderBytes = 136;
+constexpr size_t kHeaderBytes = 144;
 static_assert(sizeof(Photon) == 18 && std::is_trivially_copyable_v<Photon>,
               "the photon-map file stores Photon's 18 packed bytes");
 
@@ -62,6 +62,7 @@ void writePhotonMapFile(const std::string &path, const PhotonMapFile &map) {
     h.put<uint64_t>(112, uint64_t(map.photons.size()));
     h.put<uint64_t>(120, map.emitted);
     h.put<double>(128, map.seconds);
+    h.put<double>(136, map.multipleScatteringShare);
     uint32_t sum = crc(uint32_t(crc32(0L, Z_NULL, 0)), h.bytes, kHeaderBytes);
     sum = crc(sum, map.photons.data(), map.photons.size() * sizeof(Photon));
 
@@ -83,8 +84,10 @@ PhotonMapFile readPhotonMapFile(const std::string &path) {
     if (!f) throw inputError(path, "cannot open the photon map");
     const uint64_t size = uint64_t(f.tellg());
     f.seekg(0);
+    // The magic and the version first: another version's header may have another length.
     Header h;
-    if (size < kHeaderBytes + 4 || !f.read(reinterpret_cast<char *>(h.bytes), kHeaderBytes))
+    constexpr size_t kVersionEnd = 12;
+    if (size < kVersionEnd || !f.read(reinterpret_cast<char *>(h.bytes), kVersionEnd))
         throw badMap(path, "not a vdb_photon photon map (too short)");
     if (std::memcmp(h.bytes, kMagic, sizeof kMagic) != 0)
         throw badMap(path, "not a vdb_photon photon map (no VDBPPMAP magic)");
@@ -93,6 +96,9 @@ PhotonMapFile readPhotonMapFile(const std::string &path) {
     if (m.version != kPhotonMapVersion)
         throw badMap(path, "photon map format version " + std::to_string(m.version) + ", this vdb_photon reads version " +
                                std::to_string(kPhotonMapVersion));
+    if (size < kHeaderBytes + 4 ||
+        !f.read(reinterpret_cast<char *>(h.bytes + kVersionEnd), kHeaderBytes - kVersionEnd))
+        throw badMap(path, "truncated header (" + std::to_string(size) + " bytes)");
     if (h.get<uint64_t>(16) != kByteOrderMark) throw badMap(path, "written with another byte order");
     if (h.get<uint32_t>(12) != sizeof(Photon))
         throw badMap(path, std::to_string(h.get<uint32_t>(12)) + " bytes a photon, expected " +
@@ -103,7 +109,10 @@ PhotonMapFile readPhotonMapFile(const std::string &path) {
     const uint64_t count = h.get<uint64_t>(112);
     m.emitted = h.get<uint64_t>(120);
     m.seconds = h.get<double>(128);
-    if (count > (size - kHeaderBytes - 4) / sizeof(Photon) || kHeaderBytes + count * sizeof(Photon) + 4 != size)
+    m.multipleScatteringShare = h.get<double>(136);
+    if (!(m.multipleScatteringShare >= 0 && m.multipleScatteringShare <= 1) && m.multipleScatteringShare != -1)
+        throw badMap(path, "multiple-scattering share " + std::to_string(m.multipleScatteringShare) +
+                               " is not in [0, 1]");    if (count > (size - kHeaderBytes - 4) / sizeof(Photon) || kHeaderBytes + count * sizeof(Photon) + 4 != size)
         throw badMap(path, "truncated or padded: " + std::to_string(size) + " bytes for " +
                                std::to_string(count) + " photons");
 

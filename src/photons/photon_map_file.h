@@ -20,7 +20,10 @@
 // | 112    | 8     | u64 photons stored (N)                                             |
 // | 120    | 8     | u64 photons emitted                                                |
 // | 128    | 8     | f64 seconds the pass took                                          |
-// | 136    | 18·N  | the photons, in the order pass 1 stored them                       |
+// | 136    | 8     | f64 the pass's multiple-scattering share: of its scatterings in    |
+// |        |       | the media, those after a photon's first (−1: not measured); the    |
+// |        |       | final gather's "auto" (RenderSettings::finalGatherOn) reads it     |
+// | 144    | 18·N  | the photons, in the order pass 1 stored them                       |
 // | end−4  | 4     | u32 zlib crc32 of every byte before it                             |
 #pragma once
 
@@ -33,9 +36,10 @@
 
 namespace vdbp {
 
-/// 3: 18-byte photons (3-byte power, 12-bit octahedral direction); 2 had 20 (RGBE power,
-/// 16-bit octahedral direction); 1 had 36 (3 f32 each). Another version is refused (exit 3).
-constexpr uint32_t kPhotonMapVersion = 3;
+/// 4: the multiple-scattering share in the header (144 bytes); 3 had none (136); 3 and 4 hold
+/// 18-byte photons (3-byte power, 12-bit octahedral direction); 2 had 20 (RGBE power, 16-bit
+/// octahedral direction); 1 had 36 (3 f32 each). Another version is refused (exit 3).
+constexpr uint32_t kPhotonMapVersion = 4;
 
 /// @brief The contents of a photon-map file.
 struct PhotonMapFile {
@@ -44,6 +48,7 @@ struct PhotonMapFile {
     Vec3 origin{0, 0, 0};           ///< photon positions are relative to it
     uint64_t emitted = 0;
     double seconds = 0;
+    double multipleScatteringShare = -1;  ///< PhotonPassStats::multipleScatteringShare
     std::vector<Photon> photons;
 };
 

@@ -67,7 +67,7 @@ Photon PhotonTracer::makePhoton(const Vec3 &pos, const Vec3 &dir, const RGB &pow
 
 void PhotonTracer::traceOne(uint64_t index, uint64_t count, uint64_t seed, EmissionSequence *sequence,
                             Media::Accessor &acc, std::vector<Photon> *out, SurfacePhotonLists &surface,
-                            double storeQ, PilotCounts *counts) const {
+                            double storeQ, PilotCounts *counts, ScatterCounts *scatters) const {
     Rng rng(seed, 0x9407'0000'0000ULL + index);
     // The source, then where on it and towards where: point `index` of the sequence, or draws.
     double u[EmissionSequence::kDims];
@@ -93,6 +93,7 @@ void PhotonTracer::traceOne(uint64_t index, uint64_t count, uint64_t seed, Emiss
     if (pullBack_ > 0 && !fromVolume && lights_[src]->isDistant()) ray.org -= ray.dir * pullBack_;
     bool direct = true;         // no event yet: the photon still carries direct light
     bool specularOnly = false;  // every event so far was a specular surface (L S+)
+    bool scattered = false;     // the photon scattered in the media before
     for (int bounce = 0; bounce < maxBounces_; ++bounce) {
         // Russian roulette once the power has become small next to what the photon left with.
         const double m = beta.maxComponent() / beta0;
@@ -110,6 +111,8 @@ void PhotonTracer::traceOne(uint64_t index, uint64_t count, uint64_t seed, Emiss
                                   [](double, const MediumPoint &, double) {});
         if (!beta.isFinite() || beta.isBlack()) return;
         if (rc.scattered) {
+            if (scatters) ++(scattered ? scatters->later : scatters->first);
+            scattered = true;
             // Store all but the first scattering of a light's photon (pass 2 does direct light).
             if (!direct || storeFirst) {
                 const uint64_t key = ditherKey(index, bounce, 0);
@@ -294,7 +297,7 @@ std::vector<Photon> PhotonTracer::traceEmitted(
     const uint64_t blocks = (count + kBlock - 1) / kBlock;
     std::vector<std::vector<Photon>> perBlock(blocks);
     std::vector<SurfacePhotonLists> perBlockSurface(surfaces_ ? blocks : 0);
-    std::atomic<uint64_t> done{0}, stored{0}, traced{0};
+    std::atomic<uint64_t> done{0}, stored{0}, traced{0}, firstScatterings{0}, laterScatterings{0};
     std::atomic<bool> overBudget{false};
     tbb::parallel_for(tbb::blocked_range<uint64_t>(0, blocks, 1), [&](const tbb::blocked_range<uint64_t> &r) {
         Media::Accessor acc = media_.accessor();
@@ -304,14 +307,17 @@ std::vector<Photon> PhotonTracer::traceEmitted(
             std::vector<Photon> &out = perBlock[b];
             SurfacePhotonLists scratch;
             SurfacePhotonLists &sout = surfaces_ ? perBlockSurface[b] : scratch;
+            ScatterCounts scatters;  // integers: their sum does not depend on the thread count
             for (uint64_t i = i0; i < i1; ++i) {
                 if (cancelled() || overBudget.load(std::memory_order_relaxed)) return;
                 const size_t before = out.size() + sout.caustic.size() + sout.global.size();
-                traceOne(i, count, seed, sequence.get(), acc, &out, sout, storeQ);
+                traceOne(i, count, seed, sequence.get(), acc, &out, sout, storeQ, nullptr, &scatters);
                 traced.fetch_add(1, std::memory_order_relaxed);
                 const size_t added = out.size() + sout.caustic.size() + sout.global.size() - before;
                 if (stored.fetch_add(added) + added > maxStored) overBudget.store(true);
             }
+            firstScatterings.fetch_add(scatters.first, std::memory_order_relaxed);
+            laterScatterings.fetch_add(scatters.later, std::memory_order_relaxed);
             out.shrink_to_fit();  // no growth slack left over while the next blocks run
             sout.caustic.shrink_to_fit();
             sout.global.shrink_to_fit();
@@ -338,6 +344,8 @@ std::vector<Photon> PhotonTracer::traceEmitted(
             v = SurfacePhotonLists{};
         }
     stats.emitted = traced;
+    stats.firstScatterings = firstScatterings;
+    stats.laterScatterings = laterScatterings;
     stats.stored = all.size() + (surface ? surface->caustic.size() + surface->global.size() : 0);
     return all;
 }

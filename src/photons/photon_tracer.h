@@ -103,6 +103,14 @@ struct PhotonPassStats {
     double pilotStoresPerPhoton = 0;  ///< what the pilot measured, thinned, volume and surfaces
     /// The emitted count met the cap (a thin medium: fewer stored than asked) or the floor.
     bool emissionCapped = false, emissionFloored = false;
+    /// Scatterings in the media of the pass's photons: each photon's first, and all after it.
+    uint64_t firstScatterings = 0, laterScatterings = 0;
+    /// The share of the light scattered in the media that had scattered before: laterScatterings
+    /// over all (0 when nothing scattered). Pass 2 decides the final gather by it.
+    double multipleScatteringShare() const {
+        const uint64_t all = firstScatterings + laterScatterings;
+        return all ? double(laterScatterings) / double(all) : 0.0;
+    }
 };
 
 /// @brief How many photons a stored budget emits, and what the pilot measured to decide it.
@@ -226,9 +234,13 @@ private:
     };
     /// One photon's walk. `out` null: count its stores in `counts` instead (the pilot).
     /// `sequence`: where its emission comes from (null: its random stream).
+    /// Scatterings counted by traceOne (PhotonPassStats::firstScatterings, laterScatterings).
+    struct ScatterCounts {
+        uint64_t first = 0, later = 0;
+    };
     void traceOne(uint64_t index, uint64_t count, uint64_t seed, EmissionSequence *sequence,
                   Media::Accessor &acc, std::vector<Photon> *out, SurfacePhotonLists &surface, double storeQ,
-                  PilotCounts *counts = nullptr) const;
+                  PilotCounts *counts = nullptr, ScatterCounts *scatters = nullptr) const;
     /// The first photons traced without storing, in chunks of at most `chunk`, until
     /// `maxPhotons` or kPilotCollisions; with a stored budget (`stored` > 0) also once it has
     /// kPilotMinPhotons and a relative standard error below kPilotRelError, or as many photons

@@ -99,9 +99,9 @@ std::vector<Photon> Scene::tracePhotons(const RenderSettings &st, PhotonPassStat
                                         SurfacePhotonLists *surfacePhotons) const {
     std::vector<const Light *> lights;
     std::vector<bool> storeFirst;
-    // The final gather's far ends read every light's first scattering from the map.
-    const bool allFirst = st.finalGatherDirectByPhotons &&
-                          st.finalGatherOn(media_.hasEmission(), surfaces_ != nullptr);
+    // The final gather's far ends read every light's first scattering from the map (the gather
+    // is then on unless set off: RenderSettings::finalGatherOn, which needs no photon pass).
+    const bool allFirst = st.finalGatherDirectByPhotons && st.finalGatherOn(-1, media_.hasEmission(), false, surfaces_ != nullptr);
     const bool envByPhotons = st.environmentByPhotonsOn(hasNonEnvironmentLight(lights_));
     for (const auto &l : lights_) {
         lights.push_back(l.get());

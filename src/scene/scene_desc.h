@@ -134,8 +134,8 @@ struct RenderSettings {
     int surfaceGatherK = 64;     ///< photons per estimate of the surface global photon map
     int causticGatherK = 32;     ///< photons per estimate of the surface caustic photon map
     int gatherPhaseOrder = -1;   ///< −1 exact HG in the gather; 0..4 band-limited (less noise)
-    /// Photon integrator: photon estimates one scattering further back. nullopt ("auto"): on,
-    /// except in media with emission (photon_integrator.h says why).
+    /// Photon integrator: photon estimates one scattering further back. nullopt ("auto"):
+    /// finalGatherOn.
     std::optional<bool> finalGather;
     /// Final gather: the light at the gather ray's far end x' entirely from the photon map (which
     /// then also holds every light's first scattering) instead of a shadow ray per light plus
@@ -150,9 +150,31 @@ struct RenderSettings {
     /// 0..kMaxFinalGatherBounces.
     static constexpr int kMaxFinalGatherBounces = 16384;
     std::optional<int> finalGatherBounces;
-    /// render.final_gather with "auto" resolved: on unless the media emit; never with surfaces.
-    bool finalGatherOn(bool mediaEmit, bool hasSurfaces) const {
-        return !hasSurfaces && finalGather.value_or(!mediaEmit);
+    /// In emitting media "auto" takes the final gather where at least this share of the photon
+    /// pass's scatterings came after a photon's first. Measured on bench_matrix's star (64×64,
+    /// docs/performance.md "The final gather's rule"): the fire (albedo 0.9, share 0.78–0.82)
+    /// gains from it under the sun and under its own flame, the fireball sample (albedo 0.55,
+    /// 0.41) loses. Non-emitting media keep it whatever the share: at shares 0.32–0.45
+    /// (albedo 0.5, optical depth 1) the plain gather is faster under the sun, point and quad
+    /// lights, but its radiance-cache read is 0.8–1.5% low under a spot and its sky through the
+    /// map slower under a sun and a visible sky.
+    static constexpr double kFinalGatherMinMultipleShare = 0.6;
+    /// render.final_gather with "auto" resolved. Never with surfaces (its rays do not follow
+    /// mirrors and glass). "auto": on, except in emitting media (`mediaEmit`), where the gather's
+    /// back rays take the emission along them by spectral tracking's collision estimate, noisier
+    /// than the emitted photons the plain estimate reads: there it is on where `multipleShare`
+    /// (the photon pass's PhotonPassStats::multipleScatteringShare; < 0 when not measured,
+    /// which takes the gather) is at least kFinalGatherMinMultipleShare, where the sky is the
+    /// only light and comes by the gather's escaped rays (`skyOnly`, environment_direct "auto"
+    /// or "final_gather"), and with final_gather_direct "photons".
+    bool finalGatherOn(double multipleShare, bool mediaEmit, bool skyOnly, bool hasSurfaces) const {
+        if (hasSurfaces) return false;
+        if (finalGather) return *finalGather;
+        if (!mediaEmit || finalGatherDirectByPhotons) return true;
+        const bool skyByGather = environmentDirect == EnvironmentDirect::Auto ||
+                                 environmentDirect == EnvironmentDirect::FinalGather;
+        if (skyOnly && skyByGather) return true;
+        return multipleShare < 0 || multipleShare >= kFinalGatherMinMultipleShare;
     }
     /// Photon integrator: photon estimates from a lazily filled lattice (photons/radiance_cache.h).
     /// nullopt ("auto"): on where a low spherical-harmonic order suffices for the volumes' phase

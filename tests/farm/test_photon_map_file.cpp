@@ -54,6 +54,7 @@ TEST(PhotonMapFile, RoundTripsAndRefusesDamage) {
     m.origin = Vec3(1.5, -2, 1e5);
     m.emitted = 99;
     m.seconds = 0.25;
+    m.multipleScatteringShare = 0.8125;
     for (int i = 0; i < 5; ++i) {
         Photon p{{float(i), 1, 2}};
         p.setDirection(Vec3(0, 0, 1));
@@ -62,11 +63,12 @@ TEST(PhotonMapFile, RoundTripsAndRefusesDamage) {
     }
     const std::string path = dir.file("m.photons");
     writePhotonMapFile(path, m);
-    EXPECT_EQ(fs::file_size(path), 136u + 5 * sizeof(Photon) + 4);
+    EXPECT_EQ(fs::file_size(path), 144u + 5 * sizeof(Photon) + 4);
     const PhotonMapFile r = readPhotonMapFile(path);
     EXPECT_EQ(r.sceneHash, m.sceneHash);
     EXPECT_EQ(r.origin.z(), 1e5);
     EXPECT_EQ(r.emitted, 99u);
+    EXPECT_EQ(r.multipleScatteringShare, 0.8125);
     ASSERT_EQ(r.photons.size(), 5u);
     EXPECT_EQ(std::memcmp(r.photons.data(), m.photons.data(), 5 * sizeof(Photon)), 0);
 
@@ -80,7 +82,7 @@ TEST(PhotonMapFile, RoundTripsAndRefusesDamage) {
         }
     };
     fs::copy_file(path, dir.file("bad.photons"));
-    flipByte(dir.file("bad.photons"), 136 + 40);  // a photon's bytes
+    flipByte(dir.file("bad.photons"), 144 + 40);  // a photon's bytes
     refused(dir.file("bad.photons"), "checksum mismatch");
     fs::copy_file(path, dir.file("v2.photons"));
     flipByte(dir.file("v2.photons"), 8);  // the version

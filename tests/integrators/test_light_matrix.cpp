@@ -52,6 +52,10 @@ struct MatrixCase {
     double albedo = 0.99;
     double g = 0.6;
     bool underSanitizer = false;  ///< also run (reduced) under AddressSanitizer
+    /// Camera samples times kPhotonSpp and kPathSpp: the emission case, whose final-gathered
+    /// photon image and path reference each carry ~0.45% noise on the mean at 1×, needs 2× for
+    /// the test to tell a 2% bias.
+    int sampleScale = 1;
 };
 
 std::ostream &operator<<(std::ostream &os, const MatrixCase &c) { return os << c.name; }
@@ -223,9 +227,10 @@ TEST_P(LightMatrix, PhotonAtItsDefaultsAgreesWithThePathTracer) {
     SceneDesc photonScene = d;
     if (!full) photonScene.render.photons = 100000;
     const PixelStats photon =
-        renderSeeds(photonScene, RenderSettings::Integrator::Photon, full ? kSeeds : 1, 0, full ? kPhotonSpp : 8);
+        renderSeeds(photonScene, RenderSettings::Integrator::Photon, full ? kSeeds : 1, 0,
+                    full ? kPhotonSpp * c.sampleScale : 8);
     const PixelStats path =
-        renderSeeds(d, RenderSettings::Integrator::Path, full ? kSeeds : 1, 1000, full ? kPathSpp : 256);
+        renderSeeds(d, RenderSettings::Integrator::Path, full ? kSeeds : 1, 1000, full ? kPathSpp * c.sampleScale : 256);
 
     const size_t n = photon.mean.size();
     double sumPhoton = 0, sumPath = 0, varPhotonSum = 0, varPathSum = 0;
@@ -276,7 +281,7 @@ INSTANTIATE_TEST_SUITE_P(
                     MatrixCase{"cloud_quad_albedo_1", Medium::Cloud, Lights::Quad, 1.0, 0.6, true},
                     MatrixCase{"cloud_sky_hidden", Medium::Cloud, Lights::SkyHidden, 0.99, 0.6, true},
                     MatrixCase{"cloud_point_sky", Medium::Cloud, Lights::PointSky},
-                    MatrixCase{"fireball_emission", Medium::Fireball, Lights::Emission, 0.9, 0.3, true},
+                    MatrixCase{"fireball_emission", Medium::Fireball, Lights::Emission, 0.9, 0.3, true, 2},
                     MatrixCase{"smoke_point_sky", Medium::Smoke, Lights::PointSky, 0.99, 0.6, true}),
     [](const testing::TestParamInfo<MatrixCase> &i) { return std::string(i.param.name); });
 

@@ -206,6 +206,7 @@ TestRenderer::TestRenderer(const SceneDesc &desc) {
         SurfacePhotonLists surface;
         photons_ = PhotonMap(scene_->tracePhotons(st, photonStats_, nullptr, &surface),
                              scene_->photonOrigin());
+        photons_.setMultipleScatteringShare(photonStats_.multipleScatteringShare());
         causticPhotons_ = SurfacePhotonMap(std::move(surface.caustic), scene_->photonOrigin());
         globalPhotons_ = SurfacePhotonMap(std::move(surface.global), scene_->photonOrigin());
     }
