@@ -145,6 +145,7 @@ void drawSets(BenchScene &s) {
 
 std::unique_ptr<BenchScene> makeScene(Which which) {
     auto s = std::make_unique<BenchScene>();
+    SceneDesc desc;
     if (which == Which::Procedural) {
         s->dir = std::make_unique<test::TempDir>();
         const std::string file = s->dir->file("procedural_cloud.vdb");
@@ -152,27 +153,27 @@ std::unique_ptr<BenchScene> makeScene(Which which) {
         test::writeVdb(file, {test::makeCubeGrid("density", n, 1.0 / n, [](int i, int j, int k) {
                            return cloudVoxel(n, i, j, k);
                        })});
-        s->scene = Scene::load(proceduralDesc(file));
+        desc = proceduralDesc(file);
     } else {
-        SceneDesc desc =
-            loadSceneFile(std::string(VDBP_SOURCE_DIR) + "/vdb_samples/cloud.json", 0, {});
+        desc = loadSceneFile(std::string(VDBP_SOURCE_DIR) + "/vdb_samples/cloud.json", 0, {});
         desc.render.photons = kScenePhotons;
-        s->scene = Scene::load(desc);
     }
-    // Pass 1 with the scene's settings, as `vdb_photon render` does.
-    s->photonSettings = s->scene->desc().render;
-    s->photonSettings.integrator = RenderSettings::Integrator::Photon;
-    s->pathSettings = s->photonSettings;
-    s->pathSettings.integrator = RenderSettings::Integrator::Path;
-    PhotonPassStats stats;
-    s->photons = PhotonMap(s->scene->tracePhotons(s->photonSettings, stats, nullptr),
-                           s->scene->photonOrigin());
-    s->photons.setMultipleScatteringShare(stats.multipleScatteringShare());
-    const Scene &sc = *s->scene;
-    s->photonView.reset(new SceneView{sc.media(), sc.lights(), &s->photons, s->photonSettings});
-    s->pathView.reset(new SceneView{sc.media(), sc.lights(), nullptr, s->pathSettings});
-    s->photonLi = createIntegrator(*s->photonView);
-    s->pathLi = createIntegrator(*s->pathView);
+    // The two integrators over the scene's own settings; pass 1 as `vdb_photon render` runs it.
+    SceneDesc photonDesc = desc, pathDesc = desc;
+    photonDesc.render.integrator = RenderSettings::Integrator::Photon;
+    pathDesc.render.integrator = RenderSettings::Integrator::Path;
+    s->photonJob = std::make_unique<RenderJob>(photonDesc);
+    s->photonJob->tracePhotons();
+    s->photonJob->indexPhotons();
+    s->photonJob->prepare();
+    s->pathJob = std::make_unique<RenderJob>(pathDesc);
+    s->pathJob->prepare();
+    s->scene = &s->photonJob->scene();
+    s->photons = s->photonJob->photonMap();
+    s->photonSettings = s->photonJob->settings();
+    s->pathSettings = s->pathJob->settings();
+    s->photonLi = &s->photonJob->integrator();
+    s->pathLi = &s->pathJob->integrator();
     drawSets(*s);
     return s;
 }

@@ -253,8 +253,8 @@ void BM_PhotonEstimate(benchmark::State &state) {
 /// PhotonMap::estimate on a scene's own traced map (kScenePhotons emitted), k = range(0).
 void BM_PhotonEstimateTraced(benchmark::State &state, Which which) {
     const BenchScene &s = scene(which);
-    state.counters["map_photons"] = double(s.photons.size());
-    estimateLoop(state, s.photons, s, int(state.range(0)));
+    state.counters["map_photons"] = double(s.photons->size());
+    estimateLoop(state, *s.photons, s, int(state.range(0)));
 }
 
 // ---------------------------------------------------------------------------------------------

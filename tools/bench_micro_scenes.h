@@ -7,6 +7,7 @@
 
 #include "integrators/integrator.h"
 #include "photons/photon_map.h"
+#include "render/render_job.h"
 #include "scene/scene.h"
 
 #include <cstdint>
@@ -21,15 +22,16 @@ constexpr long long kScenePhotons = 200000;  ///< photons of each scene's own ma
 
 enum class Which { Procedural, Cloud };
 
-/// A scene loaded and prepared once: media, lights, its own photon map, both integrators, and
-/// the point and ray sets the benchmarks draw from.
+/// A scene loaded and prepared once, as `vdb_photon render` does (render/render_job.h): media,
+/// lights, its own photon map, both integrators, and the point and ray sets the benchmarks draw
+/// from.
 struct BenchScene {
     std::unique_ptr<test::TempDir> dir;  ///< holds the procedural .vdb while it is read
-    std::unique_ptr<Scene> scene;
+    std::unique_ptr<RenderJob> photonJob, pathJob;  ///< the photon and the path integrator
+    const Scene *scene = nullptr;                   ///< photonJob's
+    const PhotonMap *photons = nullptr;             ///< photonJob's
     RenderSettings photonSettings, pathSettings;
-    PhotonMap photons;
-    std::unique_ptr<SceneView> photonView, pathView;
-    std::unique_ptr<Integrator> photonLi, pathLi;
+    const Integrator *photonLi = nullptr, *pathLi = nullptr;
     std::vector<Vec3> randomPoints;  ///< uniform in the media bounds
     std::vector<Vec3> densePoints;   ///< density-weighted (where collisions and gathers happen)
     std::vector<Vec3> rayPoints;     ///< consecutive half-voxel steps along rays (coherent)

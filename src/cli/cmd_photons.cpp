@@ -47,19 +47,20 @@ bool photonsForFrame(const RenderOptions &o) {
     tbb::global_control threadLimit(tbb::global_control::max_allowed_parallelism, size_t(threads));
 
     setMemoryStage("loading the scene");
-    std::unique_ptr<Scene> scene = Scene::load(desc, output.color.xyzTo(output.renderingSpace));
+    RenderJob job(desc, output.color.xyzTo(output.renderingSpace));
     throwIfCancelled();
     PhotonMapFile map;
     map.sceneHash = photonSceneHash(desc, photonExtra(o, output));
-    map.origin = scene->photonOrigin();
-    PhotonPassStats stats;
-    if (scene->runsPhotonPass(st)) {
+    map.origin = job.scene().photonOrigin();
+    if (job.runsPhotonPass()) {
         setMemoryStage("the photon pass");
-        map.photons = tracePhotonPass(o, *scene, st, stats);
+        tracePhotonPass(o, job);
+        map.photons = job.takePhotons();
     } else {
-        warn(o.input, ": no photons to trace (", scene->needsPhotons() ? "--photons 0" : "nothing scatters light",
+        warn(o.input, ": no photons to trace (", job.scene().needsPhotons() ? "--photons 0" : "nothing scatters light",
              "); the map is empty");
     }
+    const PhotonPassStats &stats = job.photonStats();
     setMemoryStage("writing the photon map");
     map.emitted = stats.emitted;
     map.seconds = stats.seconds;

@@ -9,9 +9,10 @@
 #include "core/memory.h"
 #include "core/progress.h"
 #include "core/version_config.h"
+#include "cli/output.h"
 #include "integrators/renderer.h"
 #include "photons/photon_map_file.h"
-#include "cli/output.h"
+#include "render/render_job.h"
 #include "scene/quicklook.h"
 #include "scene/scene.h"
 #include "scene/scene_hash.h"
@@ -113,8 +114,8 @@ void checkMemory(const SceneDesc &d, uint64_t imageBytes, bool photonPass, uint6
 
 /// Pass 1 from a photon-map file (render --photon-map): refused unless it was made for this
 /// scene's media, lights and photon settings.
-std::vector<Photon> loadPhotonMap(const RenderOptions &o, const Scene &scene, const std::string &expectedHash,
-                                  PhotonPassStats &stats, double &shareOut) {
+void loadPhotonMap(const RenderOptions &o, RenderJob &job, const std::string &expectedHash) {
+    const Scene &scene = job.scene();
     const auto t = std::chrono::steady_clock::now();
     PhotonMapFile f = readPhotonMapFile(o.photonMap);
     if (f.sceneHash != expectedHash)
@@ -124,12 +125,12 @@ std::vector<Photon> loadPhotonMap(const RenderOptions &o, const Scene &scene, co
     const Vec3 origin = scene.photonOrigin();
     if (f.origin.x() != origin.x() || f.origin.y() != origin.y() || f.origin.z() != origin.z())
         throw inputError(o.photonMap, "photon origin differs from the scene's: made for other media");
+    PhotonPassStats stats;
     stats.emitted = f.emitted;
     stats.stored = f.photons.size();
-    shareOut = f.multipleScatteringShare;
     stats.seconds = secondsSince(t);
     verbose("photon map: read ", f.photons.size(), " photons from ", o.photonMap, " (traced in ", f.seconds, " s)");
-    return std::move(f.photons);
+    job.usePhotons(std::move(f.photons), f.multipleScatteringShare, stats);
 }
 
 /// CPU time of the whole process so far (all threads), for the -v summary's per-pass CPU times.
@@ -172,60 +173,47 @@ bool renderFrame(const RenderOptions &o) {
     const auto tLoad = std::chrono::steady_clock::now();
     const double cpuStart = processCpuSeconds(), cpuLoad0 = cpuStart;
     setMemoryStage("loading the scene");
-    std::unique_ptr<Scene> scene = Scene::load(desc, output.color.xyzTo(output.renderingSpace));
+    RenderJob job(desc, output.color.xyzTo(output.renderingSpace));
+    const Scene &scene = job.scene();
     const double loadSeconds = secondsSince(tLoad);
     const double cpuLoad = processCpuSeconds() - cpuLoad0;
     throwIfCancelled();
-    if (scene->media().empty()) warn(o.input, ": the scene has no density to render");
-    const bool photonPass = scene->runsPhotonPass(st);
+    if (scene.media().empty()) warn(o.input, ": the scene has no density to render");
+    const bool photonPass = job.runsPhotonPass();
     checkMemory(desc, imageBytes, photonPass, residentMemoryBytes());
     reserveMemory(imageBytes);  // the photon pass leaves room for the image
 
     // Pass 1: photons (traced, or read from --photon-map), unless the integrator or the scene
-    // does not need them.
-    PhotonPassStats pstats;
+    // does not need them. Surface photons (caustic, global maps) come from the photon pass only:
+    // a photon-map file holds the volume map.
     double indexSeconds = 0, cpuPass1 = 0, cpuIndex = 0;
-    PhotonMap photonMap;
-    SurfacePhotonMap causticMap, globalMap;  // surface photon maps (scenes with surfaces)
     if (photonPass) {
-        // Surface photons (caustic, global maps) come from the photon pass only: a photon-map
-        // file holds the volume map.
-        SurfacePhotonLists surfacePhotons;
         const double cpu0 = processCpuSeconds();
         setMemoryStage(o.photonMap.empty() ? "the photon pass" : "reading the photon map");
-        double share = -1;  // the pass's multiple-scattering share, which decides the final gather
-        std::vector<Photon> photons;
-        if (o.photonMap.empty()) {
-            photons = tracePhotonPass(o, *scene, st, pstats, scene->surfaces() ? &surfacePhotons : nullptr);
-            share = pstats.multipleScatteringShare();
-        } else {
-            photons = loadPhotonMap(o, *scene, photonHash, pstats, share);
-        }
+        if (o.photonMap.empty()) tracePhotonPass(o, job);
+        else loadPhotonMap(o, job, photonHash);
         const auto tIndex = std::chrono::steady_clock::now();
         const double cpu1 = processCpuSeconds();
         cpuPass1 = cpu1 - cpu0;
         setMemoryStage("building the photon map's kd-tree");
-        photonMap = PhotonMap(std::move(photons), scene->photonOrigin());
-        photonMap.setMultipleScatteringShare(share);
-        if (scene->surfaces()) {
-            verbose("surface photons: ", surfacePhotons.caustic.size(), " caustic, ",
-                    surfacePhotons.global.size(), " global");
-            causticMap = SurfacePhotonMap(std::move(surfacePhotons.caustic), scene->photonOrigin());
-            globalMap = SurfacePhotonMap(std::move(surfacePhotons.global), scene->photonOrigin());
-        }
+        job.indexPhotons();
+        const PhotonMap &photonMap = *job.photonMap();
+        if (scene.surfaces())
+            verbose("surface photons: ", job.causticPhotons().size(), " caustic, ", job.globalPhotons().size(),
+                    " global");
         indexSeconds = secondsSince(tIndex);
         cpuIndex = processCpuSeconds() - cpu1;
         verbose("photon map: ", photonMap.size(), " photons, ", formatBytes(photonMap.memoryBytes()), ", ",
                 photonMap.treeCount(), photonMap.treeCount() == 1 ? " kd-tree" : " kd-trees", " built in ",
                 indexSeconds, " s");
     } else if (photonIntegrator) {
-        verbose("photon pass skipped: ", scene->needsPhotons() ? "--photons 0" : "nothing scatters light into the media");
+        verbose("photon pass skipped: ", scene.needsPhotons() ? "--photons 0" : "nothing scatters light into the media");
     }
+    const PhotonPassStats &pstats = job.photonStats();
     // Pass 2: camera rays.
-    const SceneView view{scene->media(),   scene->lights(), photonPass ? &photonMap : nullptr, st,
-                         scene->surfaces(), &causticMap,     &globalMap};
     setMemoryStage("rendering (pass 2)");
-    std::unique_ptr<Integrator> integrator = createIntegrator(view);
+    job.prepare();
+    const Integrator &integrator = job.integrator();
     RenderLoopStats rstats;
     Image img;
     reserveMemory(0);
@@ -233,8 +221,8 @@ bool renderFrame(const RenderOptions &o) {
     {
         Progress bar("frame " + std::to_string(o.frame) + " render", windowPixels(window, desc.camera), !o.quiet,
                      photonPass ? kPhotonShare : 0, 100);
-        img = renderImage(scene->camera(), *integrator, st, !st.aovs.empty(), rstats,
-                          [&](uint64_t d, uint64_t) { bar.update(d); }, window ? &*window : nullptr);
+        img = job.render(!st.aovs.empty(), rstats, [&](uint64_t d, uint64_t) { bar.update(d); },
+                         window ? &*window : nullptr);
         throwIfCancelled();
     }
     const double cpuRender = processCpuSeconds() - cpuRender0;
@@ -304,7 +292,7 @@ bool renderFrame(const RenderOptions &o) {
     verbose("pass 2 work: ", w.marchSteps, " march steps, ", w.densityLookups, " density lookups, ",
             w.emissionLookups, " emission lookups, ", w.shadowRays, " shadow rays (",
             w.shadowCacheLookups, " read from a shadow cache), ", w.photonQueries, " photon queries");
-    if (const std::string note = integrator->statsLine(); !note.empty()) verbose(note);
+    if (const std::string note = integrator.statsLine(); !note.empty()) verbose(note);
     if (rstats.seconds > 0)
         verbose("pass 2 threads: ", rstats.threads, ", ", rstats.tiles, " tiles, busy ",
                 100.0 * rstats.busySeconds / (rstats.seconds * rstats.threads),

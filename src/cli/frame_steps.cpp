@@ -126,20 +126,17 @@ std::string photonExtra(const RenderOptions &o, const OutputSetup &out) {
     return s;
 }
 
-std::vector<Photon> tracePhotonPass(const RenderOptions &o, const Scene &scene, const RenderSettings &st,
-                                    PhotonPassStats &stats, SurfacePhotonLists *surface) {
+void tracePhotonPass(const RenderOptions &o, RenderJob &job) {
     // The bar counts photons emitted, a number the pass's pilot decides (render.photons is the
     // count stored): the tracer gives it with every report, the first before the pass starts.
     Progress bar("frame " + std::to_string(o.frame) + " photons", 0, !o.quiet, 0, kPhotonShare);
-    std::vector<Photon> photons = scene.tracePhotons(
-        st, stats,
-        [&](uint64_t d, uint64_t total) {
-            bar.setTotal(total);
-            bar.update(d);
-        },
-        surface);
+    job.tracePhotons([&](uint64_t d, uint64_t total) {
+        bar.setTotal(total);
+        bar.update(d);
+    });
     throwIfCancelled();
     bar.finish();
+    const PhotonPassStats &stats = job.photonStats();
     if (stats.target > 0)
         verbose("photon budget: ", stats.target, " stored asked; the pilot traced ", stats.pilotPhotons,
                 " photons, ", stats.pilotStoresPerPhoton, " stored a photon emitted (store probability ",
@@ -147,7 +144,6 @@ std::vector<Photon> tracePhotonPass(const RenderOptions &o, const Scene &scene, 
                 stats.emissionCapped ? " (the cap)" : stats.emissionFloored ? " (the floor)" : "");
     verbose("photon pass: ", stats.firstScatterings + stats.laterScatterings, " scatterings in the media, ",
             100.0 * stats.multipleScatteringShare(), "% of them after a photon's first");
-    return photons;
 }
 
 }  // namespace vdbp

@@ -8,6 +8,7 @@
 #include "cli/output.h"
 #include "photons/photon_map.h"
 #include "photons/photon_tracer.h"
+#include "render/render_job.h"
 #include "scene/scene.h"
 #include "scene/scene_desc.h"
 
@@ -53,9 +54,8 @@ bool frameInputsPresent(const RenderOptions &o, const SceneDesc *desc);
 /// emission is converted with, and --levelset-as-fog (scene/scene_hash.h).
 std::string photonExtra(const RenderOptions &o, const OutputSetup &out);
 
-/// Pass 1 with progress lines (0..kPhotonShare % of the frame); throws when cancelled.
-/// Photons stored on diffuse surfaces go to `surface` (scenes with surfaces; null drops them).
-std::vector<Photon> tracePhotonPass(const RenderOptions &o, const Scene &scene, const RenderSettings &st,
-                                    PhotonPassStats &stats, SurfacePhotonLists *surface = nullptr);
+/// Pass 1 of `job` (RenderJob::tracePhotons) with progress lines (0..kPhotonShare % of the
+/// frame) and, with -v, what the pass decided; throws when cancelled.
+void tracePhotonPass(const RenderOptions &o, RenderJob &job);
 
 }  // namespace vdbp

@@ -94,36 +94,6 @@ bool Scene::runsPhotonPass(const RenderSettings &st) const {
     return st.integrator == RenderSettings::Integrator::Photon && st.photons > 0 && needsPhotons();
 }
 
-std::vector<Photon> Scene::tracePhotons(const RenderSettings &st, PhotonPassStats &stats,
-                                        const std::function<void(uint64_t, uint64_t)> &progress,
-                                        SurfacePhotonLists *surfacePhotons) const {
-    std::vector<const Light *> lights;
-    std::vector<bool> storeFirst;
-    // The final gather's far ends read every light's first scattering from the map (the gather
-    // is then on unless set off: RenderSettings::finalGatherOn, which needs no photon pass).
-    const bool allFirst = st.finalGatherDirectByPhotons && st.finalGatherOn(-1, media_.hasEmission(), false, surfaces_ != nullptr);
-    const bool envByPhotons = st.environmentByPhotonsOn(hasNonEnvironmentLight(lights_));
-    for (const auto &l : lights_) {
-        lights.push_back(l.get());
-        storeFirst.push_back(allFirst || (envByPhotons && l->isEnvironment()));
-    }
-    PhotonTracer tracer(media_, lights, emitter(), st.maxBounces, storeFirst);
-    tracer.setStoreProbability(st.photonStoreProbability.value_or(0.0));  // 0: "auto"
-    tracer.setSobol(st.photonSobol);
-    if (surfaces_) {
-        // Distant lights' photons start outside every bounded surface (the lights were
-        // prepared with the lit bounds only, which leave the occluders out).
-        Box3 all = surfaces_->bounds(), lit = surfaces_->litBounds();
-        all.extend(media_.bounds());
-        lit.extend(media_.bounds());
-        const double pullBack = all.empty() || lit.empty() ? 0.0
-                                : all.extent().length() + (all.center() - lit.center()).length();
-        tracer.setSurfaces(surfaces_.get(), pullBack);
-    }
-    // render.photons is the stored budget (photons/photon_tracer.h).
-    return tracer.traceStored(uint64_t(st.photons), st.seed, stats, progress, surfacePhotons);
-}
-
 bool Scene::needsPhotons() const {
     const bool scatters = !media_.empty() && media_.hasScattering();
     if (!scatters && !(surfaces_ && surfaces_->hasDiffuse())) return false;

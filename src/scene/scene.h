@@ -1,4 +1,4 @@
-// vdb_photon — the loaded scene: lifecycle step "load" + "prepare".
+// vdb_photon — the loaded scene: the lifecycle's step "load" (render/render_job.h runs the rest).
 //
 // Scene::load reads every grid the description names (only those), builds the media with their
 // majorant grid, the lights (prepared with the media bounds) and the volume emitter.
@@ -9,12 +9,10 @@
 #include "lights/light.h"
 #include "media/media.h"
 #include "photons/photon_map.h"
-#include "photons/photon_tracer.h"
 #include "photons/volume_emitter.h"
 #include "scene/scene_desc.h"
 #include "surfaces/surface_scene.h"
 
-#include <functional>
 #include <memory>
 #include <vector>
 
@@ -40,14 +38,6 @@ public:
     bool runsPhotonPass(const RenderSettings &st) const;
     /// What the stored photons' positions are relative to (pass it to PhotonMap).
     Vec3 photonOrigin() const { return vdbp::photonOrigin(media_.bounds()); }
-    /// Pass 1: stores about st.photons photons, emitting as many as that takes
-    /// (PhotonTracer::traceStored; without the index: see PhotonMap).
-    /// Lights that pass 2 leaves to the photons (the environment when
-    /// st.environmentByPhotonsOn()) have their photons stored from the first scattering.
-    /// Photons stored on diffuse surfaces go to `surfacePhotons` (dropped when null).
-    std::vector<Photon> tracePhotons(const RenderSettings &st, PhotonPassStats &stats,
-                                     const std::function<void(uint64_t, uint64_t)> &progress,
-                                     SurfacePhotonLists *surfacePhotons = nullptr) const;
 
 private:
     explicit Scene(const SceneDesc &desc) : desc_(desc), camera_(desc.camera) {}

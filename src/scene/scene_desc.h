@@ -198,9 +198,9 @@ struct RenderSettings {
     int maxSubdivisions = 3;     ///< halvings per step at most
     /// The march's defaults (render.step, render.max_subdivisions): 1 voxel and 3 halvings, and
     /// for `--integrator single`, the quick preview, 2 voxels and 1 halving (docs/performance.md,
-    /// "Session 16: single against vdb_render": 1.40× vdb_render's time on the dense Blender
-    /// smoke where the finer march takes 1.6×, its sun-and-sky image 0.995 of the path tracer's at
-    /// one bounce, the sun alone 0.985; the cloud 0.999).
+    /// "Single against vdb_render at the single integrator's defaults": 1.40× vdb_render's time
+    /// on the dense Blender smoke where the finer march takes 1.6×, its sun-and-sky image 0.995
+    /// of the path tracer's at one bounce, the sun alone 0.985; the cloud 0.999).
     static constexpr double kDefaultStep = 1.0, kSingleDefaultStep = 2.0;
     static constexpr int kDefaultSubdivisions = 3, kSingleDefaultSubdivisions = 1;
     /// Whether the scene (or --set) gave render.step / render.max_subdivisions; if not, the

@@ -5,6 +5,7 @@
 #include "lights/environment_light.h"
 #include "photons/emission_sequence.h"
 #include "photons/photon_tracer.h"
+#include "render/render_job.h"
 #include "support/furnace.h"
 #include "support/stats.h"
 #include "support/test_scenes.h"
@@ -151,7 +152,7 @@ TEST(EmissionSequence, PhotonPassKeepsThePowerAndTheThreadCountIndependence) {
         d.render.photonSobol = sobol;
         tbb::global_control limit(tbb::global_control::max_allowed_parallelism, size_t(threads));
         PhotonPassStats stats;
-        return Scene::load(d)->tracePhotons(d.render, stats, nullptr);
+        return tracePhotons(*Scene::load(d), d.render, stats, nullptr);
     };
     auto power = [](const std::vector<Photon> &v) {
         double sum = 0;

@@ -11,6 +11,7 @@
 //   - the pass (pilot, count emitted, map) is the same at 1 and at 4 threads.
 #include "io/read_sandbox.h"
 #include "photons/photon_tracer.h"
+#include "render/render_job.h"
 #include "support/furnace.h"
 
 #include <gtest/gtest.h>
@@ -52,7 +53,7 @@ Pass trace(const SceneDesc &d, int threads = 0) {
     if (threads > 0) limit = std::make_unique<tbb::global_control>(tbb::global_control::max_allowed_parallelism, threads);
     const auto scene = Scene::load(d);
     Pass p;
-    p.photons = scene->tracePhotons(d.render, p.stats, nullptr, scene->surfaces() ? &p.surface : nullptr);
+    p.photons = tracePhotons(*scene, d.render, p.stats, nullptr, scene->surfaces() ? &p.surface : nullptr);
     return p;
 }
 

@@ -10,6 +10,7 @@
 //     (exit 3), and the photon-map file's hash changes with it.
 #include "core/error.h"
 #include "photons/photon_tracer.h"
+#include "render/render_job.h"
 #include "scene/scene_hash.h"
 #include "scene/scene_loader.h"
 #include "support/furnace.h"
@@ -36,11 +37,11 @@ struct Traced {
 Traced trace(const SceneDesc &d) {
     const auto scene = Scene::load(d);
     Traced t;
-    t.photons = scene->tracePhotons(d.render, t.stats, nullptr);
+    t.photons = tracePhotons(*scene, d.render, t.stats, nullptr);
     return t;
 }
 
-/// `count` photons emitted (no stored budget), the scene's lights as Scene::tracePhotons passes
+/// `count` photons emitted (no stored budget), the scene's lights as tracePhotons (render/render_job.h) passes
 /// them (none here stores its first scatterings: the sky alone, shadow rays or final gather).
 Traced traceEmitted(const SceneDesc &d, uint64_t count) {
     const auto scene = Scene::load(d);

@@ -16,6 +16,7 @@
 #include "io/read_sandbox.h"
 #include "io/vdb_reader.h"
 #include "photons/photon_tracer.h"
+#include "render/render_job.h"
 #include "scene/quicklook.h"
 #include "support/test_scenes.h"
 
@@ -431,7 +432,7 @@ TEST(Stress, PhotonMapMemoryMatchesTheEstimate) {
     const uint64_t before = residentMemoryBytes();
     std::ofstream("/proc/self/clear_refs") << "5";
     PhotonPassStats stats;
-    const PhotonMap map(scene->tracePhotons(d.render, stats, nullptr), scene->photonOrigin());
+    const PhotonMap map(tracePhotons(*scene, d.render, stats, nullptr), scene->photonOrigin());
     const uint64_t peak = peakMemoryBytes() - before;
     const uint64_t estimate = PhotonTracer::memoryForPhotons(stats.stored);
     std::cout << "stored " << stats.stored << " photons: peak growth " << formatBytes(peak)
@@ -499,7 +500,7 @@ TEST(Stress, CancellationStopsDenseWalks) {
     // Pass 1.
     std::thread t1 = cancelSoon();
     PhotonPassStats stats;
-    const std::vector<Photon> photons = scene->tracePhotons(d.render, stats, nullptr);
+    const std::vector<Photon> photons = tracePhotons(*scene, d.render, stats, nullptr);
     t1.join();
     EXPECT_LT(stats.emitted, uint64_t(d.render.photons)) << "the pass did not stop early";
     EXPECT_THROW(throwIfCancelled(), Error);

@@ -195,36 +195,21 @@ Media makeMedia(const std::vector<std::pair<VolumeDesc, openvdb::FloatGrid::Ptr>
 // Rendering
 // ---------------------------------------------------------------------------------------------
 
-TestRenderer::TestRenderer(const SceneDesc &desc) {
-    // Load.
-    scene_ = Scene::load(desc);
-    const RenderSettings &st = scene_->desc().render;
-
-    // Pass 1, as cmd_render does: only for the photon integrator when something scatters.
-    photonPass_ = scene_->runsPhotonPass(st);
-    if (photonPass_) {
-        SurfacePhotonLists surface;
-        photons_ = PhotonMap(scene_->tracePhotons(st, photonStats_, nullptr, &surface),
-                             scene_->photonOrigin());
-        photons_.setMultipleScatteringShare(photonStats_.multipleScatteringShare());
-        causticPhotons_ = SurfacePhotonMap(std::move(surface.caustic), scene_->photonOrigin());
-        globalPhotons_ = SurfacePhotonMap(std::move(surface.global), scene_->photonOrigin());
+TestRenderer::TestRenderer(const SceneDesc &desc) : job_(std::make_unique<RenderJob>(desc)) {
+    // The steps `vdb_photon render` runs: pass 1 only for the photon integrator when something
+    // scatters, then the index and the integrator.
+    if (job_->runsPhotonPass()) {
+        job_->tracePhotons();
+        job_->indexPhotons();
     }
-
-    // Pass 2 set-up.
-    view_ = std::make_unique<SceneView>(SceneView{scene_->media(), scene_->lights(),
-                                                  photonPass_ ? &photons_ : nullptr, st,
-                                                  scene_->surfaces(), &causticPhotons_,
-                                                  &globalPhotons_});
-    integrator_ = createIntegrator(*view_);
+    job_->prepare();
 }
 
 TestRenderer::~TestRenderer() = default;
 
 Image TestRenderer::render(RenderLoopStats *stats) const {
     RenderLoopStats local;
-    return renderImage(scene_->camera(), *integrator_, settings(), /*aovs=*/true, stats ? *stats : local,
-                       nullptr);
+    return job_->render(/*aovs=*/true, stats ? *stats : local);
 }
 
 RayEstimate TestRenderer::evalRay(const Ray &ray, int samples, uint64_t seed) const {
@@ -235,11 +220,11 @@ RayEstimate TestRenderer::evalRay(const Ray &ray, int samples, uint64_t seed) co
     };
     std::vector<Sums> chunks(kChunks);
     tbb::parallel_for(0, kChunks, [&](int c) {
-        ThreadState ts = integrator_->makeThreadState();
+        ThreadState ts = integrator().makeThreadState();
         Sums &s = chunks[size_t(c)];
         for (int i = c; i < samples; i += kChunks) {
             Rng rng(seed, 0x7e57'0000ULL, uint64_t(i));
-            const RadianceSample r = integrator_->Li(ray, rng, ts);
+            const RadianceSample r = integrator().Li(ray, rng, ts);
             s.L += r.L;
             s.L2 += r.L * r.L;
             s.direct += r.direct;

@@ -17,6 +17,7 @@
 #include "integrators/renderer.h"
 #include "media/media.h"
 #include "photons/photon_map.h"
+#include "render/render_job.h"
 #include "scene/scene.h"
 #include "scene/scene_desc.h"
 
@@ -123,10 +124,8 @@ struct RayEstimate {
     int samples = 0;
 };
 
-/// @brief A scene loaded, prepared (photon pass when needed) and ready to render.
-///
-/// Keeps alive everything the integrator refers to (the Integrator holds a reference to its
-/// SceneView, which holds references to the scene's parts).
+/// @brief A scene loaded, prepared (photon pass when needed) and ready to render: the steps of
+/// `vdb_photon render` (render/render_job.h), with shorthands for tests.
 class TestRenderer {
 public:
     /// @throw vdbp::Error from Scene::load.
@@ -139,24 +138,18 @@ public:
     /// `samples` independent estimates of L along `ray` (streams keyed by seed and sample).
     RayEstimate evalRay(const Ray &ray, int samples, uint64_t seed = 1) const;
 
-    const Scene &scene() const { return *scene_; }
-    const RenderSettings &settings() const { return scene_->desc().render; }
+    const Scene &scene() const { return job_->scene(); }
+    const RenderSettings &settings() const { return job_->settings(); }
     /// Null unless the photon pass ran.
-    const PhotonMap *photonMap() const { return photonPass_ ? &photons_ : nullptr; }
+    const PhotonMap *photonMap() const { return job_->photonMap(); }
     /// The photon pass's statistics (photons emitted and stored; zeros without a pass).
-    const PhotonPassStats &photonStats() const { return photonStats_; }
-    const SurfacePhotonMap &causticPhotons() const { return causticPhotons_; }
-    const SurfacePhotonMap &globalPhotons() const { return globalPhotons_; }
-    const Integrator &integrator() const { return *integrator_; }
+    const PhotonPassStats &photonStats() const { return job_->photonStats(); }
+    const SurfacePhotonMap &causticPhotons() const { return job_->causticPhotons(); }
+    const SurfacePhotonMap &globalPhotons() const { return job_->globalPhotons(); }
+    const Integrator &integrator() const { return job_->integrator(); }
 
 private:
-    std::unique_ptr<Scene> scene_;
-    PhotonMap photons_;
-    PhotonPassStats photonStats_;
-    SurfacePhotonMap causticPhotons_, globalPhotons_;  ///< scenes with surfaces
-    bool photonPass_ = false;
-    std::unique_ptr<SceneView> view_;
-    std::unique_ptr<Integrator> integrator_;
+    std::unique_ptr<RenderJob> job_;
 };
 
 /// A copy of `desc` rendering with the other integrator / settings (convenience for tests that
