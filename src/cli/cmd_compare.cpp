@@ -183,7 +183,7 @@ std::string frameTag(const std::optional<int> &frame) {
 
 /// Writes @p text to @p path through a temporary file and a rename (never a partial file).
 void writeTextFile(const std::string &path, const std::string &text) {
-    detail::AtomicOutputFile file(path);
+    AtomicOutputFile file(path);
     {
         std::ofstream out(file.tempPath(), std::ios::binary);
         out << text;
@@ -363,7 +363,7 @@ int runCompare(const CompareOptions &o) {
         if (ec)
             throw Error(kExitOutputFailure,
                         o.outDir + ": cannot create the report folder: " + ec.message());
-        detail::checkOutputPath((fs::path(o.outDir) / "report.json").string());
+        checkOutputPath((fs::path(o.outDir) / "report.json").string());
     }
     std::optional<SceneSetup> scene;
     if (!o.scene.empty()) scene = prepareScene(o, plan.frames.front());

@@ -86,8 +86,8 @@ OutputSetup prepareOutput(const RenderOptions &o, const SceneDesc &desc) {
     const std::optional<ExrCompression> c = parseExrCompression(o.compression);
     if (!c) throw Error(kExitUsage, "render: --compression: unknown '" + o.compression + "'");
     s.compression = *c;
-    detail::checkOutputPath(o.output);
-    if (!o.preview.empty()) detail::checkOutputPath(o.preview);
+    checkOutputPath(o.output);
+    if (!o.preview.empty()) checkOutputPath(o.preview);
     verbose("colour: rendering space '", s.renderingSpace, "', EXR in '", s.outputSpace, "'");
     return s;
 }

@@ -151,7 +151,7 @@ MergeResult mergeExrTiles(const std::vector<std::string> &paths, const std::stri
         if (name != "dataWindow" && name != "vdbp/window" && name != "vdbp/tile") header.insert(name, it.attribute());
     }
     header.insert("vdbp/merged_tiles", Imf::StringAttribute(std::to_string(tiles.size())));
-    detail::AtomicOutputFile out(output);
+    AtomicOutputFile out(output);
     try {
         Imf::FrameBuffer fb;
         std::vector<std::vector<half>> halves;

@@ -12,13 +12,8 @@
 #include <OpenEXR/ImfStringAttribute.h>
 #include <Imath/half.h>
 
-#include <fcntl.h>
-#include <unistd.h>
-
 #include <algorithm>
-#include <atomic>
 #include <cassert>
-#include <cerrno>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
@@ -34,57 +29,7 @@ Error outputError(const std::string &path, const std::string &reason) {
     return Error(kExitOutputFailure, path + ": " + reason);
 }
 
-/// Directory part of @p path ("." when there is none), and the file name.
-void splitPath(const std::string &path, std::string &dir, std::string &name) {
-    const size_t slash = path.find_last_of('/');
-    if (slash == std::string::npos) {
-        dir = ".";
-        name = path;
-    } else {
-        dir = slash == 0 ? "/" : path.substr(0, slash);
-        name = path.substr(slash + 1);
-    }
-}
-
 }  // namespace
-
-AtomicOutputFile::AtomicOutputFile(const std::string &finalPath) : finalPath_(finalPath) {
-    std::string dir, name;
-    splitPath(finalPath, dir, name);
-    if (name.empty() || name == "." || name == "..")
-        throw outputError(finalPath, "not a file name");
-
-    // A name unique to this process and call; O_EXCL makes sure we never reuse someone's file.
-    static std::atomic<unsigned> counter{0};
-    for (int attempt = 0; attempt < 100; ++attempt) {
-        const std::string candidate = (dir == "/" ? std::string() : dir) + "/." + name +
-                                      ".tmp-" + std::to_string(::getpid()) + "-" +
-                                      std::to_string(counter++);
-        const int fd = ::open(candidate.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0666);
-        if (fd >= 0) {
-            ::close(fd);
-            tempPath_ = candidate;
-            return;
-        }
-        if (errno != EEXIST)
-            throw outputError(finalPath, "cannot create a file in '" + dir +
-                                             "': " + std::strerror(errno));
-    }
-    throw outputError(finalPath, "cannot find a free temporary file name in '" + dir + "'");
-}
-
-AtomicOutputFile::~AtomicOutputFile() {
-    if (!committed_ && !tempPath_.empty()) std::remove(tempPath_.c_str());
-}
-
-void AtomicOutputFile::commit() {
-    if (std::rename(tempPath_.c_str(), finalPath_.c_str()) != 0)
-        throw outputError(finalPath_, std::string("cannot rename the finished file into place: ") +
-                                          std::strerror(errno));
-    committed_ = true;
-}
-
-void checkOutputPath(const std::string &path) { AtomicOutputFile probe(path); }
 
 void checkImageLayout(const std::string &path, const Image &img) {
     if (img.width <= 0 || img.height <= 0)
@@ -202,7 +147,7 @@ void writeExr(const std::string &path, const Image &img, const ExrWriteOptions &
     header.compression() = imfCompression(options.compression);
     for (const ChannelSource &c : channels) header.channels().insert(c.name, Imf::Channel(c.type));
 
-    detail::AtomicOutputFile out(path);
+    AtomicOutputFile out(path);
     try {
         for (const auto &[key, value] : options.metadata) {
             // A key naming a predefined attribute of another type (e.g. "compression") throws.

@@ -1,11 +1,11 @@
 // vdb_photon — writing the rendered image as an OpenEXR file.
 //
-// Every output file in io/ is written through detail::AtomicOutputFile: the bytes go to a hidden
-// temporary file beside the target and are renamed over it only once complete, so a failure (disk
-// full, bad path, exception mid-write) never leaves a partial or truncated file behind.
+// Every output file is written through AtomicOutputFile (core/atomic_file.h): never a partial or
+// truncated file behind a failure.
 #pragma once
 
 #include "color/mat3.h"
+#include "core/atomic_file.h"
 #include "core/math.h"
 #include "film/image.h"
 
@@ -50,7 +50,7 @@ struct ExrWriteOptions {
 /// (`direct.R`, `depth.Z`, ...). Pixel (0,0) of the image is the top-left pixel of the file's
 /// data window, which is (originX, originY) of a display window of displayWidth × displayHeight
 /// (the image itself when those are 0): a crop or tile (docs/farm.md).
-/// Written through detail::AtomicOutputFile.
+/// Written through AtomicOutputFile (core/atomic_file.h).
 /// @throw vdbp::Error(kExitOutputFailure, "<path>: <reason>") on any failure; the file at
 ///        @p path is then left as it was (absent, or its previous content).
 /// @warning The caller guarantees finite values; debug builds assert on NaN/Inf.
@@ -76,35 +76,6 @@ ExrCameraMatrices exrCameraMatrices(const Vec3 &eye, const Vec3 &forward, const 
                                     double fovYDeg, int width, int height);
 
 namespace detail {
-
-/// @brief A temporary file beside @p finalPath that becomes @p finalPath on commit().
-///
-/// The constructor creates the (empty) temporary file, `.<name>.tmp-<pid>-<n>` in the target's
-/// directory, so the final rename stays on one file system and is atomic. The destructor removes
-/// the temporary file unless commit() succeeded.
-/// @throw vdbp::Error(kExitOutputFailure, "<finalPath>: <reason>") from the constructor and
-///        commit().
-class AtomicOutputFile {
-public:
-    explicit AtomicOutputFile(const std::string &finalPath);
-    ~AtomicOutputFile();
-    AtomicOutputFile(const AtomicOutputFile &) = delete;
-    AtomicOutputFile &operator=(const AtomicOutputFile &) = delete;
-
-    /// Where to write the bytes.
-    const std::string &tempPath() const { return tempPath_; }
-    /// Renames the temporary file to the final path.
-    void commit();
-
-private:
-    std::string finalPath_, tempPath_;
-    bool committed_ = false;
-};
-
-/// @brief Checks, before any work, that a file can be created beside @p path (the folder
-/// exists and is writable) by creating and removing an AtomicOutputFile temporary.
-/// @throw vdbp::Error(kExitOutputFailure, "<path>: <reason>").
-void checkOutputPath(const std::string &path);
 
 /// @brief Throws Error(kExitOutputFailure) when @p img is empty or its buffers (RGBA, AOVs) do
 /// not hold width*height pixels; shared by the writers.

@@ -85,7 +85,7 @@ void writePng(const std::string &path, int width, int height, const std::vector<
         rows[y] = const_cast<png_bytep>(&rgb[size_t(y) * size_t(width) * 3]);
 
     // Write the temporary file, then move it into place.
-    detail::AtomicOutputFile out(path);
+    AtomicOutputFile out(path);
     std::FILE *fp = std::fopen(out.tempPath().c_str(), "wb");
     if (!fp)
         throw Error(kExitOutputFailure,

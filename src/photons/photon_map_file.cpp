@@ -1,7 +1,7 @@
 #include "photons/photon_map_file.h"
 
 #include "core/error.h"
-#include "io/exr_writer.h"  // detail::AtomicOutputFile
+#include "io/exr_writer.h"  // AtomicOutputFile
 
 #include <zlib.h>
 
@@ -66,7 +66,7 @@ void writePhotonMapFile(const std::string &path, const PhotonMapFile &map) {
     uint32_t sum = crc(uint32_t(crc32(0L, Z_NULL, 0)), h.bytes, kHeaderBytes);
     sum = crc(sum, map.photons.data(), map.photons.size() * sizeof(Photon));
 
-    detail::AtomicOutputFile out(path);
+    AtomicOutputFile out(path);
     {
         std::ofstream f(out.tempPath(), std::ios::binary | std::ios::trunc);
         f.write(reinterpret_cast<const char *>(h.bytes), kHeaderBytes);

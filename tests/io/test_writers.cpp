@@ -425,10 +425,10 @@ TEST(ExrWriter, CameraMatricesFollowTheCamera) {
 
 TEST(ExrWriter, CheckOutputPathBeforeRendering) {
     TempDir dir;
-    EXPECT_NO_THROW(detail::checkOutputPath(dir.file("out.exr")));
+    EXPECT_NO_THROW(checkOutputPath(dir.file("out.exr")));
     EXPECT_TRUE(dir.entries().empty()) << "the probe leaves nothing behind";
     const std::string missing = dir.file("missing/out.exr");
-    expectOutputError([&] { detail::checkOutputPath(missing); }, missing);
+    expectOutputError([&] { checkOutputPath(missing); }, missing);
 }
 
 TEST(PngWriter, WritesDisplayEncodedBytes) {
