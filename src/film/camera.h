@@ -9,7 +9,7 @@
 // | resolution | [W,H]  | 512×512  | pixels; (0,0) is the top-left pixel            |
 #pragma once
 
-#include "scene/scene_desc.h"
+#include "film/camera_desc.h"
 
 namespace vdbp {
 

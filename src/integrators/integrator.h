@@ -6,6 +6,7 @@
 #include "media/shadow_cache.h"
 #include "photons/photon_map.h"
 #include "photons/surface_photon_map.h"
+#include "scene/scene_desc.h"
 #include "surfaces/surface_scene.h"
 
 #include <memory>

@@ -16,7 +16,7 @@
 
 #include "core/rng.h"
 #include "media/phase_hg.h"
-#include "scene/scene_desc.h"
+#include "lights/light_desc.h"
 
 #include <memory>
 #include <vector>

@@ -19,7 +19,7 @@
 #include "color/blackbody.h"
 #include "media/affine.h"
 #include "media/dense_copy.h"
-#include "scene/scene_desc.h"
+#include "media/volume_desc.h"
 
 #include <openvdb/openvdb.h>
 

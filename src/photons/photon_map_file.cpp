@@ -1,7 +1,7 @@
 #include "photons/photon_map_file.h"
 
+#include "core/atomic_file.h"
 #include "core/error.h"
-#include "io/exr_writer.h"  // AtomicOutputFile
 
 #include <zlib.h>
 

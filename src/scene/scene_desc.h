@@ -1,11 +1,16 @@
 // vdb_photon — the parsed scene file, before anything is loaded.
 //
-// These are plain descriptions filled by scene/scene_loader.cpp from the JSON scene file (or built
-// by the quick-look path for a bare .vdb). Every field's key, default and units are documented in
+// Plain descriptions filled by scene/scene_loader.cpp from the JSON scene file (or built by the
+// quick-look path for a bare .vdb): each stage's own (film/camera_desc.h, media/volume_desc.h,
+// lights/light_desc.h, surfaces/surface_desc.h) and the render settings. Every field's key, default and units are documented in
 // docs/scene-format.md; keep the two in step.
 #pragma once
 
 #include "core/math.h"
+#include "film/camera_desc.h"
+#include "lights/light_desc.h"
+#include "media/volume_desc.h"
+#include "surfaces/surface_desc.h"
 
 #include <array>
 #include <optional>
@@ -13,81 +18,6 @@
 #include <vector>
 
 namespace vdbp {
-
-struct CameraDesc {
-    Vec3 position{0, 0, 5};
-    Vec3 lookAt{0, 0, 0};
-    Vec3 up{0, 1, 0};
-    double fovDeg = 40.0;   ///< vertical field of view, degrees
-    int width = 512, height = 512;
-};
-
-struct EmissionDesc {
-    enum class Mode { None, Color, Blackbody };
-    Mode mode = Mode::None;
-    std::string grid;            ///< grid name in the volume's file
-    RGB color{1.0};              ///< Mode::Color
-    double scale = 1.0;
-    double temperatureScale = 1000.0;  ///< Mode::Blackbody: T = offset + scale * grid (kelvin)
-    double temperatureOffset = 0.0;
-    /// Blackbody: "normalized" (colour only, luminance 1 × scale) or "physical" (Planck radiance).
-    bool physicalIntensity = false;
-    double cutoffK = 500.0;      ///< blackbody: no emission below this temperature
-    /// Optional grid whose value replaces σ_a as the emitter's density: source = mask·Le
-    /// (fire glows where there is no smoke). Empty = source σ_a·Le.
-    std::string densityMask;
-};
-
-struct VolumeDesc {
-    std::string file;            ///< resolved path with the frame substituted
-    std::string fileKey;         ///< as written in the scene (for messages)
-    std::string densityGrid = "density";
-    double densityScale = 1.0;
-    RGB sigmaA{0.1};             ///< absorption per unit density per world unit
-    RGB sigmaS{1.0};             ///< scattering per unit density per world unit
-    double phaseG = 0.0;
-    EmissionDesc emission;
-    std::optional<std::array<double, 16>> transform;  ///< row-major, column vectors
-    std::string keyPath;         ///< "volumes[0]" for messages
-};
-
-struct LightDesc {
-    enum class Type { Directional, Point, Spot, Quad, Environment };
-    Type type = Type::Directional;
-    Vec3 direction{0, -1, 0};    ///< directional/spot: the direction light travels
-    Vec3 position{0, 0, 0};      ///< point/spot
-    RGB irradiance{1.0};         ///< directional, W/m^2 on a surface facing the light
-    RGB intensity{1.0};          ///< point/spot, W/sr
-    double coneAngleDeg = 30.0;  ///< spot: half-angle where the light reaches zero
-    double falloffAngleDeg = 5.0;///< spot: width of the smooth falloff inside the cone
-    Vec3 corner{0, 0, 0}, edgeU{1, 0, 0}, edgeV{0, 0, 1};  ///< quad
-    RGB radiance{1.0};           ///< quad/environment, W/(m^2 sr)
-    bool visible = true;         ///< environment/quad: seen by camera rays
-    std::string keyPath;         ///< "lights[1]"
-};
-
-/// A surface's material (src/surfaces/*_material.h).
-struct MaterialDesc {
-    enum class Type { Diffuse, Dielectric, Mirror, Occluder };
-    Type type = Type::Diffuse;
-    RGB albedo{0.8};             ///< diffuse reflectance, [0, 1]
-    double ior = 1.5;            ///< dielectric: index of refraction inside (outside is 1)
-};
-
-/// One entry of "surfaces" (src/surfaces/*_shape.h).
-struct SurfaceDesc {
-    enum class Type { Mesh, Sphere, Quad, Plane };
-    Type type = Type::Sphere;
-    std::string file;            ///< mesh: resolved path (OBJ, PLY, anything assimp reads)
-    std::string fileKey;         ///< mesh: as written in the scene (for messages)
-    Vec3 center{0, 0, 0};        ///< sphere
-    double radius = 1.0;         ///< sphere
-    Vec3 corner{0, 0, 0}, edgeU{1, 0, 0}, edgeV{0, 0, 1};  ///< quad (two-sided)
-    Vec3 point{0, 0, 0}, normal{0, 1, 0};                  ///< plane
-    std::optional<std::array<double, 16>> transform;  ///< row-major, column vectors, like a volume's
-    MaterialDesc material;
-    std::string keyPath;         ///< "surfaces[0]"
-};
 
 struct RenderSettings {
     /// photon: Jensen & Christensen; path: the unbiased reference; single: single scattering

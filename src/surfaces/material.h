@@ -13,7 +13,7 @@
 #include <memory>
 
 #include "core/math.h"
-#include "scene/scene_desc.h"
+#include "surfaces/surface_desc.h"
 
 namespace vdbp {
 

@@ -11,7 +11,7 @@
 // (a dielectric's inside is behind them); the file's vertex normals are not used.
 #pragma once
 
-#include "scene/scene_desc.h"
+#include "surfaces/surface_desc.h"
 #include "surfaces/triangles.h"
 
 namespace vdbp {

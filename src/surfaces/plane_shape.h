@@ -10,7 +10,7 @@
 // plane ends kExtent world units from its point (far beyond any scene it is used in).
 #pragma once
 
-#include "scene/scene_desc.h"
+#include "surfaces/surface_desc.h"
 #include "surfaces/shape.h"
 
 namespace vdbp {

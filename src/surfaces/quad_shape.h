@@ -8,7 +8,7 @@
 // | transform | 16 nums | identity | object-to-world, row-major (like a volume's)   |
 #pragma once
 
-#include "scene/scene_desc.h"
+#include "surfaces/surface_desc.h"
 #include "surfaces/triangles.h"
 
 namespace vdbp {

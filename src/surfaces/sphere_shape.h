@@ -11,7 +11,7 @@
 // refraction through it is exact.
 #pragma once
 
-#include "scene/scene_desc.h"
+#include "surfaces/surface_desc.h"
 #include "surfaces/shape.h"
 
 namespace vdbp {

@@ -13,7 +13,7 @@
 #include <string>
 #include <vector>
 
-#include "scene/scene_desc.h"
+#include "surfaces/surface_desc.h"
 #include "surfaces/material.h"
 #include "surfaces/shape.h"
 
