@@ -45,4 +45,8 @@ if(VDBP_PYTHON3)
            COMMAND ${VDBP_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/docs/check_flags.py ${PROJECT_BINARY_DIR}
                    ${PROJECT_SOURCE_DIR})
   set_tests_properties(docs_flags_exist PROPERTIES TIMEOUT 60 LABELS docs)
+  # No source folder includes a layer above it (tests/code/check_layers.py lists the order).
+  add_test(NAME code_layers
+           COMMAND ${VDBP_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/code/check_layers.py ${PROJECT_SOURCE_DIR})
+  set_tests_properties(code_layers PROPERTIES TIMEOUT 60 LABELS docs)
 endif()
