@@ -86,8 +86,9 @@ struct RenderSettings {
     /// gains from it under the sun and under its own flame, the fireball sample (albedo 0.55,
     /// 0.41) loses. Non-emitting media keep it whatever the share: at shares 0.32–0.45
     /// (albedo 0.5, optical depth 1) the plain gather is faster under the sun, point and quad
-    /// lights, but its radiance-cache read is 0.8–1.5% low under a spot and its sky through the
-    /// map slower under a sun and a visible sky.
+    /// lights, but its phase function band-limited to the radiance cache's order 4 reads
+    /// 0.8–1.5% low under a spot, where the map's light is as anisotropic as the phase, and
+    /// its sky through the map is slower under a sun and a visible sky.
     static constexpr double kFinalGatherMinMultipleShare = 0.6;
     /// render.final_gather with "auto" resolved. Never with surfaces (its rays do not follow
     /// mirrors and glass). "auto": on, except in emitting media (`mediaEmit`), where the gather's
