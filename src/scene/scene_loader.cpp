@@ -1,35 +1,10 @@
 // vdb_photon — reading a JSON scene file into a SceneDesc (see scene_loader.h).
 //
-// Keys, defaults and ranges (the full table with units is in docs/scene-format.md):
-//
-//   camera   position [0,0,5]  look_at [0,0,0]  up [0,1,0] (non-zero, not along the view)
-//            fov 40 (0,180) deg vertical        resolution [512,512], each in [1, 65536]
-//   volumes[i]
-//            file (required; frame pattern)     density_grid "density"  density_scale 1 (>= 0)
-//            sigma_a 0.1 (>= 0)  sigma_s 1 (>= 0)  phase_g 0 (-1,1)  transform (16 numbers)
-//            emission {mode "color"|"blackbody" (required), grid (required), scale 1 (>= 0),
-//                      color 1 (>= 0) | temperature_scale 1000 (>= 0), temperature_offset 0,
-//                      intensity "normalized"|"physical", cutoff 500 K; density_mask "" (grid)}
-//   color    rendering_space "ACEScg" (an OCIO colour space; scene-linear)
-//   lights[i]
-//            type (required) directional|point|spot|quad|environment, then per type:
-//            directional: direction [0,-1,0], irradiance 1   point: position [0,0,0], intensity 1
-//            spot: position, direction, intensity, cone_angle 30 (0,90], falloff_angle 5 [0,cone]
-//            quad: corner, edge_u [1,0,0], edge_v [0,0,1] (not parallel), radiance 1, visible true
-//            environment: radiance 1, visible true
-//   surfaces[i]
-//            type (required) mesh|sphere|quad|plane, material (required), transform (16 numbers)
-//            mesh: file (required)   sphere: center [0,0,0], radius 1 (> 0)
-//            quad: corner, edge_u [1,0,0], edge_v [0,0,1] (not parallel)   plane: point, normal [0,1,0]
-//            material: type (required) diffuse|dielectric|mirror|occluder;
-//                      diffuse: albedo 0.8 [0,1]   dielectric: ior 1.5 [1.0001, 4]
-//   render   integrator "photon"|"path"  photons 500000 (>= 0, stored)  gather_k 32 (>= 1)
-//            max_gather_radius 0 (>= 0)  density_normalized_gather true  spp 16 (>= 1)  seed 0 (>= 0)  step 1.0 (> 0, voxels)
-//            adaptive_threshold 0.05 (>= 0)  max_subdivisions 3 [0,16]
-//            min_transmittance 1e-4 [0,1)  max_bounces 100000 (>= 0)  threads 0 (>= 0)  aovs []
-//            photon_store_probability "auto" | (0,1]  photon_sampler "sobol"|"independent"
-//            shadow_cache true  shadow_cache_spacing 1 [0.05,64] (voxels)
-//            final_gather_bounces "auto" | [0,16384]
+// Every key, its type, default, range and units is in docs/scene-format.md, the one table of
+// them (a copy here went stale). Each key is read once below, by the section that owns it
+// (camera, volumes[i] and their emission, color, lights[i], surfaces[i] and their material,
+// render), through ParamDict, which checks type and range and turns any key nobody read into an
+// error with a "did you mean".
 #include "scene/scene_loader.h"
 
 #include "core/error.h"
