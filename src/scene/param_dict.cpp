@@ -161,6 +161,8 @@ std::string ParamDict::keyPath(const std::string &key) const { return joinKeyPat
 
 void ParamDict::describeAs(const std::string &kind) { record_->kinds[path_] = kind; }
 
+std::map<std::string, std::vector<std::string>> ParamDict::keysAsked() const { return record_->asked; }
+
 bool ParamDict::has(const std::string &key) const {
     std::vector<std::string> &asked = record_->asked[path_];
     if (std::find(asked.begin(), asked.end(), key) == asked.end()) asked.push_back(key);

@@ -17,6 +17,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include <map>
 #include <memory>
 #include <optional>
 #include <string>
@@ -129,6 +130,10 @@ public:
     Error error(const std::string &key, const std::string &what) const;
     /// Throw for the first key under this object that nobody read, naming its path.
     void reportUnused() const;
+    /// Every key asked for so far (read, or looked up with has()), by the path of its object
+    /// ("" the root, "volumes[0]", "volumes[0].emission"), in the order first asked: the keys
+    /// the loader knows (tests/scene/test_documented_keys.cpp holds docs/scene-format.md to them).
+    std::map<std::string, std::vector<std::string>> keysAsked() const;
 
 private:
     struct Record;

@@ -493,7 +493,8 @@ void applyOverride(json &scene, const std::string &assignment) {
 }
 
 SceneDesc parseScene(const json &scene, const std::string &sceneDir,
-                     const std::string &sourceName, int frame) {
+                     const std::string &sourceName, int frame,
+                     std::map<std::string, std::vector<std::string>> *keysAsked) {
     ParamDict root(scene, "", sourceName);
     root.describeAs("the scene");
     SceneDesc desc;
@@ -512,6 +513,7 @@ SceneDesc parseScene(const json &scene, const std::string &sceneDir,
         if (desc.color.renderingSpace.empty()) throw c.error("rendering_space", "must name a colour space");
     }
     root.reportUnused();
+    if (keysAsked) *keysAsked = root.keysAsked();
     return desc;
 }
 

@@ -11,6 +11,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include <map>
 #include <string>
 #include <vector>
 
@@ -28,9 +29,12 @@ SceneDesc loadSceneFile(const std::string &path, int frame,
 /// @brief Fill a SceneDesc from parsed JSON.
 /// @param sceneDir   relative volume `file` paths are resolved against it ("" keeps them as is)
 /// @param sourceName prefixes every message (usually the scene file's path)
+/// @param keysAsked  when given, every key the loader asked for, by object path
+///                   (ParamDict::keysAsked)
 /// @throw Error (kExitBadInput) naming the key path of the first invalid or unknown key.
 SceneDesc parseScene(const nlohmann::json &scene, const std::string &sceneDir,
-                     const std::string &sourceName, int frame);
+                     const std::string &sourceName, int frame,
+                     std::map<std::string, std::vector<std::string>> *keysAsked = nullptr);
 
 /// @brief Apply one `--set` assignment, `key.path=value`, to the scene JSON.
 ///
