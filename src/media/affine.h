@@ -1,6 +1,7 @@
 // vdb_photon — affine maps between world space and a grid's index space.
 #pragma once
 
+#include "core/mat3.h"
 #include "core/math.h"
 
 #include <array>
@@ -38,26 +39,22 @@ struct Affine {
             }
         return r;
     }
-    double determinant() const {
-        return m[0][0] * (m[1][1] * m[2][2] - m[1][2] * m[2][1]) -
-               m[0][1] * (m[1][0] * m[2][2] - m[1][2] * m[2][0]) +
-               m[0][2] * (m[1][0] * m[2][1] - m[1][1] * m[2][0]);
+    /// The linear part L.
+    Mat3 linear() const {
+        Mat3 l;
+        for (int i = 0; i < 3; ++i)
+            for (int j = 0; j < 3; ++j) l.m[i][j] = m[i][j];
+        return l;
     }
+    double determinant() const { return linear().determinant(); }
     /// Inverse; the caller checks determinant() != 0 first.
     Affine inverse() const {
-        const double d = 1.0 / determinant();
+        const Mat3 li = linear().inverse();
         Affine r;
-        r.m[0][0] = (m[1][1] * m[2][2] - m[1][2] * m[2][1]) * d;
-        r.m[0][1] = (m[0][2] * m[2][1] - m[0][1] * m[2][2]) * d;
-        r.m[0][2] = (m[0][1] * m[1][2] - m[0][2] * m[1][1]) * d;
-        r.m[1][0] = (m[1][2] * m[2][0] - m[1][0] * m[2][2]) * d;
-        r.m[1][1] = (m[0][0] * m[2][2] - m[0][2] * m[2][0]) * d;
-        r.m[1][2] = (m[0][2] * m[1][0] - m[0][0] * m[1][2]) * d;
-        r.m[2][0] = (m[1][0] * m[2][1] - m[1][1] * m[2][0]) * d;
-        r.m[2][1] = (m[0][1] * m[2][0] - m[0][0] * m[2][1]) * d;
-        r.m[2][2] = (m[0][0] * m[1][1] - m[0][1] * m[1][0]) * d;
-        for (int i = 0; i < 3; ++i)
-            r.m[i][3] = -(r.m[i][0] * m[0][3] + r.m[i][1] * m[1][3] + r.m[i][2] * m[2][3]);
+        for (int i = 0; i < 3; ++i) {
+            for (int j = 0; j < 3; ++j) r.m[i][j] = li.m[i][j];
+            r.m[i][3] = -(li.m[i][0] * m[0][3] + li.m[i][1] * m[1][3] + li.m[i][2] * m[2][3]);
+        }
         return r;
     }
 };
