@@ -87,10 +87,10 @@ PhotonIntegrator::PhotonIntegrator(const SceneView &scene) : Integrator(scene) {
     // Resolved once: it is asked at every march step and final gather.
     const bool otherLight = hasNonEnvironmentLight(scene_.lights);
     const bool haveMap = scene_.photons && scene_.photons->size();
-    bool hasSky = false;
-    for (const auto &light : scene_.lights) hasSky = hasSky || light->isEnvironment();
+    hasSky_ = std::any_of(scene_.lights.begin(), scene_.lights.end(),
+                          [](const auto &l) { return l->isEnvironment(); });
     multipleShare_ = scene_.photons ? scene_.photons->multipleScatteringShare() : -1;
-    finalGather_ = st.finalGatherOn(multipleShare_, scene_.media.hasEmission(), hasSky && !otherLight,
+    finalGather_ = st.finalGatherOn(multipleShare_, scene_.media.hasEmission(), hasSky_ && !otherLight,
                                     scene_.surfaces != nullptr);
     envByPhotons_ = st.environmentByPhotonsOn(otherLight) && haveMap;
     envByGather_ = envByPhotons_ || (haveMap && st.environmentByFinalGatherOn(otherLight, useFinalGather()));
@@ -121,9 +121,7 @@ PhotonIntegrator::PhotonIntegrator(const SceneView &scene) : Integrator(scene) {
 
 std::string PhotonIntegrator::statsLine() const {
     std::string head = shadowCacheLine();
-    const bool sky = std::any_of(scene_.lights.begin(), scene_.lights.end(),
-                                 [](const auto &l) { return l->isEnvironment(); });
-    if (sky && scene_.photons)
+    if (hasSky_ && scene_.photons)
         head += std::string(head.empty() ? "" : "\n") + "environment_direct: " + environmentDirectName() +
                 (scene_.settings.environmentDirect == RenderSettings::EnvironmentDirect::Auto ? " (\"auto\")" : "");
     if (scene_.photons && scene_.photons->size()) {

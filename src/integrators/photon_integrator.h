@@ -153,6 +153,7 @@ private:
     bool envByPhotons_ = false;
     bool envByGather_ = false;  ///< environmentByGather()
     bool finalGather_ = false;  ///< useFinalGather()
+    bool hasSky_ = false;       ///< an environment light is among the lights
     double multipleShare_ = -1; ///< the map's multiple-scattering share (−1: no map, or not measured)
     /// Phase-sampled vertices the final gather traces on before it reads the map in a medium
     /// too dense for the map's gather balls (kDenseGatherBounces in the .cpp), or as set; else 0.
