@@ -94,6 +94,16 @@ constexpr double kSkyOnlyScatteringsPer128 = 2.5;
 constexpr double kSkyOnlyMinOneMinusG = 1e-3;
 constexpr int kSkyOnlyMaxGatherBounces = RenderSettings::kMaxFinalGatherBounces;
 constexpr size_t kDenseProbePhotons = 256;
+/// Media lit by their own emission alone (no light, no sky): a vertex takes no shadow ray and
+/// gathers only the emission its flight meets, and the map at a vertex holds the emission's
+/// first scattering too, sharp around the flame, which its gather balls blur. So the paths go
+/// on for this many vertices (more in dense media, as above) before they read it.
+/// bench_matrix's fire lit by its flame (albedo 0.9, 64×64, 6 photon maps; photon over path at
+/// equal relMSE, mean ratio): 0 vertices 1.6×, 1.0070 ± 0.0021; 2: 1.1×, 1.0024 ± 0.0017;
+/// 8: 0.5×, 1.0001 ± 0.0010; the sky's rule (800 at g 0.6) 0.6×, 1.0005 ± 0.0004.
+/// LightMatrix's fireball lit by its flame (albedo 0.9, g 0.3; Σd²/Σvar, which must stay
+/// below 1.6): 0 vertices 1.75, 2: 1.16, 8: 1.15, the sky's rule (261) 1.29.
+constexpr int kEmissionOnlyGatherBounces = 2;
 
 
 }  // namespace
@@ -110,22 +120,26 @@ double probeBallScatterings(const PhotonMap &map, const Media &media, int k, dou
     return v[v.size() / 2];
 }
 
-int autoGatherBounces(double medianBallScatterings, bool skyOnlyByGather, double maxAbsPhaseG) {
+int autoGatherBounces(double medianBallScatterings, bool skyOnlyByGather, bool emissionOnly, double maxAbsPhaseG) {
     if (skyOnlyByGather) {
         const double wide = std::max(1.0, medianBallScatterings / kSkyOnlyScatteringsPer128);
         const double forward = std::max(kSkyOnlyMinOneMinusG, 1.0 - std::abs(maxAbsPhaseG));
         const double n = kSkyOnlyGatherBounces * wide * wide / (forward * forward);
         return int(std::min(double(kSkyOnlyMaxGatherBounces), std::round(n)));
     }
-    return medianBallScatterings > kDenseBallScatterings ? kDenseGatherBounces : 0;
+    const int dense = medianBallScatterings > kDenseBallScatterings ? kDenseGatherBounces : 0;
+    return emissionOnly ? std::max(dense, kEmissionOnlyGatherBounces) : dense;
 }
 
-std::string autoGatherBouncesRule(bool skyOnlyByGather) {
+std::string autoGatherBouncesRule(bool skyOnlyByGather, bool emissionOnly) {
     std::ostringstream os;
     if (skyOnlyByGather)
-        os << kSkyOnlyGatherBounces << " with no light taking shadow rays (the sky, if any, by the final gather), times (median / "
+        os << kSkyOnlyGatherBounces << " with the sky the only light, by the final gather, times (median / "
            << kSkyOnlyScatteringsPer128 << ")² above " << kSkyOnlyScatteringsPer128 << ", over (1 - |g|)², up to "
            << kSkyOnlyMaxGatherBounces;
+    else if (emissionOnly)
+        os << kEmissionOnlyGatherBounces << " with the media's emission the only light, " << kDenseGatherBounces
+           << " above " << kDenseBallScatterings;
     else
         os << kDenseGatherBounces << " above " << kDenseBallScatterings;
     return os.str();

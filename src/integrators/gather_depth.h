@@ -5,8 +5,9 @@
 // then costs one free flight), times (median σ_s·r / 2.5)² where the map's gather balls span a
 // median of more than 2.5 scattering lengths, divided by (1 − |g|)² for the most anisotropic
 // volume's phase function, up to 16384; else 8 where they span more than
-// 1.75 scattering lengths (a dense medium, whose faces the balls would blur); else 0. The
-// measurements behind each number are at the constants in gather_depth.cpp.
+// 1.75 scattering lengths (a dense medium, whose faces the balls would blur); else 2 where the
+// media's emission is the only light; else 0. The measurements behind each number are at the
+// constants in gather_depth.cpp.
 #pragma once
 
 #include <string>
@@ -20,11 +21,11 @@ class PhotonMap;
 /// gather ball there (capped at maxRadius), σ_s averaged over channels: how many scattering
 /// lengths a gather ball spans. 0 without photons.
 double probeBallScatterings(const PhotonMap &map, const Media &media, int k, double maxRadius);
-/// "auto" resolved from that median, whether the sky, the only light, comes by the gather, and
-/// the largest |g| of the volumes' phase functions (Media::maxAbsPhaseG; only the sky-only
-/// count depends on it).
-int autoGatherBounces(double medianBallScatterings, bool skyOnlyByGather, double maxAbsPhaseG);
+/// "auto" resolved from that median, whether the sky, the only light, comes by the gather,
+/// whether the media's emission is the only light (no light, no sky), and the largest |g| of
+/// the volumes' phase functions (Media::maxAbsPhaseG; only the sky-only count depends on it).
+int autoGatherBounces(double medianBallScatterings, bool skyOnlyByGather, bool emissionOnly, double maxAbsPhaseG);
 /// The rule "auto" follows, for `-v` (e.g. "8 above 1.75").
-std::string autoGatherBouncesRule(bool skyOnlyByGather);
+std::string autoGatherBouncesRule(bool skyOnlyByGather, bool emissionOnly);
 
 }  // namespace vdbp

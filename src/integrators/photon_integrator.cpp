@@ -145,7 +145,7 @@ std::string PhotonIntegrator::statsLine() const {
         if (gatherBounces_ > 0) os << gatherBounces_ << " more vertices before the map is read";
         else os << "the map is read at the first vertex";
         if (!scene_.settings.finalGatherBounces)
-            os << " (final_gather_bounces \"auto\": " << autoGatherBouncesRule(skyOnlyByGather()) << ")";
+            os << " (final_gather_bounces \"auto\": " << autoGatherBouncesRule(skyOnlyByGather(), emissionOnly()) << ")";
         head = os.str();
     }
     if (!cache_) return head;
@@ -167,11 +167,16 @@ int PhotonIntegrator::radianceCacheOrder(const RenderSettings &st, const Media &
 }
 
 bool PhotonIntegrator::skyOnlyByGather() const {
-    return envByGather_ && !hasNonEnvironmentLight(scene_.lights);
+    return hasSky_ && envByGather_ && !hasNonEnvironmentLight(scene_.lights);
+}
+
+bool PhotonIntegrator::emissionOnly() const {
+    return scene_.lights.empty() && scene_.media.hasEmission();
 }
 
 int PhotonIntegrator::autoGatherBounces() const {
-    return vdbp::autoGatherBounces(medianBallScatterings_, skyOnlyByGather(), scene_.media.maxAbsPhaseG());
+    return vdbp::autoGatherBounces(medianBallScatterings_, skyOnlyByGather(), emissionOnly(),
+                                   scene_.media.maxAbsPhaseG());
 }
 
 const char *PhotonIntegrator::environmentDirectName() const {

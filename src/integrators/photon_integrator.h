@@ -16,7 +16,7 @@
 // | radiance_cache     | bool / "auto" | "auto" | photon estimates from a lattice (photons/radiance_cache.h); auto: at the lowest order whose first band left out weighs ≤ 0.08 (|g| ≤ 0.6) |
 // | radiance_cache_spacing | double | 0    | its spacing in median gather radii; 0: 2 final gather, 1 plain |
 // | final_gather_direct | string | shadow_rays | or "photons": the far end's light all from the map |
-// | final_gather_bounces | int / "auto" | "auto" | vertices traced on before the map is read, 0..16384; auto: 128 with the sky the only light (by the gather), more (up to 16384) where the balls span > 2.5 scattering lengths or the phase is anisotropic (÷ (1 − |g|)²), else 8 in dense media, else 0 |
+// | final_gather_bounces | int / "auto" | "auto" | vertices traced on before the map is read, 0..16384; auto: 128 with the sky the only light (by the gather), more (up to 16384) where the balls span > 2.5 scattering lengths or the phase is anisotropic (÷ (1 − |g|)²), else 8 in dense media, else 2 with the emission the only light, else 0 |
 //
 // Along each camera ray, inside the media bounds and skipping empty majorant cells, a step of
 // length Δ gets its optical depth from two antithetic samples of σ_t (at a + uΔ and a + (1−u)Δ:
@@ -158,10 +158,12 @@ private:
     /// Phase-sampled vertices the final gather traces on before it reads the map in a medium
     /// too dense for the map's gather balls (kDenseGatherBounces in the .cpp), or as set; else 0.
     /// autoGatherBounces: that count for "auto"; skyOnlyByGather: no light but the sky, which
-    /// comes by the gather's escaped rays, or no light at all (emission only): a vertex then
-    /// costs only a flight, and "auto" is 128 or more.
+    /// comes by the gather's escaped rays: a vertex then costs only a flight, and "auto" is 128
+    /// or more; emissionOnly: no light at all, the media's emission lighting them (2 vertices,
+    /// or 8 in dense media: kEmissionOnlyGatherBounces in gather_depth.cpp).
     int autoGatherBounces() const;
     bool skyOnlyByGather() const;
+    bool emissionOnly() const;
     int gatherBounces_ = 0;
     double medianBallScatterings_ = 0;  ///< median σ_s·r at the map's photons (0: not measured)
 };

@@ -6,6 +6,7 @@
 #include "media/trilinear.h"
 
 #include <openvdb/tools/Interpolation.h>
+#include <openvdb/tools/Morphology.h>
 
 #include <limits>
 
@@ -255,13 +256,16 @@ void GridMedium::forEachEmissionVoxel(const std::function<void(const Vec3 &, dou
     const Affine &emissionToWorld = emissionIndexToWorld_;
     const double voxelVolume = std::abs(emissionToWorld.determinant());
     constexpr int kBlock = int(openvdb::FloatTree::LeafNodeType::DIM);
+    const auto at = [&](const openvdb::Coord &c) { return emissionToWorld.apply(Vec3(c.x(), c.y(), c.z())); };
+    openvdb::MaskTree emitting;  // the cells reported, dilated below to their rim
     for (auto it = emission_->tree().cbeginValueOn(); it; ++it) {
         if (!(*it > 0.0f)) continue;
         if (it.isVoxelValue()) {
-            f(emissionToWorld.apply(Vec3(it.getCoord().x(), it.getCoord().y(), it.getCoord().z())),
-              voxelVolume, 1);
+            f(at(it.getCoord()), voxelVolume, 1);
+            emitting.setValueOn(it.getCoord());
         } else {  // active tile: its 8³ blocks (tiles are whole multiples of a leaf)
             const openvdb::CoordBBox b = it.getBoundingBox();
+            emitting.fill(b, true, true);
             for (int z = b.min().z(); z <= b.max().z(); z += kBlock)
                 for (int y = b.min().y(); y <= b.max().y(); y += kBlock)
                     for (int x = b.min().x(); x <= b.max().x(); x += kBlock) {
@@ -270,6 +274,16 @@ void GridMedium::forEachEmissionVoxel(const std::function<void(const Vec3 &, dou
                           voxelVolume * kBlock * kBlock * kBlock, kBlock);
                     }
         }
+    }
+    // The rim: a voxel next to an emitting one (faces, edges and corners) emits inside its cell
+    // although its own value is 0, because lookups interpolate trilinearly between voxel
+    // centres. It is reported too (size 1), once.
+    openvdb::tools::dilateActiveValues(emitting, 1, openvdb::tools::NN_FACE_EDGE_VERTEX,
+                                       openvdb::tools::PRESERVE_TILES);
+    const auto acc = emission_->getConstAccessor();
+    for (auto it = emitting.cbeginValueOn(); it; ++it) {
+        if (!it.isVoxelValue() || acc.getValue(it.getCoord()) > 0.0f) continue;
+        f(at(it.getCoord()), voxelVolume, 1);
     }
 }
 

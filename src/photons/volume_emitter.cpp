@@ -19,14 +19,23 @@ VolumeEmitter::VolumeEmitter(const Media &media) : media_(&media) {
         const Affine &A = v.emissionIndexToWorld();
         v.forEachEmissionVoxel([&](const Vec3 &center, double volume, int size) {
             // A block of a tile is weighted by the most it emits at its centre and eight points
-            // a quarter of its edge around it (the density can vary across it); photons start
-            // uniformly over it, weighted by what is emitted where they start.
+            // a quarter of its edge around it (the density can vary across it). A voxel that
+            // emits nothing at its centre (the rim next to emitting voxels, or no density
+            // there) is weighted by the mean of what its cell's eight corners emit: lookups
+            // interpolate, and the emission of any voxel around reaches a corner, so every
+            // point that emits lies in a cell of weight > 0. Photons start uniformly over a
+            // cell, weighted by what is emitted where they start: unbiased.
             RGB e = emissionOf(v, center, a);
-            for (int i = 0; size > 1 && i < 8; ++i) {
-                const double q = 0.25 * size;
-                const RGB ei = emissionOf(v, center + A.applyVector(Vec3(i & 1 ? q : -q, i & 2 ? q : -q,
-                                                                         i & 4 ? q : -q)), a);
-                if (ei.average() > e.average()) e = ei;
+            const auto around = [&](int i, double q) {
+                return emissionOf(v, center + A.applyVector(Vec3(i & 1 ? q : -q, i & 2 ? q : -q, i & 4 ? q : -q)), a);
+            };
+            if (size > 1) {
+                for (int i = 0; i < 8; ++i) {
+                    const RGB ei = around(i, 0.25 * size);
+                    if (ei.average() > e.average()) e = ei;
+                }
+            } else if (!(e.average() > 0)) {
+                for (int i = 0; i < 8; ++i) e += around(i, 0.5) / 8.0;
             }
             const double w = e.average() * volume;
             if (!(w > 0)) return;

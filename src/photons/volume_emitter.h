@@ -1,9 +1,10 @@
 // vdb_photon — emissive volumes as photon sources.
 //
 // Fire lights its own smoke: photons start inside emissive voxels with power ∝ σ_a·Le, in
-// uniformly distributed directions. Voxels are chosen in proportion to σ_a·Le at their centre,
-// the position is uniform in the voxel, and the photon's power is re-weighted by the true
-// σ_a·Le at that point, so the estimate is unbiased wherever a voxel centre carries emission.
+// uniformly distributed directions. Voxels are chosen in proportion to σ_a·Le at their centre
+// (at their cell's corners where the centre emits nothing: the rim around the emitting voxels,
+// which the trilinear lookups make emit), the position is uniform in the voxel, and the
+// photon's power is re-weighted by the true σ_a·Le at that point, so the estimate is unbiased.
 #pragma once
 
 #include "lights/light.h"

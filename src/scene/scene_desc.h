@@ -76,7 +76,8 @@ struct RenderSettings {
     /// the final gather (a vertex then costs one free flight), more where the balls span many
     /// scattering lengths, up to kMaxFinalGatherBounces; else 8 where the map's gather balls
     /// span a median of more than 1.75 scattering lengths (a dense medium, whose faces the balls
-    /// would blur); else 0 (integrators/gather_depth.cpp). render.final_gather_bounces,
+    /// would blur); else 2 where the media's emission is the only light; else 0
+    /// (integrators/gather_depth.cpp). render.final_gather_bounces,
     /// 0..kMaxFinalGatherBounces.
     static constexpr int kMaxFinalGatherBounces = 16384;
     std::optional<int> finalGatherBounces;

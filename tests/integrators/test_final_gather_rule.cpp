@@ -118,3 +118,25 @@ TEST(FinalGatherRule, APhotonMapFileCarriesTheShare) {
     EXPECT_EQ(read.on, own.on);
     EXPECT_EQ(read.sharePercent, own.sharePercent);
 }
+
+// render.final_gather_bounces "auto": the long gather paths (128 vertices or more) are the sky's
+// estimator where the sky is the only light; media lit by their own emission alone trace 2
+// vertices before they read the map (8 in dense media; these cubes' gather balls span far less
+// than 1.75 scattering lengths). Before, emission alone took the sky's rule, and the map was
+// hardly read.
+TEST(FinalGatherRule, EmissionAloneReadsTheMapAfterTwoVertices) {
+    TempDir dir;
+    const std::regex depth(R"(final gather: the map's gather balls span a median [0-9.e-]+ scattering lengths; ([^(]*)\()");
+    const auto verticesLine = [&](const std::string &scene) {
+        const RunResult r = runBinary(dir, "render " + q(scene) + " -v -o " + q(dir.file("o.exr")));
+        EXPECT_EQ(r.exitCode, 0) << r.err;
+        std::smatch m;
+        EXPECT_TRUE(std::regex_search(r.err, m, depth)) << scene << ": no gather-depth line in\n" << r.err;
+        return m.size() > 1 ? std::string(m[1]) : std::string();
+    };
+    EXPECT_EQ(verticesLine(writeScene(dir, "fire", 20, 0.9, "[]", true)), "2 more vertices before the map is read ");
+    // The sky alone, with or without the emission: 128 / (1 − 0.3)² = 261.
+    EXPECT_EQ(verticesLine(writeScene(dir, "sky", 20, 0.9, kHiddenSky)), "261 more vertices before the map is read ");
+    EXPECT_EQ(verticesLine(writeScene(dir, "fire_sky", 20, 0.9, kHiddenSky, true)),
+              "261 more vertices before the map is read ");
+}
