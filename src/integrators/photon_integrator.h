@@ -145,7 +145,7 @@ private:
     /// density-normalised): from the radiance cache where it covers x, else the k-NN estimate.
     /// Writes the gather radius to r (0: no estimate). diffusive: at the end of a long gather
     /// path, where the k-NN estimate weighs its photons by the band-limited phase function
-    /// (kDiffusiveVertices in photon_integrator.cpp).
+    /// (kDiffusiveVertices in photon_gather.cpp).
     RGB photonEstimate(const Vec3 &x, const Vec3 &dOut, const PhaseMix &phase, const RGB &sigmaS,
                        ThreadState &ts, double &r, bool diffusive = false) const;
 

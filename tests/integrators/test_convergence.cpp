@@ -48,7 +48,7 @@
 // sobol 0.00542, 0.00270, 0.00131, 0.00051 (slope −0.28); independent streams 0.0109, 0.00295,
 // 0.00117, 0.00046 (−0.38): the sequence halves the error at 2500 photons and is even from
 // 10000 on, where the kernel's bias and pass 2's noise, not where photons start, set it.
-// With the gather point drawn ∝ σ_t (photon_integrator.cpp gatherAt): 0.00400, 0.00234,
+// With the gather point drawn ∝ σ_t (photon_gather.cpp gatherAt): 0.00400, 0.00234,
 // 0.00114, 0.00064; mean 1.021, 1.020, 1.012, 1.006; slope −0.248. The bound on the slope was
 // −0.25 until then, with no margin at seed 0: its slope is flatter than the six seeds' (−0.28)
 // because seed 0's smallest map happens to be good (0.0041 against the seeds' mean 0.0054), so

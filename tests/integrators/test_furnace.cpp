@@ -298,7 +298,7 @@ TEST(FurnaceDirect, MarchedSingleScatteringMatchesThePathTracerInADenseCube) {
 //   τ 1000, 40k photons, 32 spp (the test): mean 0.959 / 1.040 / 1.115 / 0.993 (1.128 / 1.082 /
 //           1.155 / 1.183), pixels 0.486 … 2.372 (0.553 … 2.319), rms 0.22 … 0.33 (0.29 … 0.40)
 // Since the final gather traces 8 more vertices before it reads the map when the
-// median gather ball spans > 1.75 scattering lengths (photon_integrator.cpp, kDenseGatherBounces;
+// median gather ball spans > 1.75 scattering lengths (gather_depth.cpp, kDenseGatherBounces;
 // here 2.03 at τ 100, ~25 at τ 1000), which removes the face bias above and the map's frozen
 // noise; what is left is camera noise. Seeds 0–3:
 //   τ 100, 240k photons, 128 spp (the test): mean 0.990 / 0.999 / 1.012 / 1.009, pixels
@@ -419,7 +419,7 @@ TEST(FurnaceDense, PhotonIntegratorAtDepth1000) {
 // The dense cube with g = ±0.9. The sky-only count grows by 1/(1 − |g|)² (at x'
 // the map weighs its photons by the phase function, so the readings of the paths still inside
 // are far noisier; and backscattering walks stay inside longer), and a path still inside after
-// 128 vertices reads the map band-limited to order 1 (photon_integrator.cpp, kDiffusiveVertices).
+// 128 vertices reads the map band-limited to order 1 (photon_gather.cpp, kDiffusiveVertices).
 // Before, at 128 vertices, τ 100 (240k photons): g 0.9 0.949 … 1.072 at 128 spp (0.916 … 1.098
 // at 32, 0.980 … 1.023 at 512: camera noise from those readings), g −0.9 0.976 … 1.055; τ 1000
 // (40k, 32 spp): 0.956 … 1.063 and 0.948 … 1.139. Now, seeds 0–3 (pixels; rms of pixel − 1;
