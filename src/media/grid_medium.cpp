@@ -265,7 +265,6 @@ void GridMedium::forEachEmissionVoxel(const std::function<void(const Vec3 &, dou
             emitting.setValueOn(it.getCoord());
         } else {  // active tile: its 8³ blocks (tiles are whole multiples of a leaf)
             const openvdb::CoordBBox b = it.getBoundingBox();
-            emitting.fill(b, true, true);
             for (int z = b.min().z(); z <= b.max().z(); z += kBlock)
                 for (int y = b.min().y(); y <= b.max().y(); y += kBlock)
                     for (int x = b.min().x(); x <= b.max().x(); x += kBlock) {
@@ -277,9 +276,11 @@ void GridMedium::forEachEmissionVoxel(const std::function<void(const Vec3 &, dou
     }
     // The rim: a voxel next to an emitting one (faces, edges and corners) emits inside its cell
     // although its own value is 0, because lookups interpolate trilinearly between voxel
-    // centres. It is reported too (size 1), once.
+    // centres. It is reported too (size 1), once. Around emitting voxels only, not tiles: a
+    // tile's rim is a surface of voxels that grows with the tile (a crafted file's huge tile
+    // would take minutes), and caches keep their tiles inside, next to emitting voxels.
     openvdb::tools::dilateActiveValues(emitting, 1, openvdb::tools::NN_FACE_EDGE_VERTEX,
-                                       openvdb::tools::PRESERVE_TILES);
+                                       openvdb::tools::IGNORE_TILES);
     const auto acc = emission_->getConstAccessor();
     for (auto it = emitting.cbeginValueOn(); it; ++it) {
         if (!it.isVoxelValue() || acc.getValue(it.getCoord()) > 0.0f) continue;

@@ -78,8 +78,8 @@ public:
     /// Used to build the emission photon source.
     /// f(centre, volume, size) for every cell that may emit: each active voxel of the emission
     /// grid above 0 (size 1), each active tile in blocks of 8³ voxels (size 8: a tile of 128³
-    /// voxels is 4096 blocks, not 2 million voxels), and each voxel next to those (size 1), whose
-    /// cell the trilinear lookups reach. `size` is the cell's edge in index voxels, `volume` its
+    /// voxels is 4096 blocks, not 2 million voxels), and each voxel next to an emitting voxel
+    /// (size 1), whose cell the trilinear lookups reach. `size` is the cell's edge in index voxels, `volume` its
     /// world volume.
     void forEachEmissionVoxel(const std::function<void(const Vec3 &, double, int)> &f) const;
     double voxelVolume() const { return voxelVolume_; }

@@ -23,8 +23,9 @@ VolumeEmitter::VolumeEmitter(const Media &media) : media_(&media) {
             // emits nothing at its centre (the rim next to emitting voxels, or no density
             // there) is weighted by the mean of what its cell's eight corners emit: lookups
             // interpolate, and the emission of any voxel around reaches a corner, so every
-            // point that emits lies in a cell of weight > 0. Photons start uniformly over a
-            // cell, weighted by what is emitted where they start: unbiased.
+            // point that emits lies in a cell of weight > 0 (short of a cell where σ_a and Le
+            // each vanish at the corners where the other does not). Photons start uniformly
+            // over a cell, weighted by what is emitted where they start: unbiased.
             RGB e = emissionOf(v, center, a);
             const auto around = [&](int i, double q) {
                 return emissionOf(v, center + A.applyVector(Vec3(i & 1 ? q : -q, i & 2 ? q : -q, i & 4 ? q : -q)), a);
